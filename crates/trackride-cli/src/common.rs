@@ -1,0 +1,99 @@
+//! Loading of inputs (vehicle files, roads) with errors that name the file and key.
+
+use std::fmt;
+use std::path::Path;
+
+use anyhow::Result;
+use trackride::{RoadProfile, RoadSpec, Vehicle};
+
+use crate::VehicleArgs;
+
+/// An error caused by the user's input: exit status 2.
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Shorthand for an input error.
+pub fn input_error(message: impl Into<String>) -> anyhow::Error {
+    InputError(message.into()).into()
+}
+
+/// The vehicle named by `--vehicle` with `--set` overrides applied and validated.
+pub fn load_vehicle(args: &VehicleArgs) -> Result<Vehicle> {
+    let (source, text) = if args.vehicle == "bmp1" {
+        ("bmp1 (built in)".to_owned(), trackride::vehicle::BMP1_TOML.to_owned())
+    } else {
+        let text = std::fs::read_to_string(&args.vehicle)
+            .map_err(|e| input_error(format!("{}: cannot read vehicle file: {e} (use bmp1 or a TOML file)", args.vehicle)))?;
+        (args.vehicle.clone(), text)
+    };
+    Vehicle::from_toml(&text, &args.set).map_err(|e| {
+        let via = if args.set.is_empty() { "" } else { " (after --set)" };
+        input_error(format!("{source}{via}: {e}"))
+    })
+}
+
+/// Parses a `--road` spec.
+pub fn parse_road(text: &str) -> Result<RoadSpec> {
+    text.parse::<RoadSpec>()
+        .map_err(|e| input_error(format!("--road {text}: {e}")))
+}
+
+/// Builds the profile of a road spec covering [0, length] m, reading `file:` roads.
+pub fn road_profile(spec: &RoadSpec, length: f64) -> Result<RoadProfile> {
+    match spec {
+        RoadSpec::File { path } => {
+            let (x, z) = read_xz(Path::new(path))?;
+            RoadProfile::from_points(&x, &z).map_err(|e| input_error(format!("{path}: {e}")))
+        }
+        other => RoadProfile::from_spec(other, length).map_err(|e| input_error(format!("--road {other}: {e}"))),
+    }
+}
+
+/// Reads a CSV with header columns `x` and `z` (metres).
+fn read_xz(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let name = path.display();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| input_error(format!("{name}: cannot read road file: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| input_error(format!("{name}: {e}")))?
+        .clone();
+    let col = |c: &str| {
+        headers
+            .iter()
+            .position(|h| h == c)
+            .ok_or_else(|| input_error(format!("{name}: missing column `{c}` (header must contain x,z in metres)")))
+    };
+    let (ix, iz) = (col("x")?, col("z")?);
+    let (mut x, mut z) = (Vec::new(), Vec::new());
+    for (row, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
+        let line = row + 2;
+        let get = |i: usize, c: &str| -> Result<f64> {
+            let s = rec.get(i).unwrap_or("");
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| input_error(format!("{name}: line {line}: {c} = `{s}`: expected a finite number (m)")))
+        };
+        x.push(get(ix, "x")?);
+        z.push(get(iz, "z")?);
+    }
+    Ok((x, z))
+}
+
+/// Writes pretty JSON to a file.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
+}

@@ -1,0 +1,92 @@
+//! `trackride`: command-line front end of the trackride library.
+//!
+//! Exit status: 0 ok, 2 bad input or usage (one line naming the file, key, value and
+//! what is allowed), 1 a run that failed (solver or equilibrium).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+mod common;
+mod output;
+mod plot;
+mod report;
+mod road_cmd;
+mod simulate;
+mod suspension_cmd;
+mod units;
+
+use common::InputError;
+
+/// Ride dynamics of tracked vehicles: hull bounce and pitch of a half-vehicle model
+/// with torsion-bar suspension and hydraulic shock absorbers (built-in: BMP-1).
+#[derive(Parser, Debug)]
+#[command(name = "trackride", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Simulate a run over a road: time series, summary, plots and an HTML report.
+    Simulate(simulate::SimulateArgs),
+    /// Write a road profile (x, z) to CSV.
+    Road(road_cmd::RoadArgs),
+    /// Torsion-bar characteristic: force and stiffness versus wheel travel.
+    Suspension(suspension_cmd::SuspensionArgs),
+}
+
+/// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
+#[derive(Args, Debug, Clone)]
+pub struct VehicleArgs {
+    /// `bmp1` (built in) or the path of a vehicle TOML file.
+    #[arg(long, default_value = "bmp1")]
+    pub vehicle: String,
+    /// Override a vehicle-file key, e.g. `--set shock_absorber.ratio=0.8` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Integrator choice on the command line.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverName {
+    /// Adaptive Dormand–Prince 5(4) with error control.
+    Dopri5,
+    /// Fixed-step classical Runge–Kutta 4 (`--dt`).
+    Rk4,
+}
+
+/// Output directory option shared by the subcommands.
+#[derive(Args, Debug, Clone)]
+pub struct OutArgs {
+    /// Output directory (created; results appear only when the command succeeded).
+    #[arg(long, default_value = "trackride-out")]
+    pub out: PathBuf,
+    /// Print the summary as JSON to stdout instead of the human summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Road(a) => road_cmd::run(a),
+        Command::Suspension(a) => suspension_cmd::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let input = e.downcast_ref::<InputError>().is_some()
+                || e.downcast_ref::<trackride::Error>().is_some_and(|e| e.is_input_error());
+            eprintln!("error: {e:#}");
+            if input {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}

@@ -1,0 +1,364 @@
+//! Self-contained HTML run reports.
+//!
+//! The file carries its CSS and its figures inline, with no scripts and no
+//! external links, so it can be mailed or archived alone and still shows
+//! everything.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
+
+/// A self-contained HTML report: title, a summary table, then figures
+/// inlined (the SVG text embedded, so the file works when moved alone).
+#[derive(Debug, Clone)]
+pub struct Report {
+    title: String,
+    /// Finished HTML fragments, in document order.
+    body: Vec<String>,
+    figures: usize,
+}
+
+const CSS: &str = "\
+body{margin:0;background:#fff;color:#1e1e1e;\
+font:16px/1.5 system-ui,-apple-system,'Segoe UI',Roboto,'Helvetica Neue',Arial,sans-serif}\
+main{max-width:1000px;margin:0 auto;padding:24px 28px 48px}\
+h1{font-size:1.8em;margin:0.4em 0 0.6em;border-bottom:2px solid #1f77b4;padding-bottom:0.2em}\
+h2{font-size:1.25em;margin:1.6em 0 0.5em}\
+p{margin:0.6em 0}\
+table{border-collapse:collapse;margin:0.5em 0 1em;font-size:0.95em}\
+th,td{border:1px solid #d0d0d0;padding:4px 10px;text-align:left;vertical-align:top}\
+th{background:#f3f5f7;font-weight:600}\
+tbody tr:nth-child(even){background:#fafafa}\
+td.num{text-align:right;font-variant-numeric:tabular-nums}\
+td.key{font-family:ui-monospace,'DejaVu Sans Mono',Menlo,Consolas,monospace;font-size:0.92em}\
+figure{margin:1.5em 0;padding:0}\
+figure svg{display:block;max-width:100%;height:auto;margin:0 auto}\
+figcaption{font-size:0.95em;color:#444;margin-top:0.4em;text-align:center}\
+";
+
+impl Report {
+    /// An empty report with this title (also the page title).
+    pub fn new(title: &str) -> Self {
+        Report {
+            title: title.to_owned(),
+            body: Vec::new(),
+            figures: 0,
+        }
+    }
+
+    /// A paragraph of plain text (HTML-escaped).
+    pub fn paragraph(&mut self, text: &str) -> &mut Self {
+        self.body.push(format!("<p>{}</p>\n", escape(text)));
+        self
+    }
+
+    /// A key/value table from a JSON object: nested objects flattened to
+    /// dotted keys, arrays of numbers shown as comma lists, numbers formatted
+    /// with 4 significant digits (integers are shown exactly: they are
+    /// counts and seeds, where rounding would mislead).
+    pub fn json_table(&mut self, heading: &str, value: &Value) -> &mut Self {
+        let mut rows = Vec::new();
+        flatten_json("", value, &mut rows);
+        let mut html = section_heading(heading);
+        html.push_str("<table>\n<thead><tr><th>key</th><th>value</th></tr></thead>\n<tbody>\n");
+        for (key, val, numeric) in rows {
+            let class = if numeric { " class=\"num\"" } else { "" };
+            let _ = writeln!(
+                html,
+                "<tr><td class=\"key\">{}</td><td{class}>{}</td></tr>",
+                escape(&key),
+                escape(&val)
+            );
+        }
+        html.push_str("</tbody>\n</table>\n");
+        self.body.push(html);
+        self
+    }
+
+    /// A table with header and rows of strings (HTML-escaped).
+    pub fn table(&mut self, heading: &str, header: &[&str], rows: &[Vec<String>]) -> &mut Self {
+        let mut html = section_heading(heading);
+        html.push_str("<table>\n");
+        if !header.is_empty() {
+            html.push_str("<thead><tr>");
+            for h in header {
+                let _ = write!(html, "<th>{}</th>", escape(h));
+            }
+            html.push_str("</tr></thead>\n");
+        }
+        html.push_str("<tbody>\n");
+        for row in rows {
+            html.push_str("<tr>");
+            for cell in row {
+                // Right-aligned numbers line up their digits down a column.
+                let class = if looks_numeric(cell) { " class=\"num\"" } else { "" };
+                let _ = write!(html, "<td{class}>{}</td>", escape(cell));
+            }
+            html.push_str("</tr>\n");
+        }
+        html.push_str("</tbody>\n</table>\n");
+        self.body.push(html);
+        self
+    }
+
+    /// Embeds an SVG file (read from disk) with a caption.
+    pub fn figure(&mut self, svg_path: &Path, caption: &str) -> Result<&mut Self> {
+        let text = std::fs::read_to_string(svg_path)
+            .with_context(|| format!("cannot read figure {}", svg_path.display()))?;
+        let svg = inline_svg(&text).with_context(|| format!("cannot embed figure {}", svg_path.display()))?;
+        self.figures += 1;
+        self.body.push(format!(
+            "<figure>\n{svg}\n<figcaption>Figure {}: {}</figcaption>\n</figure>\n",
+            self.figures,
+            escape(caption)
+        ));
+        Ok(self)
+    }
+
+    /// The whole document as one HTML string.
+    pub fn to_html(&self) -> String {
+        let title = escape(&self.title);
+        let mut html = String::new();
+        let _ = write!(
+            html,
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+             <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+             <title>{title}</title>\n<style>{CSS}</style>\n</head>\n<body>\n<main>\n<h1>{title}</h1>\n"
+        );
+        for part in &self.body {
+            html.push_str(part);
+        }
+        html.push_str("</main>\n</body>\n</html>\n");
+        html
+    }
+
+    /// Writes the report to `path`.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        std::fs::write(path, self.to_html())
+            .with_context(|| format!("cannot write report {}", path.display()))
+    }
+}
+
+fn section_heading(heading: &str) -> String {
+    if heading.is_empty() {
+        String::new()
+    } else {
+        format!("<h2>{}</h2>\n", escape(heading))
+    }
+}
+
+/// Escapes text for element content and for quoted attribute values alike.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// The `<svg>` element of an SVG document, ready to sit inside HTML: an XML
+/// declaration or doctype is not allowed there.
+fn inline_svg(text: &str) -> Result<&str> {
+    let Some(start) = text.find("<svg") else {
+        bail!("not an SVG document (no <svg> element)");
+    };
+    let Some(end) = text.rfind("</svg>") else {
+        bail!("SVG document is truncated (no closing </svg>)");
+    };
+    if end < start {
+        bail!("SVG document is malformed");
+    }
+    let svg = &text[start..end + "</svg>".len()];
+    // The report promises no scripts; an SVG carrying one would break that.
+    if svg.to_ascii_lowercase().contains("<script") {
+        bail!("SVG contains a script, which the report does not allow");
+    }
+    Ok(svg)
+}
+
+/// Rows of (dotted key, shown value, is numeric).
+fn flatten_json(prefix: &str, value: &Value, rows: &mut Vec<(String, String, bool)>) {
+    let key = |k: &str| {
+        if prefix.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    match value {
+        Value::Object(map) if !map.is_empty() => {
+            for (k, v) in map {
+                flatten_json(&key(k), v, rows);
+            }
+        }
+        Value::Object(_) => rows.push((name_or_value(prefix), "{}".to_owned(), false)),
+        Value::Array(items) if !items.is_empty() && items.iter().all(Value::is_number) => {
+            let list: Vec<String> = items.iter().map(format_json_number).collect();
+            rows.push((name_or_value(prefix), list.join(", "), true));
+        }
+        Value::Array(items) if items.is_empty() => rows.push((name_or_value(prefix), "[]".to_owned(), false)),
+        Value::Array(items) => {
+            for (i, v) in items.iter().enumerate() {
+                flatten_json(&format!("{}[{i}]", name_or_value(prefix)), v, rows);
+            }
+        }
+        Value::Number(_) => rows.push((name_or_value(prefix), format_json_number(value), true)),
+        Value::String(s) => rows.push((name_or_value(prefix), s.clone(), false)),
+        Value::Bool(b) => rows.push((name_or_value(prefix), b.to_string(), false)),
+        Value::Null => rows.push((name_or_value(prefix), "null".to_owned(), false)),
+    }
+}
+
+fn name_or_value(prefix: &str) -> String {
+    if prefix.is_empty() {
+        "value".to_owned()
+    } else {
+        prefix.to_owned()
+    }
+}
+
+fn format_json_number(value: &Value) -> String {
+    match value {
+        Value::Number(n) if n.is_i64() || n.is_u64() => n.to_string(),
+        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), sig4),
+        other => other.to_string(),
+    }
+}
+
+/// 4 significant digits, trailing zeros dropped. Unlike C's `%.4g`, plain
+/// notation is kept up to 999999 because masses, stiffnesses and inertias of
+/// a vehicle (13600 kg, 150000 N/m) read better that way.
+fn sig4(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_owned();
+    }
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    // Formatting in exponent form first gives the exponent after rounding,
+    // which decides the decimals (999.97 must become "1000", not "1000.0").
+    let sci = format!("{v:.3e}");
+    let (mantissa, exp) = sci.split_once('e').unwrap_or((&sci, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    if (4..6).contains(&exp) {
+        // Digits beyond the fourth are rounded away, not printed.
+        let rounded = mantissa.parse::<f64>().unwrap_or(v) * 10f64.powi(exp);
+        format!("{rounded:.0}")
+    } else if (-4..4).contains(&exp) {
+        let decimals = (3 - exp) as usize;
+        trim_zeros(&format!("{v:.decimals$}")).to_owned()
+    } else {
+        format!("{}e{exp}", trim_zeros(mantissa))
+    }
+}
+
+fn trim_zeros(s: &str) -> &str {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        s
+    }
+}
+
+fn looks_numeric(cell: &str) -> bool {
+    let t = cell.trim();
+    !t.is_empty() && t.parse::<f64>().is_ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn escapes_markup() {
+        assert_eq!(
+            escape("a<b & c>d \"q\" 'x'"),
+            "a&lt;b &amp; c&gt;d &quot;q&quot; &#39;x&#39;"
+        );
+        let mut r = Report::new("T <&>");
+        r.paragraph("x < y && y > z")
+            .table("rows <h>", &["<col>"], &[vec!["<td>&".to_owned()]]);
+        let html = r.to_html();
+        assert!(html.contains("<title>T &lt;&amp;&gt;</title>"));
+        assert!(html.contains("<p>x &lt; y &amp;&amp; y &gt; z</p>"));
+        assert!(html.contains("<th>&lt;col&gt;</th>"));
+        assert!(html.contains("&lt;td&gt;&amp;"));
+        assert!(!html.contains("<col>") && !html.contains("<td><td>"));
+    }
+
+    #[test]
+    fn flattens_nested_json() {
+        let v = json!({
+            "vehicle": {"mass": 13600.0, "wheels": {"count": 6, "k": [1.5e5, 2.25e5]}},
+            "speed": 8.333333,
+            "name": "BMP-1",
+            "tiny": 0.000012345,
+            "seed": 1234567,
+            "runs": [{"v": 1.0}, "x"],
+            "empty": {}
+        });
+        let mut rows = Vec::new();
+        flatten_json("", &v, &mut rows);
+        let get = |k: &str| rows.iter().find(|r| r.0 == k).map(|r| r.1.as_str());
+        assert_eq!(get("vehicle.mass"), Some("13600"));
+        assert_eq!(get("vehicle.wheels.count"), Some("6"));
+        assert_eq!(get("vehicle.wheels.k"), Some("150000, 225000"));
+        assert_eq!(get("speed"), Some("8.333"));
+        assert_eq!(get("name"), Some("BMP-1"));
+        assert_eq!(get("tiny"), Some("1.234e-5"));
+        assert_eq!(get("seed"), Some("1234567"));
+        assert_eq!(get("runs[0].v"), Some("1"));
+        assert_eq!(get("runs[1]"), Some("x"));
+        assert_eq!(get("empty"), Some("{}"));
+        assert_eq!(get("vehicle"), None);
+    }
+
+    #[test]
+    fn four_significant_digits() {
+        assert_eq!(sig4(2.71234), "2.712");
+        assert_eq!(sig4(0.5), "0.5");
+        assert_eq!(sig4(-1234.56), "-1235");
+        assert_eq!(sig4(9999.7), "10000");
+        assert_eq!(sig4(123456.0), "123500");
+        assert_eq!(sig4(1234567.0), "1.235e6");
+        assert_eq!(sig4(0.00012345), "0.0001234");
+        assert_eq!(sig4(-2.5e-7), "-2.5e-7");
+        assert_eq!(sig4(0.001234), "0.001234");
+        assert_eq!(sig4(2.0), "2");
+    }
+
+    #[test]
+    fn figure_is_inlined_and_checked() {
+        let dir = std::env::temp_dir().join(format!("trackride-report-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let svg = dir.join("f.svg");
+        std::fs::write(
+            &svg,
+            "<?xml version=\"1.0\"?>\n<svg viewBox=\"0 0 1 1\"><text>hi</text></svg>\n",
+        )
+        .unwrap();
+        let mut r = Report::new("r");
+        r.figure(&svg, "a & b").unwrap();
+        let out = dir.join("r.html");
+        r.write(&out).unwrap();
+        let html = std::fs::read_to_string(&out).unwrap();
+        assert!(html.contains("<svg viewBox=\"0 0 1 1\"><text>hi</text></svg>"));
+        assert!(!html.contains("<?xml"));
+        assert!(html.contains("Figure 1: a &amp; b"));
+
+        let err = r.figure(&dir.join("missing.svg"), "m").unwrap_err();
+        assert!(format!("{err:#}").contains("missing.svg"));
+        std::fs::write(&svg, "<svg><script>alert(1)</script></svg>").unwrap();
+        assert!(r.figure(&svg, "s").is_err());
+    }
+}

@@ -1,0 +1,359 @@
+//! `trackride simulate`: one run, streamed to `timeseries.csv`, with summary,
+//! plots and an HTML report.
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::{json, Value};
+use trackride::{Method, RoadSpec, RunConfig, RunSummary, Sample, Simulation, SolverSettings, Vehicle};
+
+use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
+use crate::output::Staging;
+use crate::plot::{write_chart, write_panels, Panel, Series};
+use crate::report::Report;
+use crate::units::{parse_duration, parse_positive, parse_speed};
+use crate::{OutArgs, SolverName, VehicleArgs};
+
+/// Arguments of `trackride simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    vehicle: VehicleArgs,
+    /// Road spec KIND[:key=value,...]: flat, sine, random, iso8608, step, ramp, bump, file:PATH.csv.
+    #[arg(long, default_value = "random")]
+    road: String,
+    /// Forward speed with unit, e.g. 20km/h or 5.5m/s.
+    #[arg(long, default_value = "20km/h", value_parser = parse_speed)]
+    speed: f64,
+    /// Simulated time, e.g. 30s.
+    #[arg(long, default_value = "30s", value_parser = parse_duration)]
+    duration: f64,
+    /// Output sample interval [s].
+    #[arg(long, default_value = "0.01", value_parser = parse_duration)]
+    dt_out: f64,
+    /// Integrator.
+    #[arg(long, value_enum, default_value_t = SolverName::Dopri5)]
+    solver: SolverName,
+    /// Relative tolerance (dopri5).
+    #[arg(long, default_value = "1e-6", value_parser = parse_positive)]
+    rtol: f64,
+    /// Absolute tolerance (dopri5) [m, rad, m/s, rad/s].
+    #[arg(long, default_value = "1e-8", value_parser = parse_positive)]
+    atol: f64,
+    /// Step size for rk4 [s].
+    #[arg(long, default_value = "0.0005", value_parser = parse_duration)]
+    dt: f64,
+    /// Skip the SVG plots and the HTML report (time series and summary only).
+    #[arg(long)]
+    no_plots: bool,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+/// Every `keep`-th sample of the plotted signals, so plots stay light for long runs.
+struct PlotData {
+    keep: u64,
+    count: u64,
+    t: Vec<f64>,
+    z_hull_mm: Vec<f64>,
+    pitch_mrad: Vec<f64>,
+    acc_seat: Vec<f64>,
+    road_mm: Vec<Vec<f64>>,
+    defl_mm: Vec<Vec<f64>>,
+}
+
+impl PlotData {
+    fn new(samples: u64, wheels: usize) -> Self {
+        PlotData {
+            keep: samples.div_ceil(20_000).max(1),
+            count: 0,
+            t: Vec::new(),
+            z_hull_mm: Vec::new(),
+            pitch_mrad: Vec::new(),
+            acc_seat: Vec::new(),
+            road_mm: vec![Vec::new(); wheels],
+            defl_mm: vec![Vec::new(); wheels],
+        }
+    }
+
+    fn push(&mut self, s: &Sample) {
+        self.count += 1;
+        if (self.count - 1) % self.keep != 0 {
+            return;
+        }
+        self.t.push(s.t);
+        self.z_hull_mm.push(s.z_hull * 1e3);
+        self.pitch_mrad.push(s.pitch * 1e3);
+        self.acc_seat.push(s.acc_seat);
+        for (i, w) in s.wheels.iter().enumerate() {
+            self.road_mm[i].push(w.road * 1e3);
+            self.defl_mm[i].push(w.susp_defl * 1e3);
+        }
+    }
+}
+
+pub fn run(a: &SimulateArgs) -> Result<()> {
+    let vehicle = load_vehicle(&a.vehicle)?;
+    let spec = parse_road(&a.road)?;
+    let solver = match a.solver {
+        SolverName::Dopri5 => SolverSettings::dopri5(a.rtol, a.atol),
+        SolverName::Rk4 => SolverSettings::rk4(a.dt),
+    };
+    let config = RunConfig {
+        speed: a.speed,
+        duration: a.duration,
+        dt_out: a.dt_out,
+        solver,
+    };
+    config
+        .validate()
+        .map_err(|e| input_error(format!("command line: {e}")))?;
+    let road = road_profile(&spec, config.road_length())?;
+    let sim = Simulation::new(&vehicle, &road, config).map_err(|e| match e.is_input_error() {
+        true => input_error(format!("{}: {e}", a.vehicle.vehicle)),
+        false => anyhow::Error::new(e),
+    })?;
+
+    let staging = Staging::new(&a.out.out)?;
+    let columns = Sample::column_names(vehicle.wheel_count());
+    let csv_path = staging.path("timeseries.csv");
+    let file = File::create(&csv_path).with_context(|| format!("cannot create {}", csv_path.display()))?;
+    let mut csv = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
+    csv.write_record(&columns)?;
+
+    let samples = (config.duration / config.dt_out + 1e-9).floor() as u64 + 1;
+    let bar = progress_bar(samples, config.duration);
+    let mut plot = PlotData::new(samples, vehicle.wheel_count());
+    let mut row = Vec::with_capacity(columns.len());
+    let mut text_row: Vec<String> = Vec::with_capacity(columns.len());
+    let mut write_error: Option<csv::Error> = None;
+    let bar_every = (samples / 200).max(1);
+    let mut done = 0u64;
+    let summary = sim.run(|s| {
+        s.values_into(&mut row);
+        text_row.clear();
+        text_row.extend(row.iter().map(|v| format!("{v:.9e}")));
+        if write_error.is_none() {
+            if let Err(e) = csv.write_record(&text_row) {
+                write_error = Some(e);
+            }
+        }
+        plot.push(s);
+        done += 1;
+        if done % bar_every == 0 {
+            bar.set_position(done);
+        }
+    });
+    bar.finish_and_clear();
+    let summary = summary?;
+    if let Some(e) = write_error {
+        return Err(anyhow::Error::new(e).context("cannot write timeseries.csv"));
+    }
+    csv.into_inner()
+        .map_err(|e| anyhow::anyhow!("cannot write timeseries.csv: {e}"))?
+        .flush()?;
+
+    let json = summary_json(&vehicle, &a.vehicle.vehicle, &a.vehicle.set, &spec, &config, &sim, &summary);
+    write_json(&staging.path("summary.json"), &json)?;
+    if !a.no_plots {
+        write_plots(&staging, &plot, &vehicle)?;
+        write_report(&staging, &json, &vehicle, &spec, &config)?;
+    }
+    let out = staging.commit()?;
+    if a.out.json {
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print_human(&vehicle, &spec, &config, &sim, &summary, &out);
+    }
+    Ok(())
+}
+
+fn progress_bar(samples: u64, duration: f64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() || duration < 60.0 {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(samples), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("simulating {bar:40} {percent:>3}%  eta {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn solver_json(config: &RunConfig) -> Value {
+    match config.solver.method {
+        Method::Dopri5 { rtol, atol } => json!({"method": "dopri5", "rtol": rtol, "atol": atol}),
+        Method::Rk4 { dt } => json!({"method": "rk4", "dt": dt}),
+    }
+}
+
+fn summary_json(
+    vehicle: &Vehicle,
+    vehicle_arg: &str,
+    overrides: &[String],
+    spec: &RoadSpec,
+    config: &RunConfig,
+    sim: &Simulation,
+    s: &RunSummary,
+) -> Value {
+    let eq = sim.equilibrium();
+    let seed = match spec {
+        RoadSpec::Random { seed, .. } | RoadSpec::Iso8608 { seed, .. } => json!(seed),
+        _ => Value::Null,
+    };
+    let contact = serde_json::to_value(vehicle.road_wheels.contact).unwrap_or(Value::Null);
+    json!({
+        "vehicle": vehicle.name,
+        "vehicle_source": vehicle_arg,
+        "overrides": overrides,
+        "road": spec.to_string(),
+        "seed": seed,
+        "contact": contact,
+        "speed_m_s": config.speed,
+        "speed_kmh": config.speed * 3.6,
+        "duration_s": config.duration,
+        "dt_out_s": config.dt_out,
+        "solver": solver_json(config),
+        "static": {
+            "z_hull": eq.z_hull,
+            "pitch": eq.pitch,
+            "susp_defl": eq.susp_defl,
+            "tire_force": eq.tire_force,
+        },
+        "samples": s.samples,
+        "z_hull": s.z_hull,
+        "pitch": s.pitch,
+        "acc_seat": s.acc_seat,
+        "mean_lift_off_fraction": s.mean_lift_off_fraction,
+        "wheels": s.wheels,
+        "solver_stats": s.solver,
+    })
+}
+
+fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()> {
+    write_panels(
+        &staging.path("hull_response.svg"),
+        &format!("{}: hull response", vehicle.name),
+        "time [s]",
+        &[
+            Panel {
+                title: "(a) angular displacement (pitch, nose-up +)".into(),
+                y_label: "pitch [mrad]".into(),
+                series: vec![Series::line("pitch", &p.t, &p.pitch_mrad)],
+            },
+            Panel {
+                title: "(b) vertical displacement (bounce, up +)".into(),
+                y_label: "z hull [mm]".into(),
+                series: vec![Series::line("z_hull", &p.t, &p.z_hull_mm)],
+            },
+        ],
+    )?;
+    write_chart(
+        &staging.path("seat_acceleration.svg"),
+        &format!("{}: seat vertical acceleration", vehicle.name),
+        "time [s]",
+        "acceleration [m/s²]",
+        &[Series::line("acc_seat", &p.t, &p.acc_seat)],
+    )?;
+    let labels: Vec<String> = (1..=vehicle.wheel_count()).map(|i| format!("wheel {i}")).collect();
+    let road: Vec<Series> = p
+        .road_mm
+        .iter()
+        .zip(&labels)
+        .map(|(y, l)| Series::line(l.as_str(), &p.t, y))
+        .collect();
+    write_chart(
+        &staging.path("road.svg"),
+        "road input under each wheel",
+        "time [s]",
+        "road height [mm]",
+        &road,
+    )?;
+    let defl: Vec<Series> = p
+        .defl_mm
+        .iter()
+        .zip(&labels)
+        .map(|(y, l)| Series::line(l.as_str(), &p.t, y))
+        .collect();
+    write_chart(
+        &staging.path("suspension_deflection.svg"),
+        "suspension deflection from static (compression +)",
+        "time [s]",
+        "deflection [mm]",
+        &defl,
+    )?;
+    Ok(())
+}
+
+fn write_report(staging: &Staging, json: &Value, vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig) -> Result<()> {
+    let mut r = Report::new(&format!("trackride: {} on {}", vehicle.name, spec));
+    r.paragraph(&format!(
+        "{} at {:.1} km/h for {} s on `{}`; displacements are measured from the static equilibrium.",
+        vehicle.name,
+        config.speed * 3.6,
+        config.duration,
+        spec
+    ));
+    r.figure(&staging.path("hull_response.svg"), "Hull pitch and bounce versus time")?;
+    r.figure(&staging.path("seat_acceleration.svg"), "Seat vertical acceleration")?;
+    r.figure(&staging.path("road.svg"), "Road input under the wheels (after the contact filter)")?;
+    r.figure(&staging.path("suspension_deflection.svg"), "Suspension deflection of each station")?;
+    r.json_table("Summary", json);
+    r.write(&staging.path("report.html"))
+}
+
+fn print_human(vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig, sim: &Simulation, s: &RunSummary, out: &std::path::Path) {
+    let eq = sim.equilibrium();
+    println!(
+        "{} on {} at {:.1} km/h for {} s ({} samples)",
+        vehicle.name,
+        spec,
+        config.speed * 3.6,
+        config.duration,
+        s.samples
+    );
+    println!(
+        "static: hull sinkage {:.1} mm, pitch {:.2} mrad, wheel loads {} N",
+        -eq.z_hull * 1e3,
+        eq.pitch * 1e3,
+        eq.tire_force.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(" ")
+    );
+    println!(
+        "bounce  rms {:7.2} mm   peak {:7.2} mm",
+        s.z_hull.rms * 1e3,
+        s.z_hull.peak * 1e3
+    );
+    println!(
+        "pitch   rms {:7.2} mrad peak {:7.2} mrad",
+        s.pitch.rms * 1e3,
+        s.pitch.peak * 1e3
+    );
+    println!(
+        "seat    rms {:7.3} m/s² peak {:7.3} m/s²",
+        s.acc_seat.rms, s.acc_seat.peak
+    );
+    println!("wheel  travel[mm]  bump-stop  rebound-stop  lift-off");
+    for (i, w) in s.wheels.iter().enumerate() {
+        println!(
+            "{:>5}  {:10.1}  {:8.1}%  {:11.1}%  {:7.1}%",
+            i + 1,
+            w.peak_travel * 1e3,
+            w.bump_stop_fraction * 100.0,
+            w.rebound_stop_fraction * 100.0,
+            w.lift_off_fraction * 100.0
+        );
+    }
+    if s.mean_lift_off_fraction > 0.2 {
+        println!(
+            "note: tyres are off the ground {:.0}% of the time; point contact follows roughness shorter than the wheel (try --set road_wheels.contact=envelope)",
+            s.mean_lift_off_fraction * 100.0
+        );
+    }
+    println!(
+        "solver: {} steps ({} rejected), {} rhs evaluations",
+        s.solver.accepted_steps, s.solver.rejected_steps, s.solver.rhs_evaluations
+    );
+    println!("wrote {}/ (timeseries.csv, summary.json, *.svg, report.html)", out.display());
+}

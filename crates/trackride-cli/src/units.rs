@@ -1,0 +1,109 @@
+//! Quantities as people write them on a command line: `20km/h`, `5.5m/s`, `30s`,
+//! `50mm`. A bare speed is refused because km/h and m/s differ by 3.6×.
+
+fn split_number(text: &str) -> Result<(f64, String), String> {
+    let t = text.trim();
+    let end = t
+        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))
+        .unwrap_or(t.len());
+    // "1e" followed by a unit letter would be mis-split; back off an exponent marker without digits.
+    let (mut num, mut unit) = t.split_at(end);
+    if num.ends_with(['e', 'E']) {
+        num = &t[..end - 1];
+        unit = &t[end - 1..];
+    }
+    let value: f64 = num
+        .parse()
+        .map_err(|_| format!("`{text}` does not start with a number"))?;
+    if !value.is_finite() {
+        return Err(format!("`{text}` is not finite"));
+    }
+    Ok((value, unit.trim().to_ascii_lowercase()))
+}
+
+/// Speed in m/s from `20km/h`, `20kph`, `5.5m/s`.
+pub fn parse_speed(text: &str) -> Result<f64, String> {
+    let (v, unit) = split_number(text)?;
+    let ms = match unit.as_str() {
+        "km/h" | "kmh" | "kph" => v / 3.6,
+        "m/s" => v,
+        "" => return Err(format!("a bare speed is ambiguous: write {v}km/h or {v}m/s")),
+        other => return Err(format!("unknown speed unit `{other}`: use km/h or m/s, e.g. 20km/h")),
+    };
+    if ms > 0.0 {
+        Ok(ms)
+    } else {
+        Err(format!("`{text}`: the speed must be > 0"))
+    }
+}
+
+/// Duration in s from `30s`, `500ms`, `2min` or a bare number of seconds.
+pub fn parse_duration(text: &str) -> Result<f64, String> {
+    let (v, unit) = split_number(text)?;
+    let s = match unit.as_str() {
+        "" | "s" => v,
+        "ms" => v * 1e-3,
+        "min" => v * 60.0,
+        "h" => v * 3600.0,
+        other => return Err(format!("unknown time unit `{other}`: use s, ms, min or h, e.g. 30s")),
+    };
+    if s > 0.0 {
+        Ok(s)
+    } else {
+        Err(format!("`{text}`: the time must be > 0"))
+    }
+}
+
+/// Length in m from `50mm`, `5cm`, `0.05m` or a bare number of metres.
+pub fn parse_length(text: &str) -> Result<f64, String> {
+    let (v, unit) = split_number(text)?;
+    let m = match unit.as_str() {
+        "" | "m" => v,
+        "mm" => v * 1e-3,
+        "cm" => v * 1e-2,
+        "km" => v * 1e3,
+        other => return Err(format!("unknown length unit `{other}`: use m, cm or mm, e.g. 50mm")),
+    };
+    if m > 0.0 {
+        Ok(m)
+    } else {
+        Err(format!("`{text}`: the length must be > 0"))
+    }
+}
+
+/// A positive finite number (tolerances, step sizes).
+pub fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{text}`: expected a finite number > 0")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speeds() {
+        assert!((parse_speed("20km/h").unwrap() - 20.0 / 3.6).abs() < 1e-12);
+        assert_eq!(parse_speed("5.5m/s").unwrap(), 5.5);
+        assert_eq!(parse_speed("36 kph").unwrap(), 10.0);
+        assert!(parse_speed("20").unwrap_err().contains("20km/h"));
+        assert!(parse_speed("-3m/s").is_err());
+        assert!(parse_speed("fast").is_err());
+        assert!(parse_speed("3 furlongs").is_err());
+    }
+
+    #[test]
+    fn durations_and_lengths() {
+        assert_eq!(parse_duration("30s").unwrap(), 30.0);
+        assert_eq!(parse_duration("30").unwrap(), 30.0);
+        assert_eq!(parse_duration("2min").unwrap(), 120.0);
+        assert!((parse_duration("500ms").unwrap() - 0.5).abs() < 1e-12);
+        assert!((parse_length("50mm").unwrap() - 0.05).abs() < 1e-12);
+        assert_eq!(parse_length("0.05").unwrap(), 0.05);
+        assert!((parse_length("1e-2m").unwrap() - 0.01).abs() < 1e-15);
+        assert!(parse_length("0").is_err());
+        assert!(parse_duration("nan").is_err());
+    }
+}

@@ -1,0 +1,194 @@
+//! Bad vehicle files and bad flags: exit status 2, one clear line naming the key,
+//! no panic, and no output directory (nor temporary directory) left behind.
+
+use std::path::Path;
+
+use crate::{scratch, stderr, trackride};
+
+const BMP1: &str = include_str!("../../../vehicles/bmp1.toml");
+
+/// A copy of the BMP-1 file with one textual edit, written into `dir`.
+fn edited(dir: &Path, from: &str, to: &str) -> String {
+    let text = BMP1.replacen(from, to, 1);
+    assert_ne!(text, BMP1, "edit `{from}` did not apply");
+    std::fs::write(dir.join("bad.toml"), text).unwrap();
+    "bad.toml".into()
+}
+
+fn refused(name: &str, args: &[&str], needles: &[&str], setup: impl FnOnce(&Path) -> Vec<String>) {
+    let dir = scratch(&format!("bad-{name}"));
+    let mut all: Vec<String> = setup(&dir);
+    all.extend(args.iter().map(|s| s.to_string()));
+    all.extend(["--out".into(), "out".into()]);
+    let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+    let o = trackride(&dir, &refs);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{name}: expected exit 2, got {:?}; stderr: {err}", o.status.code());
+    assert!(!err.contains("panicked"), "{name}: panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{name}: message should name `{n}`: {err}");
+    }
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    // clap's usage errors add a usage line and a help hint; ours are one line.
+    if err.starts_with("error: ") && !err.contains("Usage:") {
+        assert_eq!(lines.len(), 1, "{name}: one line expected: {err}");
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "bad.toml" && n != "bad.csv")
+        .collect();
+    assert!(left.is_empty(), "{name}: left behind {left:?}");
+}
+
+fn none(_: &Path) -> Vec<String> {
+    Vec::new()
+}
+
+#[test]
+fn bare_speed_is_refused_with_a_hint() {
+    refused("bare-speed", &["simulate", "--speed", "20"], &["--speed", "20km/h"], none);
+}
+
+#[test]
+fn negative_speed() {
+    refused("neg-speed", &["simulate", "--speed", "-5km/h"], &["--speed", "> 0"], none);
+}
+
+#[test]
+fn zero_duration() {
+    refused("zero-duration", &["simulate", "--duration", "0s"], &["--duration"], none);
+}
+
+#[test]
+fn output_interval_longer_than_run() {
+    refused("dt-out", &["simulate", "--duration", "1s", "--dt-out", "5"], &["dt-out"], none);
+}
+
+#[test]
+fn zero_tolerance() {
+    refused("rtol", &["simulate", "--rtol", "0"], &["--rtol"], none);
+}
+
+#[test]
+fn unknown_solver() {
+    refused("solver", &["simulate", "--solver", "euler"], &["--solver", "euler"], none);
+}
+
+#[test]
+fn unknown_road_kind() {
+    refused("road-kind", &["simulate", "--road", "wobbly"], &["road", "wobbly", "sine"], none);
+}
+
+#[test]
+fn misspelt_road_key_suggests() {
+    refused("road-key", &["simulate", "--road", "sine:amplitud=0.1"], &["amplitud", "amplitude"], none);
+}
+
+#[test]
+fn negative_roughness() {
+    refused("road-rho", &["simulate", "--road", "random:rho=-1"], &["rho", "-1"], none);
+}
+
+#[test]
+fn unknown_iso_class() {
+    refused("road-class", &["simulate", "--road", "iso8608:class=Z"], &["class", "Z"], none);
+}
+
+#[test]
+fn missing_road_file() {
+    refused("road-file", &["simulate", "--road", "file:nowhere.csv"], &["nowhere.csv"], none);
+}
+
+#[test]
+fn road_file_with_nan() {
+    refused("road-nan", &["simulate", "--road", "file:bad.csv"], &["bad.csv", "line 3", "z"], |d| {
+        std::fs::write(d.join("bad.csv"), "x,z\n0,0\n1,nan\n2,0\n").unwrap();
+        Vec::new()
+    });
+}
+
+#[test]
+fn road_file_without_z_column() {
+    refused("road-col", &["simulate", "--road", "file:bad.csv"], &["bad.csv", "`z`"], |d| {
+        std::fs::write(d.join("bad.csv"), "x,height\n0,0\n1,0\n").unwrap();
+        Vec::new()
+    });
+}
+
+#[test]
+fn misspelt_set_key_suggests() {
+    refused("set-key", &["simulate", "--set", "hull.mas=6000"], &["hull.mas", "hull.mass"], none);
+}
+
+#[test]
+fn negative_mass_via_set() {
+    refused("set-mass", &["simulate", "--set", "hull.mass=-5"], &["hull.mass", "-5"], none);
+}
+
+#[test]
+fn assembly_angle_out_of_domain() {
+    refused("angle", &["suspension", "--set", "torsion_bar.assembly_angle=95"], &["torsion_bar.assembly_angle", "95"], none);
+}
+
+#[test]
+fn damper_on_missing_wheel() {
+    refused("damper-wheel", &["simulate", "--set", "shock_absorber.wheels=[1,9]"], &["shock_absorber.wheels[2]", "9"], none);
+}
+
+#[test]
+fn unknown_contact_model() {
+    refused("contact", &["simulate", "--set", "road_wheels.contact=disc"], &["road_wheels.contact", "envelope"], none);
+}
+
+#[test]
+fn missing_vehicle_file() {
+    refused("no-file", &["simulate", "--vehicle", "nowhere.toml"], &["nowhere.toml"], none);
+}
+
+#[test]
+fn toml_syntax_error_names_the_line() {
+    refused("syntax", &["simulate"], &["bad.toml", "line"], |d| {
+        vec!["--vehicle".into(), edited(d, "mass = 5500.0", "mass = = 5500.0")]
+    });
+}
+
+#[test]
+fn unknown_section_in_file() {
+    refused("section", &["simulate"], &["bad.toml", "[hul]", "hull"], |d| {
+        vec!["--vehicle".into(), edited(d, "[hull]", "[hul]")]
+    });
+}
+
+#[test]
+fn wheels_not_front_to_rear() {
+    refused("order", &["simulate"], &["bad.toml", "road_wheels.x[2]"], |d| {
+        vec!["--vehicle".into(), edited(d, "x = [1.60, 0.90", "x = [0.80, 0.90")]
+    });
+}
+
+#[test]
+fn damper_table_lengths_differ() {
+    refused("table", &["simulate"], &["bad.toml", "shock_absorber.force"], |d| {
+        vec!["--vehicle".into(), edited(d, "5800.0, 7000.0]", "5800.0]")]
+    });
+}
+
+#[test]
+fn text_where_a_number_belongs() {
+    refused("type", &["simulate"], &["bad.toml", "road_wheels.tire_stiffness"], |d| {
+        vec!["--vehicle".into(), edited(d, "tire_stiffness = 1.5e6", "tire_stiffness = \"stiff\"")]
+    });
+}
+
+#[test]
+fn missing_required_key() {
+    refused("missing", &["simulate"], &["bad.toml", "torsion_bar.diameter"], |d| {
+        vec!["--vehicle".into(), edited(d, "diameter = 0.038", "# no diameter")]
+    });
+}
+
+#[test]
+fn bad_road_length_for_road_command() {
+    refused("road-length", &["road", "--length", "-3"], &["--length"], none);
+}

@@ -1,0 +1,41 @@
+//! trackride: ride dynamics of tracked vehicles.
+//!
+//! A half-vehicle model (hull bounce and pitch plus n road wheels) with nonlinear
+//! torsion-bar springs and stops, hydraulic shock absorbers, rubber tyres that can
+//! lift off, and sinusoidal, random (Ornstein–Uhlenbeck, ISO 8608) and obstacle
+//! roads. Physics and numerics only: no files, terminals or plotting, so that any
+//! front end can reuse it.
+//!
+//! Sign conventions: positions up positive, pitch nose-up positive, suspension
+//! deflection compression positive, damper velocity and force rebound positive.
+//!
+//! ```
+//! use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
+//! let vehicle = Vehicle::bmp1();
+//! let config = RunConfig { duration: 2.0, ..RunConfig::default() };
+//! let spec: RoadSpec = "sine:amplitude=0.05,wavelength=6".parse().unwrap();
+//! let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+//! let sim = Simulation::new(&vehicle, &road, config).unwrap();
+//! let summary = sim.run(|_sample| {}).unwrap();
+//! assert_eq!(summary.samples, 201);
+//! assert!(summary.z_hull.peak > 0.0);
+//! ```
+#![warn(missing_docs)]
+
+pub mod damper;
+pub mod error;
+pub mod model;
+pub mod road;
+pub mod simulation;
+pub mod solver;
+pub mod suspension;
+pub mod vehicle;
+
+pub use damper::Damper;
+pub use error::{Error, Result};
+pub use model::{HalfVehicleModel, StateLayout, StaticEquilibrium, GRAVITY};
+pub use road::{IsoClass, RoadProfile, RoadSpec};
+pub use simulation::{RunConfig, RunSummary, Sample, Simulation, WheelSample};
+pub use solver::{Method, SolverSettings, SolverStats};
+pub use suspension::{Spring, TorsionBar};
+pub use vehicle::{Contact, Vehicle};

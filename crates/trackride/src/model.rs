@@ -1,0 +1,451 @@
+//! The half-vehicle model of DESIGN §1: state layout, right-hand side, static
+//! equilibrium and mechanical energy.
+//!
+//! State vector `[z_b, phi, z_w[1..n], z_b', phi', z_w'[1..n]]`, positions measured
+//! from the free state (springs unloaded, tyres just touching flat ground), up
+//! positive, pitch nose-up positive.
+
+use crate::damper::Damper;
+use crate::error::{Error, Result};
+use crate::road::RoadProfile;
+use crate::solver::OdeSystem;
+use crate::suspension::Spring;
+use crate::vehicle::Vehicle;
+
+/// Gravitational acceleration [m/s²].
+pub const GRAVITY: f64 = 9.81;
+
+/// Where each quantity sits in the state vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateLayout {
+    /// Number of road wheels n.
+    pub wheels: usize,
+}
+
+impl StateLayout {
+    /// Index of the hull vertical position z_b [m].
+    pub const HULL: usize = 0;
+    /// Index of the pitch angle phi [rad].
+    pub const PITCH: usize = 1;
+    /// Number of position coordinates (n + 2).
+    pub fn positions(&self) -> usize {
+        self.wheels + 2
+    }
+    /// Total state dimension 2·(n + 2).
+    pub fn dim(&self) -> usize {
+        2 * self.positions()
+    }
+    /// Index of wheel i's position (0-based i).
+    pub fn wheel(&self, i: usize) -> usize {
+        2 + i
+    }
+    /// Index of the velocity of position coordinate j.
+    pub fn velocity(&self, j: usize) -> usize {
+        self.positions() + j
+    }
+    /// Name of state j, for messages (wheels 1-based as in the output columns).
+    pub fn name(&self, j: usize) -> String {
+        let p = self.positions();
+        let (base, prefix) = if j < p { (j, "") } else { (j - p, "v") };
+        match base {
+            0 => format!("{prefix}z_hull"),
+            1 => format!("{prefix}pitch"),
+            w => format!("{prefix}z_wheel_{}", w - 1),
+        }
+    }
+}
+
+/// Forces and inputs at one wheel station at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StationState {
+    /// Road input under the wheel after the contact filter [m].
+    pub road: f64,
+    /// Suspension deflection from the free state, compression positive [m].
+    pub deflection: f64,
+    /// Spring force, compression positive [N].
+    pub spring_force: f64,
+    /// Damper force, rebound positive [N] (0 without a damper).
+    pub damper_force: f64,
+    /// Tyre force, compression positive, ≥ 0 [N].
+    pub tire_force: f64,
+}
+
+/// The static equilibrium on flat ground, measured from the free state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticEquilibrium {
+    /// Hull CG height [m] (negative: sinkage).
+    pub z_hull: f64,
+    /// Pitch [rad], nose-up positive.
+    pub pitch: f64,
+    /// Wheel heights [m].
+    pub z_wheel: Vec<f64>,
+    /// Suspension deflections, compression positive [m].
+    pub susp_defl: Vec<f64>,
+    /// Tyre (wheel) loads [N].
+    pub tire_force: Vec<f64>,
+    /// Newton iterations used.
+    pub iterations: usize,
+}
+
+/// The half-vehicle model ready to integrate at a given speed over a given road.
+#[derive(Debug, Clone)]
+pub struct HalfVehicleModel {
+    /// State layout.
+    pub layout: StateLayout,
+    hull_mass: f64,
+    pitch_inertia: f64,
+    seat_x: f64,
+    x: Vec<f64>,
+    /// Wheel offsets on the ground behind the front wheel, x[i] − x[0] (≤ 0) [m].
+    ground_offset: Vec<f64>,
+    wheel_mass: f64,
+    tire_stiffness: f64,
+    spring: Spring,
+    damper: Damper,
+    has_damper: Vec<bool>,
+    ratio: f64,
+    /// Road input seen by the wheels (already contact-filtered).
+    input: RoadProfile,
+    speed: f64,
+}
+
+impl HalfVehicleModel {
+    /// Builds the model. `input` must already include the contact filter
+    /// (see [`crate::simulation`]); `speed` is the forward speed [m/s].
+    pub fn new(vehicle: &Vehicle, input: RoadProfile, speed: f64) -> Result<Self> {
+        vehicle.validate()?;
+        let x = vehicle.road_wheels.x.clone();
+        let n = x.len();
+        let mut has_damper = vec![false; n];
+        for &w in &vehicle.shock_absorber.wheels {
+            has_damper[(w - 1) as usize] = true;
+        }
+        Ok(HalfVehicleModel {
+            layout: StateLayout { wheels: n },
+            hull_mass: vehicle.hull.mass,
+            pitch_inertia: vehicle.hull.pitch_inertia,
+            seat_x: vehicle.hull.seat_x,
+            ground_offset: x.iter().map(|xi| xi - x[0]).collect(),
+            x,
+            wheel_mass: vehicle.road_wheels.mass,
+            tire_stiffness: vehicle.road_wheels.tire_stiffness,
+            spring: Spring::try_from_spec(&vehicle.torsion_bar)?,
+            damper: Damper::try_from_spec(&vehicle.shock_absorber)?,
+            has_damper,
+            ratio: vehicle.shock_absorber.ratio,
+            input,
+            speed,
+        })
+    }
+
+    /// Forward speed [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+    /// Wheel positions forward of the CG [m].
+    pub fn wheel_x(&self) -> &[f64] {
+        &self.x
+    }
+    /// Seat position forward of the CG [m].
+    pub fn seat_x(&self) -> f64 {
+        self.seat_x
+    }
+    /// The station spring.
+    pub fn spring(&self) -> &Spring {
+        &self.spring
+    }
+    /// Ground coordinate of wheel i at time t [m]; the front wheel is at 0 at t = 0.
+    #[inline]
+    pub fn ground_position(&self, i: usize, t: f64) -> f64 {
+        self.speed * t + self.ground_offset[i]
+    }
+    /// Road input (after contact filter) at ground coordinate X [m].
+    pub fn input(&self) -> &RoadProfile {
+        &self.input
+    }
+
+    /// Evaluates the equations of motion, reporting each station's forces to `station`.
+    /// One implementation serves the integrator (no-op callback, inlined away) and the output.
+    #[inline(always)]
+    fn evaluate<F: FnMut(usize, &StationState)>(&self, t: f64, y: &[f64], dydt: &mut [f64], mut station: F) {
+        let n = self.layout.wheels;
+        let p = n + 2;
+        let (zb, phi, vb, vphi) = (y[0], y[1], y[p], y[p + 1]);
+        let mut sum_u = 0.0;
+        let mut sum_xu = 0.0;
+        for i in 0..n {
+            let xi = self.x[i];
+            let zw = y[2 + i];
+            let vw = y[p + 2 + i];
+            let delta = zw - zb - xi * phi;
+            let spring_force = self.spring.force(delta);
+            let mut u = spring_force;
+            let mut damper_force = 0.0;
+            if self.has_damper[i] {
+                let delta_rate = vw - vb - xi * vphi;
+                damper_force = self.damper.force(-self.ratio * delta_rate);
+                u -= self.ratio * damper_force;
+            }
+            let road = self.input.height(self.speed * t + self.ground_offset[i]);
+            let tire_force = self.tire_stiffness * (road - zw).max(0.0);
+            sum_u += u;
+            sum_xu += xi * u;
+            dydt[2 + i] = vw;
+            dydt[p + 2 + i] = (tire_force - u) / self.wheel_mass - GRAVITY;
+            station(
+                i,
+                &StationState {
+                    road,
+                    deflection: delta,
+                    spring_force,
+                    damper_force,
+                    tire_force,
+                },
+            );
+        }
+        dydt[0] = vb;
+        dydt[1] = vphi;
+        dydt[p] = sum_u / self.hull_mass - GRAVITY;
+        dydt[p + 1] = sum_xu / self.pitch_inertia;
+    }
+
+    /// Right-hand side plus the per-station forces (for output).
+    pub fn rhs_with_stations(&self, t: f64, y: &[f64], dydt: &mut [f64], stations: &mut [StationState]) {
+        self.evaluate(t, y, dydt, |i, s| stations[i] = *s);
+    }
+
+    /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²] from a state derivative.
+    pub fn seat_acceleration(&self, dydt: &[f64]) -> f64 {
+        let p = self.layout.positions();
+        dydt[p] + self.seat_x * dydt[p + 1]
+    }
+
+    /// Total mechanical energy [J]: kinetic + spring + tyre + gravitational (zero datum:
+    /// free state). Dampers only remove it, so on a flat road it never rises.
+    pub fn mechanical_energy(&self, t: f64, y: &[f64]) -> f64 {
+        let n = self.layout.wheels;
+        let p = n + 2;
+        let mut e = 0.5 * self.hull_mass * y[p] * y[p]
+            + 0.5 * self.pitch_inertia * y[p + 1] * y[p + 1]
+            + self.hull_mass * GRAVITY * y[0];
+        for i in 0..n {
+            let zw = y[2 + i];
+            let vw = y[p + 2 + i];
+            let delta = zw - y[0] - self.x[i] * y[1];
+            let pen = (self.input.height(self.ground_position(i, t)) - zw).max(0.0);
+            e += 0.5 * self.wheel_mass * vw * vw
+                + self.wheel_mass * GRAVITY * zw
+                + self.spring.potential_energy(delta)
+                + 0.5 * self.tire_stiffness * pen * pen;
+        }
+        e
+    }
+
+    /// Static equilibrium on flat ground by Newton's method on the nonlinear forces.
+    pub fn static_equilibrium(&self) -> Result<StaticEquilibrium> {
+        let n = self.layout.wheels;
+        let m = n + 2;
+        let kt = self.tire_stiffness;
+        let mg = self.hull_mass * GRAVITY;
+        let wg = self.wheel_mass * GRAVITY;
+        // Start from equal loads on all stations: the lever arms fix the rest.
+        let load = mg / n as f64;
+        let mut q = vec![0.0; m];
+        let k0 = self.spring.stiffness(1e-3).max(1.0);
+        for i in 0..n {
+            q[2 + i] = -(load + wg) / kt;
+        }
+        q[0] = q[2] - load / k0;
+        let residual = |q: &[f64], r: &mut [f64], jac: Option<&mut [f64]>| {
+            r.iter_mut().for_each(|v| *v = 0.0);
+            r[0] = -mg;
+            let mut jac = jac;
+            if let Some(j) = jac.as_deref_mut() {
+                j.iter_mut().for_each(|v| *v = 0.0);
+            }
+            for i in 0..n {
+                let xi = self.x[i];
+                let delta = q[2 + i] - q[0] - xi * q[1];
+                let fs = self.spring.force(delta);
+                let ks = self.spring.stiffness(delta);
+                let pen = -q[2 + i];
+                let ft = kt * pen.max(0.0);
+                let kti = if pen > 0.0 { kt } else { 0.0 };
+                r[0] += fs;
+                r[1] += xi * fs;
+                r[2 + i] = ft - fs - wg;
+                if let Some(j) = jac.as_deref_mut() {
+                    // d(delta)/d(z_b, phi, z_w) = (−1, −x, 1)
+                    let d = [(0, -1.0), (1, -xi), (2 + i, 1.0)];
+                    for &(col, dd) in &d {
+                        j[col] += ks * dd;
+                        j[m + col] += xi * ks * dd;
+                        j[(2 + i) * m + col] -= ks * dd;
+                    }
+                    j[(2 + i) * m + 2 + i] -= kti;
+                }
+            }
+        };
+        let scale = mg + n as f64 * wg;
+        let mut r = vec![0.0; m];
+        let mut jac = vec![0.0; m * m];
+        let mut trial = vec![0.0; m];
+        let mut r_trial = vec![0.0; m];
+        let norm = |r: &[f64]| r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let mut iterations = 0;
+        residual(&q, &mut r, Some(&mut jac));
+        while norm(&r) > 1e-12 * scale {
+            if iterations >= 100 {
+                return Err(Error::EquilibriumNotConverged {
+                    iterations,
+                    residual: norm(&r),
+                    hint: "check the spring rates against the vehicle's weight".into(),
+                });
+            }
+            iterations += 1;
+            let mut step: Vec<f64> = r.iter().map(|v| -v).collect();
+            if !solve_dense(&mut jac, &mut step, m) {
+                return Err(Error::EquilibriumNotConverged {
+                    iterations,
+                    residual: norm(&r),
+                    hint: "singular stiffness matrix (a wheel station carries no load path)".into(),
+                });
+            }
+            // Backtracking keeps Newton from overshooting across the stops' kinks.
+            let mut lambda = 1.0;
+            loop {
+                for j in 0..m {
+                    trial[j] = q[j] + lambda * step[j];
+                }
+                residual(&trial, &mut r_trial, None);
+                if norm(&r_trial) < norm(&r) || lambda < 1e-6 {
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            q.copy_from_slice(&trial);
+            residual(&q, &mut r, Some(&mut jac));
+        }
+        let susp_defl: Vec<f64> = (0..n).map(|i| q[2 + i] - q[0] - self.x[i] * q[1]).collect();
+        Ok(StaticEquilibrium {
+            z_hull: q[0],
+            pitch: q[1],
+            z_wheel: q[2..].to_vec(),
+            tire_force: (0..n).map(|i| kt * (-q[2 + i]).max(0.0)).collect(),
+            susp_defl,
+            iterations,
+        })
+    }
+
+    /// The state vector at rest in the given equilibrium.
+    pub fn rest_state(&self, eq: &StaticEquilibrium) -> Vec<f64> {
+        let mut y = vec![0.0; self.layout.dim()];
+        y[0] = eq.z_hull;
+        y[1] = eq.pitch;
+        y[2..2 + self.layout.wheels].copy_from_slice(&eq.z_wheel);
+        y
+    }
+}
+
+impl OdeSystem for HalfVehicleModel {
+    fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.evaluate(t, y, dydt, |_, _| {});
+    }
+    fn state_name(&self, i: usize) -> String {
+        self.layout.name(i)
+    }
+}
+
+/// Solves a·x = b in place (b becomes x) by Gaussian elimination with partial pivoting;
+/// `a` is row-major m×m. Returns false if singular. Hand-written: m ≤ 66 and this is the
+/// only dense solve, not worth a linear-algebra dependency's compile time.
+pub(crate) fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
+    for c in 0..m {
+        let piv = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()));
+        let Some(p) = piv else { return false };
+        if a[p * m + c].abs() < 1e-300 {
+            return false;
+        }
+        if p != c {
+            for k in 0..m {
+                a.swap(p * m + k, c * m + k);
+            }
+            b.swap(p, c);
+        }
+        for r in c + 1..m {
+            let f = a[r * m + c] / a[c * m + c];
+            if f != 0.0 {
+                for k in c..m {
+                    a[r * m + k] -= f * a[c * m + k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..m).rev() {
+        let mut s = b[c];
+        for k in c + 1..m {
+            s -= a[c * m + k] * b[k];
+        }
+        b[c] = s / a[c * m + c];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::{RoadProfile, RoadSpec};
+
+    fn bmp1_model() -> HalfVehicleModel {
+        let road = RoadProfile::from_spec(&RoadSpec::Flat, 100.0).unwrap();
+        HalfVehicleModel::new(&Vehicle::bmp1(), road, 20.0 / 3.6).unwrap()
+    }
+
+    #[test]
+    fn static_equilibrium_balances_forces_and_moments() {
+        let m = bmp1_model();
+        let eq = m.static_equilibrium().unwrap();
+        let y = m.rest_state(&eq);
+        let mut dy = vec![0.0; m.dim()];
+        m.rhs(0.0, &y, &mut dy);
+        let p = m.layout.positions();
+        // Relative to the accelerations gravity would cause: forces/g and moments/(g·J).
+        for (j, a) in dy[p..].iter().enumerate() {
+            assert!(a.abs() < 1e-9 * GRAVITY, "state {} acceleration {a}", m.layout.name(p + j));
+        }
+        let total: f64 = eq.tire_force.iter().sum();
+        let weight = (5500.0 + 6.0 * 120.0) * GRAVITY;
+        assert!(((total - weight) / weight).abs() < 1e-9);
+        let moment: f64 = eq.tire_force.iter().zip(m.wheel_x()).map(|(f, x)| f * x).sum::<f64>()
+            - 120.0 * GRAVITY * m.wheel_x().iter().sum::<f64>();
+        assert!(moment.abs() < 1e-9 * weight, "moment {moment}");
+        assert!(eq.z_hull < 0.0 && eq.susp_defl.iter().all(|d| *d > 0.0));
+    }
+
+    #[test]
+    fn state_names_follow_output_columns() {
+        let l = StateLayout { wheels: 6 };
+        assert_eq!(l.name(0), "z_hull");
+        assert_eq!(l.name(1), "pitch");
+        assert_eq!(l.name(2), "z_wheel_1");
+        assert_eq!(l.name(7), "z_wheel_6");
+        assert_eq!(l.name(8), "vz_hull");
+        assert_eq!(l.name(15), "vz_wheel_6");
+    }
+
+    #[test]
+    fn dense_solver_solves() {
+        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let mut b = vec![3.0, 3.0, 7.0];
+        assert!(solve_dense(&mut a, &mut b, 3));
+        let x = [2.0, 1.0, 1.0];
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,371 @@
+//! A ride simulation: the model started at rest in its static equilibrium, run over
+//! a road at constant speed, sampled at fixed output times, with running statistics.
+//!
+//! Output samples are streamed to an observer (nothing is stored per sample), so
+//! memory does not grow with simulated duration.
+
+use std::ops::ControlFlow;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
+use crate::road::RoadProfile;
+use crate::solver::{Integrator, OdeSystem, SolverSettings, SolverStats};
+use crate::vehicle::{Contact, Vehicle};
+
+/// Run parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunConfig {
+    /// Forward speed [m/s], > 0.
+    pub speed: f64,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Output sample interval [s].
+    pub dt_out: f64,
+    /// Integrator settings.
+    pub solver: SolverSettings,
+}
+
+impl Default for RunConfig {
+    /// The seed's random-road case: 20 km/h for 30 s, 100 Hz output, Dormand–Prince.
+    fn default() -> Self {
+        RunConfig {
+            speed: 20.0 / 3.6,
+            duration: 30.0,
+            dt_out: 0.01,
+            solver: SolverSettings::default(),
+        }
+    }
+}
+
+impl RunConfig {
+    /// Checks the run parameters.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 100.0) {
+            return Err(Error::invalid("speed", format!("{} m/s", self.speed), "a speed in (0, 360] km/h"));
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e6) {
+            return Err(Error::invalid("duration", format!("{} s", self.duration), "a duration in (0, 1e6] s"));
+        }
+        if !(self.dt_out.is_finite() && self.dt_out > 0.0 && self.dt_out <= self.duration) {
+            return Err(Error::invalid(
+                "dt-out",
+                format!("{} s", self.dt_out),
+                "an output interval > 0 and not longer than the duration",
+            ));
+        }
+        if self.duration / self.dt_out > 1e9 {
+            return Err(Error::invalid("dt-out", self.dt_out, "at most 1e9 output samples per run"));
+        }
+        self.solver.validate()
+    }
+
+    /// Road length a run needs ahead of the front wheel's start [m] (with margin).
+    pub fn road_length(&self) -> f64 {
+        self.speed * self.duration + 2.0
+    }
+}
+
+/// Per-wheel quantities of one output sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct WheelSample {
+    /// Road input under the wheel after the contact filter [m].
+    pub road: f64,
+    /// Wheel height from static equilibrium [m], up positive.
+    pub z_wheel: f64,
+    /// Suspension deflection from static equilibrium [m], compression positive.
+    pub susp_defl: f64,
+    /// Spring force [N], compression positive (includes the static load).
+    pub spring_force: f64,
+    /// Damper force [N], rebound positive (0 where no damper).
+    pub damper_force: f64,
+    /// Tyre force [N], compression positive (0 when lifted off).
+    pub tire_force: f64,
+}
+
+/// One output sample (DESIGN §3 columns). Displacements from static equilibrium.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time [s].
+    pub t: f64,
+    /// Distance travelled v·t [m].
+    pub x: f64,
+    /// Hull CG vertical displacement [m], up positive.
+    pub z_hull: f64,
+    /// Hull pitch [rad], nose-up positive.
+    pub pitch: f64,
+    /// Hull CG vertical velocity [m/s].
+    pub vz_hull: f64,
+    /// Pitch rate [rad/s].
+    pub vpitch: f64,
+    /// Hull CG vertical acceleration [m/s²].
+    pub acc_hull: f64,
+    /// Pitch acceleration [rad/s²].
+    pub acc_pitch: f64,
+    /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²].
+    pub acc_seat: f64,
+    /// Per-wheel quantities, front first.
+    pub wheels: Vec<WheelSample>,
+}
+
+impl Sample {
+    /// Column names of the time-series file, in order (the output contract).
+    pub fn column_names(wheels: usize) -> Vec<String> {
+        let mut c: Vec<String> = [
+            "t", "x", "z_hull", "pitch", "vz_hull", "vpitch", "acc_hull", "acc_pitch", "acc_seat",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for i in 1..=wheels {
+            for name in ["road", "z_wheel", "susp_defl", "spring_force", "damper_force", "tire_force"] {
+                c.push(format!("{name}_{i}"));
+            }
+        }
+        c
+    }
+
+    /// Writes the values in [`Sample::column_names`] order into `row` (cleared first).
+    pub fn values_into(&self, row: &mut Vec<f64>) {
+        row.clear();
+        row.extend_from_slice(&[
+            self.t,
+            self.x,
+            self.z_hull,
+            self.pitch,
+            self.vz_hull,
+            self.vpitch,
+            self.acc_hull,
+            self.acc_pitch,
+            self.acc_seat,
+        ]);
+        for w in &self.wheels {
+            row.extend_from_slice(&[w.road, w.z_wheel, w.susp_defl, w.spring_force, w.damper_force, w.tire_force]);
+        }
+    }
+}
+
+/// RMS and peak (largest magnitude) of a signal.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SignalStats {
+    /// Root mean square over the samples.
+    pub rms: f64,
+    /// Largest |value|.
+    pub peak: f64,
+}
+
+/// Per-wheel figures of a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct WheelStats {
+    /// Largest compression beyond static [m] (≥ 0).
+    pub peak_compression: f64,
+    /// Largest extension beyond static [m] (≥ 0).
+    pub peak_rebound: f64,
+    /// Largest |deflection − static| [m].
+    pub peak_travel: f64,
+    /// Fraction of output samples on the bump stop (beyond full bump).
+    pub bump_stop_fraction: f64,
+    /// Fraction of output samples on the rebound stop (beyond the free position).
+    pub rebound_stop_fraction: f64,
+    /// Fraction of output samples with the tyre off the ground.
+    pub lift_off_fraction: f64,
+    /// Largest tyre force [N].
+    pub peak_tire_force: f64,
+}
+
+/// Figures of a whole run.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// Output samples taken.
+    pub samples: u64,
+    /// Hull bounce z_hull [m].
+    pub z_hull: SignalStats,
+    /// Hull pitch [rad].
+    pub pitch: SignalStats,
+    /// Seat vertical acceleration [m/s²] (unweighted).
+    pub acc_seat: SignalStats,
+    /// Per wheel, front first.
+    pub wheels: Vec<WheelStats>,
+    /// Mean over the wheels of the lift-off fraction.
+    pub mean_lift_off_fraction: f64,
+    /// Integrator counters.
+    pub solver: SolverStats,
+}
+
+#[derive(Default)]
+struct Accumulator {
+    n: u64,
+    sum_sq: [f64; 3],
+    peak: [f64; 3],
+    wheels: Vec<WheelStats>,
+}
+
+impl Accumulator {
+    fn add(&mut self, s: &Sample, bump: f64, rebound: f64, static_defl: &[f64]) {
+        self.n += 1;
+        for (k, v) in [s.z_hull, s.pitch, s.acc_seat].into_iter().enumerate() {
+            self.sum_sq[k] += v * v;
+            self.peak[k] = self.peak[k].max(v.abs());
+        }
+        for ((w, st), d0) in s.wheels.iter().zip(self.wheels.iter_mut()).zip(static_defl) {
+            st.peak_compression = st.peak_compression.max(w.susp_defl);
+            st.peak_rebound = st.peak_rebound.max(-w.susp_defl);
+            let absolute = w.susp_defl + d0;
+            if absolute > bump {
+                st.bump_stop_fraction += 1.0;
+            }
+            if absolute < rebound {
+                st.rebound_stop_fraction += 1.0;
+            }
+            if w.tire_force <= 0.0 {
+                st.lift_off_fraction += 1.0;
+            }
+            st.peak_tire_force = st.peak_tire_force.max(w.tire_force);
+        }
+    }
+
+    fn finish(mut self, solver: SolverStats) -> RunSummary {
+        let n = self.n.max(1) as f64;
+        let stats = |k: usize| SignalStats {
+            rms: (self.sum_sq[k] / n).sqrt(),
+            peak: self.peak[k],
+        };
+        for w in &mut self.wheels {
+            w.peak_travel = w.peak_compression.max(w.peak_rebound);
+            w.bump_stop_fraction /= n;
+            w.rebound_stop_fraction /= n;
+            w.lift_off_fraction /= n;
+        }
+        let mean_lift = self.wheels.iter().map(|w| w.lift_off_fraction).sum::<f64>() / self.wheels.len().max(1) as f64;
+        RunSummary {
+            samples: self.n,
+            z_hull: stats(0),
+            pitch: stats(1),
+            acc_seat: stats(2),
+            mean_lift_off_fraction: mean_lift,
+            wheels: self.wheels,
+            solver,
+        }
+    }
+}
+
+/// A prepared run: model, equilibrium and settings.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    model: HalfVehicleModel,
+    config: RunConfig,
+    equilibrium: StaticEquilibrium,
+    breakpoints: Vec<f64>,
+}
+
+impl Simulation {
+    /// Prepares a run of `vehicle` over `road` (which must cover [0, config.road_length()]).
+    /// Applies the contact filter and solves the static equilibrium.
+    pub fn new(vehicle: &Vehicle, road: &RoadProfile, config: RunConfig) -> Result<Simulation> {
+        config.validate()?;
+        vehicle.validate()?;
+        let x = &vehicle.road_wheels.x;
+        let rear_start = x[x.len() - 1] - x[0];
+        let (input, road_breaks) = match vehicle.road_wheels.contact {
+            Contact::Point => (road.clone(), road.breakpoints()),
+            Contact::Envelope => {
+                let r = vehicle.road_wheels.radius;
+                // Fine enough that the disc's shape, not the grid, sets the rise (R/40 ≤ 9 mm).
+                let dx = (r / 40.0).min(0.005);
+                let env = road.envelope(r, rear_start - r - 1.0, config.road_length() + r, dx);
+                (env, Vec::new())
+            }
+        };
+        let model = HalfVehicleModel::new(vehicle, input, config.speed)?;
+        let equilibrium = model.static_equilibrium()?;
+        let mut breakpoints: Vec<f64> = road_breaks
+            .iter()
+            .flat_map(|xb| (0..x.len()).map(move |i| (xb - (x[i] - x[0])) / config.speed))
+            .filter(|t| *t > 0.0 && *t < config.duration)
+            .collect();
+        breakpoints.sort_by(f64::total_cmp);
+        breakpoints.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        Ok(Simulation {
+            model,
+            config,
+            equilibrium,
+            breakpoints,
+        })
+    }
+
+    /// The model being integrated.
+    pub fn model(&self) -> &HalfVehicleModel {
+        &self.model
+    }
+    /// The static equilibrium the run starts from.
+    pub fn equilibrium(&self) -> &StaticEquilibrium {
+        &self.equilibrium
+    }
+    /// The run settings.
+    pub fn config(&self) -> &RunConfig {
+        &self.config
+    }
+
+    /// Runs from rest in equilibrium, streaming every output sample to `observer`.
+    pub fn run<F: FnMut(&Sample)>(&self, observer: F) -> Result<RunSummary> {
+        let y0 = self.model.rest_state(&self.equilibrium);
+        self.run_from(&y0, observer)
+    }
+
+    /// Runs from an arbitrary initial state (absolute, from the free state); outputs
+    /// are still measured from the static equilibrium.
+    pub fn run_from<F: FnMut(&Sample)>(&self, y0: &[f64], mut observer: F) -> Result<RunSummary> {
+        let m = &self.model;
+        let n = m.layout.wheels;
+        let p = m.layout.positions();
+        let eq = &self.equilibrium;
+        let mut integrator = Integrator::new(self.config.solver, m.dim());
+        let mut dy = vec![0.0; m.dim()];
+        let mut stations = vec![StationState::default(); n];
+        let mut sample = Sample {
+            wheels: vec![WheelSample::default(); n],
+            ..Sample::default()
+        };
+        let mut acc = Accumulator {
+            wheels: vec![WheelStats::default(); n],
+            ..Accumulator::default()
+        };
+        let bump = m.spring().bump_stop_deflection();
+        let rebound = m.spring().rebound_stop_deflection();
+        let stats = integrator.integrate(
+            m,
+            0.0,
+            y0,
+            self.config.duration,
+            self.config.dt_out,
+            &self.breakpoints,
+            |t, y| {
+                m.rhs_with_stations(t, y, &mut dy, &mut stations);
+                sample.t = t;
+                sample.x = m.speed() * t;
+                sample.z_hull = y[0] - eq.z_hull;
+                sample.pitch = y[1] - eq.pitch;
+                sample.vz_hull = y[p];
+                sample.vpitch = y[p + 1];
+                sample.acc_hull = dy[p];
+                sample.acc_pitch = dy[p + 1];
+                sample.acc_seat = m.seat_acceleration(&dy);
+                for (i, (w, s)) in sample.wheels.iter_mut().zip(&stations).enumerate() {
+                    *w = WheelSample {
+                        road: s.road,
+                        z_wheel: y[2 + i] - eq.z_wheel[i],
+                        susp_defl: s.deflection - eq.susp_defl[i],
+                        spring_force: s.spring_force,
+                        damper_force: s.damper_force,
+                        tire_force: s.tire_force,
+                    };
+                }
+                acc.add(&sample, bump, rebound, &eq.susp_defl);
+                observer(&sample);
+                ControlFlow::Continue(())
+            },
+        )?;
+        Ok(acc.finish(stats))
+    }
+}

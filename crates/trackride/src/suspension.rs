@@ -1,0 +1,312 @@
+//! Wheel-station springs: the torsion-bar characteristic of DESIGN §1.1 with its
+//! bump and rebound stops, and a linear spring for closed-form checks.
+//!
+//! Deflection `delta` is compression positive [m], zero in the free (unloaded) state;
+//! force is the vertical force at the wheel, compression positive [N].
+
+use std::f64::consts::PI;
+
+use crate::error::{Error, Result};
+use crate::vehicle::{non_negative, positive, SpringCharacteristic, TorsionBarSpec};
+
+/// A torsion bar with a trailing arm, and its stops; all derived constants precomputed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorsionBar {
+    /// Torsional rate k_theta = π·d⁴·G/(32·L) [N·m/rad].
+    pub torsional_rate: f64,
+    /// Arm length a [m].
+    pub arm_length: f64,
+    /// Assembly angle beta0 [rad].
+    pub assembly_angle: f64,
+    /// Twist at full bump beta_max [rad].
+    pub max_twist: f64,
+    /// Wheel travel at full bump f(beta_max) [m].
+    pub full_travel: f64,
+    /// Force at full bump P(beta_max) [N].
+    pub full_travel_force: f64,
+    /// Wheel rate dP/df at the free position [N/m].
+    pub free_rate: f64,
+    /// Wheel rate dP/df at full bump [N/m].
+    pub full_travel_rate: f64,
+    /// Extra stiffness of the bump stop beyond full bump [N/m].
+    pub bump_stop_stiffness: f64,
+    /// Extra stiffness of the rebound stop below the free position [N/m].
+    pub rebound_stop_stiffness: f64,
+}
+
+impl TorsionBar {
+    /// Builds the bar from the vehicle file's section, refusing geometry that leaves
+    /// the formula's domain (arm past vertical) or gives a non-positive rate anywhere.
+    pub fn try_from_spec(s: &TorsionBarSpec) -> Result<TorsionBar> {
+        positive("torsion_bar.diameter", s.diameter, "m")?;
+        positive("torsion_bar.length", s.length, "m")?;
+        positive("torsion_bar.shear_modulus", s.shear_modulus, "Pa")?;
+        positive("torsion_bar.arm_length", s.arm_length, "m")?;
+        non_negative("torsion_bar.bump_stop_stiffness", s.bump_stop_stiffness, "N/m")?;
+        non_negative("torsion_bar.rebound_stop_stiffness", s.rebound_stop_stiffness, "N/m")?;
+        if !(s.assembly_angle.is_finite() && s.assembly_angle > 0.0 && s.assembly_angle < 89.0) {
+            return Err(Error::invalid(
+                "torsion_bar.assembly_angle",
+                s.assembly_angle,
+                "an angle in (0, 89) deg below horizontal",
+            ));
+        }
+        // cos(beta0 - beta) must stay clear of zero over the travel: the arm may not pass vertical.
+        let max_allowed = s.assembly_angle + 85.0;
+        if !(s.max_twist.is_finite() && s.max_twist > 0.0 && s.max_twist <= max_allowed) {
+            return Err(Error::invalid(
+                "torsion_bar.max_twist",
+                s.max_twist,
+                format!("an angle in (0, {max_allowed}] deg (assembly angle + 85°, so the arm stays off vertical)"),
+            ));
+        }
+        let torsional_rate = PI * s.diameter.powi(4) * s.shear_modulus / (32.0 * s.length);
+        let a = s.arm_length;
+        let b0 = s.assembly_angle.to_radians();
+        let bmax = s.max_twist.to_radians();
+        let rate = |b: f64| {
+            let c = (b0 - b).cos();
+            torsional_rate * (1.0 - b * (b0 - b).tan()) / (a * a * c * c)
+        };
+        for i in 0..=200 {
+            let b = bmax * i as f64 / 200.0;
+            if !(rate(b) > 0.0) {
+                return Err(Error::invalid(
+                    "torsion_bar.max_twist",
+                    s.max_twist,
+                    format!(
+                        "a twist range where the wheel rate stays positive (it is {:.0} N/m at {:.1} deg)",
+                        rate(b),
+                        b.to_degrees()
+                    ),
+                ));
+            }
+        }
+        let bar = TorsionBar {
+            torsional_rate,
+            arm_length: a,
+            assembly_angle: b0,
+            max_twist: bmax,
+            full_travel: a * b0.sin() - a * (b0 - bmax).sin(),
+            full_travel_force: torsional_rate * bmax / (a * (b0 - bmax).cos()),
+            free_rate: rate(0.0),
+            full_travel_rate: rate(bmax),
+            bump_stop_stiffness: s.bump_stop_stiffness,
+            rebound_stop_stiffness: s.rebound_stop_stiffness,
+        };
+        Ok(bar)
+    }
+
+    /// Twist beta [rad] for a wheel travel within [0, full_travel].
+    #[inline]
+    pub fn twist(&self, delta: f64) -> f64 {
+        let s = (self.assembly_angle.sin() - delta / self.arm_length).clamp(-1.0, 1.0);
+        self.assembly_angle - s.asin()
+    }
+
+    /// Wheel travel f(beta) [m] for a twist beta [rad], compression positive.
+    #[inline]
+    pub fn travel(&self, beta: f64) -> f64 {
+        self.arm_length * (self.assembly_angle.sin() - (self.assembly_angle - beta).sin())
+    }
+
+    /// Vertical wheel force S(delta) [N], compression positive, continuous in delta.
+    #[inline]
+    pub fn force(&self, delta: f64) -> f64 {
+        if delta < 0.0 {
+            (self.free_rate + self.rebound_stop_stiffness) * delta
+        } else if delta > self.full_travel {
+            self.full_travel_force
+                + (self.full_travel_rate + self.bump_stop_stiffness) * (delta - self.full_travel)
+        } else {
+            let b = self.twist(delta);
+            self.torsional_rate * b / (self.arm_length * (self.assembly_angle - b).cos())
+        }
+    }
+
+    /// Wheel rate dS/d(delta) [N/m].
+    #[inline]
+    pub fn stiffness(&self, delta: f64) -> f64 {
+        if delta < 0.0 {
+            self.free_rate + self.rebound_stop_stiffness
+        } else if delta > self.full_travel {
+            self.full_travel_rate + self.bump_stop_stiffness
+        } else {
+            let b = self.twist(delta);
+            let c = (self.assembly_angle - b).cos();
+            self.torsional_rate * (1.0 - b * (self.assembly_angle - b).tan())
+                / (self.arm_length * self.arm_length * c * c)
+        }
+    }
+
+    /// Strain energy stored at deflection delta [J]: ½·k_theta·beta² in the bar's range
+    /// (P·df = k_theta·beta·dbeta), plus the stops' quadratic terms outside it.
+    pub fn potential_energy(&self, delta: f64) -> f64 {
+        if delta < 0.0 {
+            0.5 * (self.free_rate + self.rebound_stop_stiffness) * delta * delta
+        } else if delta > self.full_travel {
+            let e = delta - self.full_travel;
+            0.5 * self.torsional_rate * self.max_twist * self.max_twist
+                + self.full_travel_force * e
+                + 0.5 * (self.full_travel_rate + self.bump_stop_stiffness) * e * e
+        } else {
+            let b = self.twist(delta);
+            0.5 * self.torsional_rate * b * b
+        }
+    }
+
+    /// Mean wheel rate over the bar's travel, P(beta_max)/f(beta_max) [N/m].
+    pub fn mean_rate(&self) -> f64 {
+        self.full_travel_force / self.full_travel
+    }
+}
+
+/// The spring of a wheel station as used by the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spring {
+    /// Geometric torsion-bar characteristic with stops.
+    TorsionBar(TorsionBar),
+    /// Linear spring of the given rate [N/m], no stops.
+    Linear {
+        /// Wheel rate [N/m].
+        rate: f64,
+    },
+}
+
+impl Spring {
+    /// Builds the station spring from the vehicle file's section.
+    pub fn try_from_spec(s: &TorsionBarSpec) -> Result<Spring> {
+        match s.characteristic {
+            SpringCharacteristic::Geometric => TorsionBar::try_from_spec(s).map(Spring::TorsionBar),
+            SpringCharacteristic::Linear => {
+                let rate = s.rate.ok_or_else(|| Error::MissingKey {
+                    key: "torsion_bar.rate".into(),
+                    allowed: "a wheel rate in N/m when characteristic = \"linear\"".into(),
+                })?;
+                positive("torsion_bar.rate", rate, "N/m")?;
+                Ok(Spring::Linear { rate })
+            }
+        }
+    }
+
+    /// Force [N], compression positive.
+    #[inline]
+    pub fn force(&self, delta: f64) -> f64 {
+        match self {
+            Spring::TorsionBar(b) => b.force(delta),
+            Spring::Linear { rate } => rate * delta,
+        }
+    }
+
+    /// Rate dS/d(delta) [N/m].
+    #[inline]
+    pub fn stiffness(&self, delta: f64) -> f64 {
+        match self {
+            Spring::TorsionBar(b) => b.stiffness(delta),
+            Spring::Linear { rate } => *rate,
+        }
+    }
+
+    /// Stored energy [J], zero in the free state.
+    pub fn potential_energy(&self, delta: f64) -> f64 {
+        match self {
+            Spring::TorsionBar(b) => b.potential_energy(delta),
+            Spring::Linear { rate } => 0.5 * rate * delta * delta,
+        }
+    }
+
+    /// Deflection beyond which the bump stop acts [m] (infinite for a linear spring).
+    pub fn bump_stop_deflection(&self) -> f64 {
+        match self {
+            Spring::TorsionBar(b) => b.full_travel,
+            Spring::Linear { .. } => f64::INFINITY,
+        }
+    }
+
+    /// Deflection below which the rebound stop acts [m] (−∞ for a linear spring).
+    pub fn rebound_stop_deflection(&self) -> f64 {
+        match self {
+            Spring::TorsionBar(_) => 0.0,
+            Spring::Linear { .. } => f64::NEG_INFINITY,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::Vehicle;
+
+    fn bmp1_bar() -> TorsionBar {
+        TorsionBar::try_from_spec(&Vehicle::bmp1().torsion_bar).unwrap()
+    }
+
+    #[test]
+    fn seed_numbers() {
+        let b = bmp1_bar();
+        // k_theta = π·0.038⁴·8e10/(32·2.04)
+        assert!((b.torsional_rate - 8027.7).abs() < 0.1, "{}", b.torsional_rate);
+        assert!((b.full_travel - 0.2913).abs() < 5e-5, "{}", b.full_travel);
+        // Seed: "average value of suspension stiffness is about 700 N/cm"; exactly 711.
+        let mean_n_per_cm = b.mean_rate() / 100.0;
+        assert!((mean_n_per_cm - 711.0).abs() < 1.0, "{mean_n_per_cm}");
+    }
+
+    #[test]
+    fn characteristic_is_continuous_at_both_stops() {
+        let b = bmp1_bar();
+        // A jump would show as a difference far above the stiffest slope times the gap.
+        let eps = 1e-9;
+        let slope_bound = 2.0 * eps * (b.free_rate + b.rebound_stop_stiffness) * 1.01;
+        assert!((b.force(-eps) - b.force(eps)).abs() < slope_bound);
+        let f = b.full_travel;
+        let slope_bound = 2.0 * eps * (b.full_travel_rate + b.bump_stop_stiffness) * 1.01;
+        assert!((b.force(f - eps) - b.force(f + eps)).abs() < slope_bound);
+        assert!((b.force(f) - b.full_travel_force).abs() < 1e-6);
+        assert_eq!(b.force(0.0), 0.0);
+    }
+
+    #[test]
+    fn stiffness_is_the_derivative_of_force() {
+        let b = bmp1_bar();
+        for &d in &[-0.05, 0.01, 0.08, 0.15, 0.25, 0.29, 0.35] {
+            let h = 1e-6;
+            let num = (b.force(d + h) - b.force(d - h)) / (2.0 * h);
+            assert!((num - b.stiffness(d)).abs() < 1e-4 * b.stiffness(d), "delta {d}: {num} vs {}", b.stiffness(d));
+        }
+    }
+
+    #[test]
+    fn energy_is_the_integral_of_force() {
+        let b = bmp1_bar();
+        for &d in &[-0.04, 0.1, 0.2913, 0.33] {
+            // Simpson on [0, d]; the kinks sit at the ends of sub-ranges only when d crosses them,
+            // so integrate the pieces separately.
+            let pieces: Vec<(f64, f64)> = if d > b.full_travel {
+                vec![(0.0, b.full_travel), (b.full_travel, d)]
+            } else {
+                vec![(0.0, d)]
+            };
+            let mut w = 0.0;
+            for (lo, hi) in pieces {
+                let n = 2000;
+                let h = (hi - lo) / n as f64;
+                let mut s = b.force(lo) + b.force(hi);
+                for i in 1..n {
+                    s += b.force(lo + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+                }
+                w += s * h / 3.0;
+            }
+            assert!((w - b.potential_energy(d)).abs() < 1e-6 * w.abs().max(1.0), "{d}: {w} vs {}", b.potential_energy(d));
+        }
+    }
+
+    #[test]
+    fn twist_inverts_travel() {
+        let b = bmp1_bar();
+        for i in 0..=10 {
+            let beta = b.max_twist * i as f64 / 10.0;
+            assert!((b.twist(b.travel(beta)) - beta).abs() < 1e-12);
+        }
+    }
+}

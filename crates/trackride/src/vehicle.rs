@@ -1,0 +1,613 @@
+//! The vehicle file: schema, overrides (`--set section.key=value`) and validation.
+//!
+//! The file is TOML (schema in `../shared/DESIGN.md` §2, shipped as
+//! `vehicles/bmp1.toml`). Parsing happens in three passes so that every refusal
+//! names the key, the value and what is allowed: unknown keys are checked against
+//! [`SCHEMA`] (with the nearest valid key suggested), each value's type is checked,
+//! then serde builds the typed [`Vehicle`] and [`Vehicle::validate`] checks physics.
+
+use serde::{Deserialize, Serialize};
+
+use crate::damper::Damper;
+use crate::error::{nearest, Error, Result};
+use crate::suspension::TorsionBar;
+
+/// The built-in BMP-1 vehicle file (`vehicles/bmp1.toml`), embedded so that the
+/// default run needs no file.
+pub const BMP1_TOML: &str = include_str!("../../../vehicles/bmp1.toml");
+
+/// A complete half-vehicle (one side) description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Vehicle {
+    /// Display name, e.g. `BMP-1`.
+    pub name: String,
+    /// Sprung mass (hull) of this side.
+    pub hull: Hull,
+    /// Road wheels: positions, unsprung mass, tyres.
+    pub road_wheels: RoadWheels,
+    /// Torsion-bar spring of every road-wheel station.
+    pub torsion_bar: TorsionBarSpec,
+    /// Hydraulic shock absorbers and the stations carrying them.
+    pub shock_absorber: ShockAbsorberSpec,
+}
+
+/// Sprung mass of one side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hull {
+    /// Sprung mass carried by this side [kg].
+    pub mass: f64,
+    /// Pitch moment of inertia about the lateral axis through the CG [kg·m²].
+    pub pitch_inertia: f64,
+    /// Seat position forward of the CG [m], for seat acceleration and comfort.
+    pub seat_x: f64,
+}
+
+/// How a road wheel takes its input from the profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Contact {
+    /// Point contact under the wheel centre (the seed's model).
+    #[default]
+    Point,
+    /// Rigid disc of the wheel's radius rolling over the profile.
+    Envelope,
+}
+
+/// Road-wheel stations and tyres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoadWheels {
+    /// Wheel positions forward of the hull CG [m], front first, strictly decreasing.
+    pub x: Vec<f64>,
+    /// Unsprung mass per wheel station (wheel, arm share, hub) [kg].
+    pub mass: f64,
+    /// Radial stiffness of the rubber tyre [N/m]; the tyre carries no tension.
+    pub tire_stiffness: f64,
+    /// Wheel radius [m], used by envelope contact.
+    pub radius: f64,
+    /// Contact model, `point` (default) or `envelope`.
+    #[serde(default)]
+    pub contact: Contact,
+}
+
+/// Spring characteristic kind of a wheel station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpringCharacteristic {
+    /// Torsion bar with trailing-arm geometry and stops (DESIGN §1.1).
+    #[default]
+    Geometric,
+    /// Linear spring of `rate` N/m, no stops: for checks against closed forms.
+    Linear,
+}
+
+/// Torsion bar and trailing arm of one station (all stations identical).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TorsionBarSpec {
+    /// Bar diameter d [m].
+    pub diameter: f64,
+    /// Active bar length L [m].
+    pub length: f64,
+    /// Shear modulus G [Pa].
+    pub shear_modulus: f64,
+    /// Arm length a [m].
+    pub arm_length: f64,
+    /// Assembly angle beta0 of the arm below horizontal in the free state [deg].
+    pub assembly_angle: f64,
+    /// Twist at full bump beta_max [deg].
+    pub max_twist: f64,
+    /// Extra stiffness of the bump stop (buffer) beyond full bump [N/m].
+    pub bump_stop_stiffness: f64,
+    /// Extra stiffness of the rebound stop below the free position [N/m].
+    pub rebound_stop_stiffness: f64,
+    /// `geometric` (default) or `linear`.
+    #[serde(default)]
+    pub characteristic: SpringCharacteristic,
+    /// Wheel rate for `characteristic = "linear"` [N/m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
+}
+
+/// Damper characteristic kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DamperModel {
+    /// F = c·v with `coefficient` [N·s/m].
+    Linear,
+    /// F = `rebound`·v for v > 0, `compression`·v for v < 0 [N·s/m].
+    Bilinear,
+    /// Measured `velocity` [m/s] → `force` [N] table, linear interpolation.
+    Table,
+}
+
+/// Shock absorbers: which stations carry one and their characteristic.
+/// Piston velocity and force are rebound (extension) positive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShockAbsorberSpec {
+    /// 1-based station numbers carrying a damper, front = 1.
+    pub wheels: Vec<i64>,
+    /// Installation ratio r: piston stroke per unit wheel travel [-].
+    pub ratio: f64,
+    /// Characteristic kind.
+    pub model: DamperModel,
+    /// Linear coefficient [N·s/m] (`model = "linear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficient: Option<f64>,
+    /// Compression coefficient [N·s/m], positive (`model = "bilinear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compression: Option<f64>,
+    /// Rebound coefficient [N·s/m], positive (`model = "bilinear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rebound: Option<f64>,
+    /// Table piston velocities [m/s], rebound positive, strictly increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+    /// Table forces [N], rebound positive, same length as `velocity`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<Vec<f64>>,
+}
+
+/// Type of a schema value, for checking before deserialisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueKind {
+    /// Any TOML string.
+    Text,
+    /// One of the listed words.
+    Word(&'static [&'static str]),
+    /// A finite float (integers accepted).
+    Number,
+    /// An array of floats.
+    Numbers,
+    /// An array of integers.
+    Integers,
+}
+
+/// One key of the vehicle-file schema.
+#[derive(Debug, Clone, Copy)]
+pub struct SchemaKey {
+    /// Section (`""` for top level).
+    pub section: &'static str,
+    /// Key within the section.
+    pub key: &'static str,
+    /// Expected value type.
+    pub kind: ValueKind,
+    /// Whether the key must be present.
+    pub required: bool,
+    /// Unit and meaning, for messages.
+    pub help: &'static str,
+}
+
+const fn k(
+    section: &'static str,
+    key: &'static str,
+    kind: ValueKind,
+    required: bool,
+    help: &'static str,
+) -> SchemaKey {
+    SchemaKey {
+        section,
+        key,
+        kind,
+        required,
+        help,
+    }
+}
+
+use ValueKind::{Integers, Number, Numbers, Text, Word};
+
+/// Every key a vehicle file may contain.
+pub const SCHEMA: &[SchemaKey] = &[
+    k("", "name", Text, true, "vehicle name"),
+    k("hull", "mass", Number, true, "kg"),
+    k("hull", "pitch_inertia", Number, true, "kg·m²"),
+    k("hull", "seat_x", Number, true, "m forward of CG"),
+    k("road_wheels", "x", Numbers, true, "m forward of CG, front first"),
+    k("road_wheels", "mass", Number, true, "kg per wheel"),
+    k("road_wheels", "tire_stiffness", Number, true, "N/m"),
+    k("road_wheels", "radius", Number, true, "m"),
+    k("road_wheels", "contact", Word(&["point", "envelope"]), false, "contact model"),
+    k("torsion_bar", "diameter", Number, true, "m"),
+    k("torsion_bar", "length", Number, true, "m"),
+    k("torsion_bar", "shear_modulus", Number, true, "Pa"),
+    k("torsion_bar", "arm_length", Number, true, "m"),
+    k("torsion_bar", "assembly_angle", Number, true, "deg"),
+    k("torsion_bar", "max_twist", Number, true, "deg"),
+    k("torsion_bar", "bump_stop_stiffness", Number, true, "N/m"),
+    k("torsion_bar", "rebound_stop_stiffness", Number, true, "N/m"),
+    k("torsion_bar", "characteristic", Word(&["geometric", "linear"]), false, "spring kind"),
+    k("torsion_bar", "rate", Number, false, "N/m, for characteristic = \"linear\""),
+    k("shock_absorber", "wheels", Integers, true, "1-based station numbers"),
+    k("shock_absorber", "ratio", Number, true, "piston stroke per wheel travel"),
+    k("shock_absorber", "model", Word(&["linear", "bilinear", "table"]), true, "damper kind"),
+    k("shock_absorber", "coefficient", Number, false, "N·s/m"),
+    k("shock_absorber", "compression", Number, false, "N·s/m"),
+    k("shock_absorber", "rebound", Number, false, "N·s/m"),
+    k("shock_absorber", "velocity", Numbers, false, "m/s, rebound positive"),
+    k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
+];
+
+const SECTIONS: &[&str] = &["hull", "road_wheels", "torsion_bar", "shock_absorber"];
+
+fn dotted(section: &str, key: &str) -> String {
+    if section.is_empty() {
+        key.to_owned()
+    } else {
+        format!("{section}.{key}")
+    }
+}
+
+fn all_dotted_keys() -> Vec<String> {
+    SCHEMA.iter().map(|s| dotted(s.section, s.key)).collect()
+}
+
+fn schema_key(section: &str, key: &str) -> Option<&'static SchemaKey> {
+    SCHEMA.iter().find(|s| s.section == section && s.key == key)
+}
+
+fn unknown_dotted(written: &str) -> Error {
+    let keys = all_dotted_keys();
+    let refs: Vec<&str> = keys.iter().map(String::as_str).collect();
+    Error::UnknownKey {
+        key: written.to_owned(),
+        suggestion: nearest(written, &refs).map(str::to_owned),
+    }
+}
+
+fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => format!("\"{s}\""),
+        other => other.to_string(),
+    }
+}
+
+/// Checks one value against its schema type; integers become floats where a float is wanted.
+fn check_value(s: &SchemaKey, v: &toml::Value) -> Result<toml::Value> {
+    let key = dotted(s.section, s.key);
+    let bad = |allowed: &str| Error::invalid(key.clone(), show(v), allowed.to_owned());
+    let num = |x: &toml::Value| -> Option<f64> {
+        match x {
+            toml::Value::Float(f) => Some(*f),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
+    };
+    match s.kind {
+        Text => match v {
+            toml::Value::String(_) => Ok(v.clone()),
+            _ => Err(bad("a quoted string")),
+        },
+        Word(words) => match v {
+            toml::Value::String(w) if words.contains(&w.as_str()) => Ok(v.clone()),
+            _ => Err(bad(&format!("one of {}", words.join(", ")))),
+        },
+        Number => match num(v) {
+            Some(f) if f.is_finite() => Ok(toml::Value::Float(f)),
+            _ => Err(bad(&format!("a finite number ({})", s.help))),
+        },
+        Numbers => match v {
+            toml::Value::Array(a) => {
+                let mut out = Vec::with_capacity(a.len());
+                for (i, x) in a.iter().enumerate() {
+                    match num(x) {
+                        Some(f) if f.is_finite() => out.push(toml::Value::Float(f)),
+                        _ => {
+                            return Err(Error::invalid(
+                                format!("{key}[{}]", i + 1),
+                                show(x),
+                                format!("a finite number ({})", s.help),
+                            ))
+                        }
+                    }
+                }
+                Ok(toml::Value::Array(out))
+            }
+            _ => Err(bad(&format!("an array of numbers ({})", s.help))),
+        },
+        Integers => match v {
+            toml::Value::Array(a) if a.iter().all(|x| x.as_integer().is_some()) => Ok(v.clone()),
+            _ => Err(bad(&format!("an array of integers ({})", s.help))),
+        },
+    }
+}
+
+/// Parses the value of a `--set key=value` override: TOML syntax, or a bare word as a string.
+fn parse_override_value(text: &str) -> toml::Value {
+    let doc = format!("v = {text}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_owned())),
+        Err(_) => toml::Value::String(text.trim().to_owned()),
+    }
+}
+
+impl Vehicle {
+    /// The built-in BMP-1.
+    pub fn bmp1() -> Vehicle {
+        // The embedded file is part of the build and covered by tests, so failure is a bug.
+        Vehicle::from_toml(BMP1_TOML, &[]).unwrap_or_else(|e| panic!("built-in BMP-1 is invalid: {e}"))
+    }
+
+    /// Parses and validates a vehicle file, applying `section.key=value` overrides first.
+    pub fn from_toml(text: &str, overrides: &[String]) -> Result<Vehicle> {
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Parse {
+            message: format!("TOML syntax: {}", e.message().trim()) + &line_of(text, e.span()),
+        })?;
+        check_keys(&table)?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        let mut checked = toml::Table::new();
+        for s in SCHEMA {
+            let present = if s.section.is_empty() {
+                table.get(s.key)
+            } else {
+                table.get(s.section).and_then(|t| t.get(s.key))
+            };
+            match present {
+                Some(v) => {
+                    let v = check_value(s, v)?;
+                    if s.section.is_empty() {
+                        checked.insert(s.key.to_owned(), v);
+                    } else {
+                        checked
+                            .entry(s.section)
+                            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                            .as_table_mut()
+                            .map(|t| t.insert(s.key.to_owned(), v));
+                    }
+                }
+                None if s.required => {
+                    return Err(Error::MissingKey {
+                        key: dotted(s.section, s.key),
+                        allowed: format!("required ({})", s.help),
+                    })
+                }
+                None => {}
+            }
+        }
+        let vehicle = Vehicle::deserialize(toml::Value::Table(checked)).map_err(|e| Error::Parse {
+            message: format!("vehicle schema: {}", e.message().trim()),
+        })?;
+        vehicle.validate()?;
+        Ok(vehicle)
+    }
+
+    /// Applies `section.key=value` overrides to an already valid vehicle.
+    pub fn with_overrides(&self, overrides: &[String]) -> Result<Vehicle> {
+        let text = self.to_toml();
+        Vehicle::from_toml(&text, overrides)
+    }
+
+    /// The vehicle as a TOML document in the canonical schema.
+    pub fn to_toml(&self) -> String {
+        // Serialising plain data with finite numbers cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Number of road wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.road_wheels.x.len()
+    }
+
+    /// Checks every physical range; the first violation is returned.
+    pub fn validate(&self) -> Result<()> {
+        positive("hull.mass", self.hull.mass, "kg")?;
+        positive("hull.pitch_inertia", self.hull.pitch_inertia, "kg·m²")?;
+        within("hull.seat_x", self.hull.seat_x, -50.0, 50.0, "m forward of CG")?;
+        let x = &self.road_wheels.x;
+        if x.is_empty() || x.len() > 64 {
+            return Err(Error::invalid(
+                "road_wheels.x",
+                format!("{x:?}"),
+                "1 to 64 wheel positions (m forward of CG)",
+            ));
+        }
+        for (i, w) in x.windows(2).enumerate() {
+            if w[1] >= w[0] {
+                return Err(Error::invalid(
+                    format!("road_wheels.x[{}]", i + 2),
+                    w[1],
+                    format!("strictly less than the wheel in front ({}): positions run front to rear", w[0]),
+                ));
+            }
+        }
+        for (i, xi) in x.iter().enumerate() {
+            within(&format!("road_wheels.x[{}]", i + 1), *xi, -50.0, 50.0, "m forward of CG")?;
+        }
+        positive("road_wheels.mass", self.road_wheels.mass, "kg")?;
+        positive("road_wheels.tire_stiffness", self.road_wheels.tire_stiffness, "N/m")?;
+        within("road_wheels.radius", self.road_wheels.radius, 1e-3, 5.0, "m")?;
+        TorsionBar::try_from_spec(&self.torsion_bar)?;
+        let n = x.len() as i64;
+        let mut seen = Vec::new();
+        for (i, &w) in self.shock_absorber.wheels.iter().enumerate() {
+            let key = format!("shock_absorber.wheels[{}]", i + 1);
+            if w < 1 || w > n {
+                return Err(Error::invalid(key, w, format!("a station number from 1 to {n}")));
+            }
+            if seen.contains(&w) {
+                return Err(Error::invalid(key, w, "each station at most once"));
+            }
+            seen.push(w);
+        }
+        within("shock_absorber.ratio", self.shock_absorber.ratio, 1e-3, 10.0, "piston stroke per unit wheel travel")?;
+        Damper::try_from_spec(&self.shock_absorber)?;
+        Ok(())
+    }
+}
+
+fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(r) => {
+            let line = text[..r.start.min(text.len())].matches('\n').count() + 1;
+            format!(" (line {line})")
+        }
+        None => String::new(),
+    }
+}
+
+fn check_keys(table: &toml::Table) -> Result<()> {
+    for (name, value) in table {
+        match value {
+            toml::Value::Table(t) => {
+                if !SECTIONS.contains(&name.as_str()) {
+                    let mut known: Vec<&str> = SECTIONS.to_vec();
+                    known.push("name");
+                    return Err(Error::unknown_key(format!("[{name}]"), name, &known));
+                }
+                for key in t.keys() {
+                    if schema_key(name, key).is_none() {
+                        return Err(unknown_dotted(&dotted(name, key)));
+                    }
+                }
+            }
+            _ => {
+                if schema_key("", name).is_none() {
+                    return Err(unknown_dotted(name));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn apply_override(table: &mut toml::Table, o: &str) -> Result<()> {
+    let Some((key, value)) = o.split_once('=') else {
+        return Err(Error::invalid(
+            "--set",
+            o,
+            "section.key=value, e.g. shock_absorber.ratio=0.8",
+        ));
+    };
+    let key = key.trim();
+    let (section, name) = key.split_once('.').unwrap_or(("", key));
+    if schema_key(section, name).is_none() {
+        return Err(unknown_dotted(key));
+    }
+    let v = parse_override_value(value.trim());
+    if section.is_empty() {
+        table.insert(name.to_owned(), v);
+    } else {
+        let entry = table
+            .entry(section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        match entry.as_table_mut() {
+            Some(t) => {
+                t.insert(name.to_owned(), v);
+            }
+            None => return Err(Error::invalid(section, show(entry), "a [section] table")),
+        }
+    }
+    Ok(())
+}
+
+/// Refuses non-positive or non-finite values.
+pub(crate) fn positive(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number > 0 ({unit})")))
+    }
+}
+
+/// Refuses negative or non-finite values.
+pub(crate) fn non_negative(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number ≥ 0 ({unit})")))
+    }
+}
+
+/// Refuses values outside [lo, hi].
+pub(crate) fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a number from {lo} to {hi} ({unit})")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_bmp1_parses_with_six_wheels() {
+        let v = Vehicle::bmp1();
+        assert_eq!(v.name, "BMP-1");
+        assert_eq!(v.wheel_count(), 6);
+        assert_eq!(v.shock_absorber.wheels, vec![1, 6]);
+        assert_eq!(v.road_wheels.contact, Contact::Point);
+    }
+
+    #[test]
+    fn round_trip_through_toml_is_identity() {
+        let v = Vehicle::bmp1();
+        let again = Vehicle::from_toml(&v.to_toml(), &[]).unwrap();
+        assert_eq!(v, again);
+    }
+
+    #[test]
+    fn override_changes_value_and_accepts_bare_words() {
+        let v = Vehicle::bmp1()
+            .with_overrides(&[
+                "shock_absorber.ratio=0.8".into(),
+                "shock_absorber.model=linear".into(),
+                "shock_absorber.coefficient=12000".into(),
+                "road_wheels.x=[1.0,-1.0]".into(),
+                "shock_absorber.wheels=[1,2]".into(),
+            ])
+            .unwrap();
+        assert_eq!(v.shock_absorber.ratio, 0.8);
+        assert_eq!(v.shock_absorber.model, DamperModel::Linear);
+        assert_eq!(v.wheel_count(), 2);
+    }
+
+    fn err(text_edit: (&str, &str)) -> Error {
+        let text = BMP1_TOML.replacen(text_edit.0, text_edit.1, 1);
+        assert_ne!(text, BMP1_TOML, "edit {text_edit:?} did not apply");
+        Vehicle::from_toml(&text, &[]).unwrap_err()
+    }
+
+    fn key_of(e: &Error) -> String {
+        match e {
+            Error::InvalidValue { key, .. } | Error::UnknownKey { key, .. } | Error::MissingKey { key, .. } => key.clone(),
+            other => panic!("unexpected error kind {other:?}"),
+        }
+    }
+
+    #[test]
+    fn unknown_key_suggests_nearest() {
+        let e = err(("mass = 5500.0", "mas = 5500.0"));
+        assert_eq!(
+            e,
+            Error::UnknownKey {
+                key: "hull.mas".into(),
+                suggestion: Some("hull.mass".into())
+            }
+        );
+        let e = Vehicle::bmp1().with_overrides(&["torsion_bar.diamter=0.04".into()]).unwrap_err();
+        assert!(e.to_string().contains("torsion_bar.diameter"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_their_key() {
+        let cases: &[((&str, &str), &str)] = &[
+            (("mass = 5500.0", "mass = -1.0"), "hull.mass"),
+            (("mass = 120.0", "mass = \"heavy\""), "road_wheels.mass"),
+            (("x = [1.60, 0.90", "x = [0.80, 0.90"), "road_wheels.x[2]"),
+            (("wheels = [1, 6]", "wheels = [1, 7]"), "shock_absorber.wheels[2]"),
+            (("wheels = [1, 6]", "wheels = [1, 1]"), "shock_absorber.wheels[2]"),
+            (("assembly_angle = 35.0", "assembly_angle = 95.0"), "torsion_bar.assembly_angle"),
+            (("max_twist = 50.0", "max_twist = 130.0"), "torsion_bar.max_twist"),
+            (("model = \"table\"", "model = \"magic\""), "shock_absorber.model"),
+            (("1.0, 1.6]", "1.0]"), "shock_absorber.force"),
+            (("-0.2, -0.1", "-0.1, -0.2"), "shock_absorber.velocity[5]"),
+            (("tire_stiffness = 1.5e6", "tire_stiffness = nan"), "road_wheels.tire_stiffness"),
+            (("diameter = 0.038", "#"), "torsion_bar.diameter"),
+        ];
+        for (edit, key) in cases {
+            let e = err(*edit);
+            assert_eq!(key_of(&e), *key, "{edit:?}: {e}");
+        }
+    }
+}

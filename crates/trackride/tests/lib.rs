@@ -1,0 +1,19 @@
+//! Whole-model checks against closed-form results and conservation laws.
+//! One test binary with modules keeps link time low.
+
+mod closed_form;
+mod energy;
+mod envelope;
+
+use trackride::{RoadProfile, RoadSpec, Vehicle};
+
+/// The BMP-1 with overrides applied.
+pub fn bmp1_with(overrides: &[&str]) -> Vehicle {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Vehicle::bmp1().with_overrides(&o).unwrap()
+}
+
+/// A flat road long enough for any test run.
+pub fn flat() -> RoadProfile {
+    RoadProfile::from_spec(&RoadSpec::Flat, 1000.0).unwrap()
+}
