@@ -28,10 +28,17 @@ pub fn input_error(message: impl Into<String>) -> anyhow::Error {
 /// The vehicle named by `--vehicle` with `--set` overrides applied and validated.
 pub fn load_vehicle(args: &VehicleArgs) -> Result<Vehicle> {
     let (source, text) = if args.vehicle == "bmp1" {
-        ("bmp1 (built in)".to_owned(), trackride::vehicle::BMP1_TOML.to_owned())
+        (
+            "bmp1 (built in)".to_owned(),
+            trackride::vehicle::BMP1_TOML.to_owned(),
+        )
     } else {
-        let text = std::fs::read_to_string(&args.vehicle)
-            .map_err(|e| input_error(format!("{}: cannot read vehicle file: {e} (use bmp1 or a TOML file)", args.vehicle)))?;
+        let text = std::fs::read_to_string(&args.vehicle).map_err(|e| {
+            input_error(format!(
+                "{}: cannot read vehicle file: {e} (use bmp1 or a TOML file)",
+                args.vehicle
+            ))
+        })?;
         (args.vehicle.clone(), text)
     };
     Vehicle::from_toml(&text, &args.set).map_err(|e| {
@@ -53,7 +60,9 @@ pub fn road_profile(spec: &RoadSpec, length: f64) -> Result<RoadProfile> {
             let (x, z) = read_xz(Path::new(path))?;
             RoadProfile::from_points(&x, &z).map_err(|e| input_error(format!("{path}: {e}")))
         }
-        other => RoadProfile::from_spec(other, length).map_err(|e| input_error(format!("--road {other}: {e}"))),
+        other => {
+            RoadProfile::from_spec(other, length).map_err(|e| input_error(format!("--road {other}: {e}")))
+        }
     }
 }
 
@@ -69,10 +78,11 @@ fn read_xz(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
         .map_err(|e| input_error(format!("{name}: {e}")))?
         .clone();
     let col = |c: &str| {
-        headers
-            .iter()
-            .position(|h| h == c)
-            .ok_or_else(|| input_error(format!("{name}: missing column `{c}` (header must contain x,z in metres)")))
+        headers.iter().position(|h| h == c).ok_or_else(|| {
+            input_error(format!(
+                "{name}: missing column `{c}` (header must contain x,z in metres)"
+            ))
+        })
     };
     let (ix, iz) = (col("x")?, col("z")?);
     let (mut x, mut z) = (Vec::new(), Vec::new());
@@ -81,10 +91,11 @@ fn read_xz(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
         let line = row + 2;
         let get = |i: usize, c: &str| -> Result<f64> {
             let s = rec.get(i).unwrap_or("");
-            s.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| input_error(format!("{name}: line {line}: {c} = `{s}`: expected a finite number (m)")))
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                input_error(format!(
+                    "{name}: line {line}: {c} = `{s}`: expected a finite number (m)"
+                ))
+            })
         };
         x.push(get(ix, "x")?);
         z.push(get(iz, "z")?);

@@ -31,8 +31,10 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate a run over a road: time series, summary, plots and an HTML report.
+    #[command(allow_negative_numbers = true)]
     Simulate(simulate::SimulateArgs),
     /// Write a road profile (x, z) to CSV.
+    #[command(allow_negative_numbers = true)]
     Road(road_cmd::RoadArgs),
     /// Torsion-bar characteristic: force and stiffness versus wheel travel.
     Suspension(suspension_cmd::SuspensionArgs),
@@ -69,8 +71,35 @@ pub struct OutArgs {
     pub json: bool,
 }
 
+/// Parses the command line; usage errors become one line and exit status 2.
+fn parse_cli() -> Result<Cli, ExitCode> {
+    match Cli::try_parse() {
+        Ok(cli) => Ok(cli),
+        Err(e) if !e.use_stderr() => {
+            // --help and --version: print as clap formats them.
+            let _ = e.print();
+            Err(ExitCode::SUCCESS)
+        }
+        Err(e) => {
+            let text = e.render().to_string();
+            let line: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .filter(|l| {
+                    !l.is_empty() && !l.starts_with("For more information") && !l.starts_with("Usage:")
+                })
+                .collect();
+            eprintln!("{}", line.join(" "));
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match parse_cli() {
+        Ok(cli) => cli,
+        Err(code) => return code,
+    };
     let result = match &cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Road(a) => road_cmd::run(a),
@@ -80,7 +109,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let input = e.downcast_ref::<InputError>().is_some()
-                || e.downcast_ref::<trackride::Error>().is_some_and(|e| e.is_input_error());
+                || e.downcast_ref::<trackride::Error>()
+                    .is_some_and(|e| e.is_input_error());
             eprintln!("error: {e:#}");
             if input {
                 ExitCode::from(2)

@@ -43,11 +43,6 @@ impl Staging {
         self.dir.join(file)
     }
 
-    /// The final directory.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
     /// Moves the results into place. A new target is one rename; into an existing
     /// directory each file is renamed over its old version, so other commands' files stay.
     pub fn commit(mut self) -> Result<PathBuf> {
@@ -64,7 +59,8 @@ impl Staging {
                 if dest.is_dir() {
                     fs::remove_dir_all(&dest).ok();
                 }
-                fs::rename(entry.path(), &dest).with_context(|| format!("cannot move results to {}", dest.display()))?;
+                fs::rename(entry.path(), &dest)
+                    .with_context(|| format!("cannot move results to {}", dest.display()))?;
             }
             fs::remove_dir(&self.dir).ok();
         }

@@ -42,6 +42,8 @@ impl<'a> Series<'a> {
     }
 
     /// A line with circle markers at the data points.
+    // Markers serve measured-against-fitted charts (damper rig records).
+    #[allow(dead_code)]
     pub fn points(label: impl Into<String>, x: &'a [f64], y: &'a [f64]) -> Self {
         Series {
             label: label.into(),

@@ -19,10 +19,10 @@ pub struct RoadArgs {
     #[arg(long, default_value = "random")]
     road: String,
     /// Profile length from X = 0 [m].
-    #[arg(long, default_value = "500", value_parser = parse_length)]
+    #[arg(long, default_value = "500", value_parser = parse_length, allow_hyphen_values = true)]
     length: f64,
     /// Sample spacing [m].
-    #[arg(long, default_value = "0.02", value_parser = parse_length)]
+    #[arg(long, default_value = "0.02", value_parser = parse_length, allow_hyphen_values = true)]
     dx: f64,
     /// Output CSV file (an SVG plot is written beside it).
     #[arg(long, default_value = "road.csv")]
@@ -46,7 +46,9 @@ pub fn run(a: &RoadArgs) -> Result<()> {
     let z: Vec<f64> = x.iter().map(|&x| road.height(x)).collect();
     let mean = z.iter().sum::<f64>() / n as f64;
     let rms = (z.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64).sqrt();
-    let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    let (lo, hi) = z.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(*v), h.max(*v))
+    });
 
     // Write to a temporary file, then rename: a failed run leaves no partial profile.
     let tmp = a.out.with_extension(format!("csv.tmp-{}", std::process::id()));
@@ -55,14 +57,22 @@ pub fn run(a: &RoadArgs) -> Result<()> {
         if let Some(dir) = a.out.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?);
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?,
+        );
         writeln!(w, "x,z")?;
         for (x, z) in x.iter().zip(&z) {
             writeln!(w, "{x},{z:.9e}")?;
         }
         w.flush()?;
         let zmm: Vec<f64> = z.iter().map(|v| v * 1e3).collect();
-        write_chart(&svg, &format!("road profile {spec}"), "distance X [m]", "height z [mm]", &[Series::line("z", &x, &zmm)])?;
+        write_chart(
+            &svg,
+            &format!("road profile {spec}"),
+            "distance X [m]",
+            "height z [mm]",
+            &[Series::line("z", &x, &zmm)],
+        )?;
         std::fs::rename(&tmp, &a.out).with_context(|| format!("cannot write {}", a.out.display()))?;
         Ok(())
     })();
@@ -79,7 +89,12 @@ pub fn run(a: &RoadArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!("{spec}: {n} samples over {} m (dx {} m)", a.length, a.dx);
-        println!("std {:.2} mm, min {:.2} mm, max {:.2} mm", rms * 1e3, lo * 1e3, hi * 1e3);
+        println!(
+            "std {:.2} mm, min {:.2} mm, max {:.2} mm",
+            rms * 1e3,
+            lo * 1e3,
+            hi * 1e3
+        );
         println!("wrote {} and {}", a.out.display(), svg.display());
     }
     Ok(())

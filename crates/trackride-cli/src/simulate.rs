@@ -26,25 +26,25 @@ pub struct SimulateArgs {
     #[arg(long, default_value = "random")]
     road: String,
     /// Forward speed with unit, e.g. 20km/h or 5.5m/s.
-    #[arg(long, default_value = "20km/h", value_parser = parse_speed)]
+    #[arg(long, default_value = "20km/h", value_parser = parse_speed, allow_hyphen_values = true)]
     speed: f64,
     /// Simulated time, e.g. 30s.
-    #[arg(long, default_value = "30s", value_parser = parse_duration)]
+    #[arg(long, default_value = "30s", value_parser = parse_duration, allow_hyphen_values = true)]
     duration: f64,
     /// Output sample interval [s].
-    #[arg(long, default_value = "0.01", value_parser = parse_duration)]
+    #[arg(long, default_value = "0.01", value_parser = parse_duration, allow_hyphen_values = true)]
     dt_out: f64,
     /// Integrator.
     #[arg(long, value_enum, default_value_t = SolverName::Dopri5)]
     solver: SolverName,
     /// Relative tolerance (dopri5).
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive)]
+    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
     rtol: f64,
     /// Absolute tolerance (dopri5) [m, rad, m/s, rad/s].
-    #[arg(long, default_value = "1e-8", value_parser = parse_positive)]
+    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
     atol: f64,
     /// Step size for rk4 [s].
-    #[arg(long, default_value = "0.0005", value_parser = parse_duration)]
+    #[arg(long, default_value = "0.0005", value_parser = parse_duration, allow_hyphen_values = true)]
     dt: f64,
     /// Skip the SVG plots and the HTML report (time series and summary only).
     #[arg(long)]
@@ -156,7 +156,15 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("cannot write timeseries.csv: {e}"))?
         .flush()?;
 
-    let json = summary_json(&vehicle, &a.vehicle.vehicle, &a.vehicle.set, &spec, &config, &sim, &summary);
+    let json = summary_json(
+        &vehicle,
+        &a.vehicle.vehicle,
+        &a.vehicle.set,
+        &spec,
+        &config,
+        &sim,
+        &summary,
+    );
     write_json(&staging.path("summary.json"), &json)?;
     if !a.no_plots {
         write_plots(&staging, &plot, &vehicle)?;
@@ -238,16 +246,16 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()>
         &format!("{}: hull response", vehicle.name),
         "time [s]",
         &[
-            Panel {
-                title: "(a) angular displacement (pitch, nose-up +)".into(),
-                y_label: "pitch [mrad]".into(),
-                series: vec![Series::line("pitch", &p.t, &p.pitch_mrad)],
-            },
-            Panel {
-                title: "(b) vertical displacement (bounce, up +)".into(),
-                y_label: "z hull [mm]".into(),
-                series: vec![Series::line("z_hull", &p.t, &p.z_hull_mm)],
-            },
+            Panel::new(
+                "(a) angular displacement (pitch, nose-up +)",
+                "pitch [mrad]",
+                vec![Series::line("pitch", &p.t, &p.pitch_mrad)],
+            ),
+            Panel::new(
+                "(b) vertical displacement (bounce, up +)",
+                "z hull [mm]",
+                vec![Series::line("z_hull", &p.t, &p.z_hull_mm)],
+            ),
         ],
     )?;
     write_chart(
@@ -257,16 +265,22 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()>
         "acceleration [m/s²]",
         &[Series::line("acc_seat", &p.t, &p.acc_seat)],
     )?;
-    let labels: Vec<String> = (1..=vehicle.wheel_count()).map(|i| format!("wheel {i}")).collect();
-    let road: Vec<Series> = p
-        .road_mm
-        .iter()
-        .zip(&labels)
-        .map(|(y, l)| Series::line(l.as_str(), &p.t, y))
+    let labels: Vec<String> = (1..=vehicle.wheel_count())
+        .map(|i| format!("wheel {i}"))
         .collect();
+    // Front and rear only: six overlaid, delayed copies of one profile hide each other.
+    let last = vehicle.wheel_count() - 1;
+    let mut road = vec![Series::line("front wheel (1)", &p.t, &p.road_mm[0])];
+    if last > 0 {
+        road.push(Series::line(
+            format!("rear wheel ({})", last + 1),
+            &p.t,
+            &p.road_mm[last],
+        ));
+    }
     write_chart(
         &staging.path("road.svg"),
-        "road input under each wheel",
+        "road input under the front and rear wheels",
         "time [s]",
         "road height [mm]",
         &road,
@@ -287,7 +301,13 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()>
     Ok(())
 }
 
-fn write_report(staging: &Staging, json: &Value, vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig) -> Result<()> {
+fn write_report(
+    staging: &Staging,
+    json: &Value,
+    vehicle: &Vehicle,
+    spec: &RoadSpec,
+    config: &RunConfig,
+) -> Result<()> {
     let mut r = Report::new(&format!("trackride: {} on {}", vehicle.name, spec));
     r.paragraph(&format!(
         "{} at {:.1} km/h for {} s on `{}`; displacements are measured from the static equilibrium.",
@@ -296,15 +316,65 @@ fn write_report(staging: &Staging, json: &Value, vehicle: &Vehicle, spec: &RoadS
         config.duration,
         spec
     ));
-    r.figure(&staging.path("hull_response.svg"), "Hull pitch and bounce versus time")?;
-    r.figure(&staging.path("seat_acceleration.svg"), "Seat vertical acceleration")?;
-    r.figure(&staging.path("road.svg"), "Road input under the wheels (after the contact filter)")?;
-    r.figure(&staging.path("suspension_deflection.svg"), "Suspension deflection of each station")?;
+    r.figure(
+        &staging.path("hull_response.svg"),
+        "Hull pitch and bounce versus time",
+    )?;
+    r.figure(
+        &staging.path("seat_acceleration.svg"),
+        "Seat vertical acceleration",
+    )?;
+    r.figure(
+        &staging.path("road.svg"),
+        "Road input under the wheels (after the contact filter)",
+    )?;
+    r.figure(
+        &staging.path("suspension_deflection.svg"),
+        "Suspension deflection of each station",
+    )?;
+    let rows: Vec<Vec<String>> = json["wheels"]
+        .as_array()
+        .map(|ws| {
+            ws.iter()
+                .enumerate()
+                .map(|(i, w)| {
+                    let pct = |k: &str| format!("{:.1}", w[k].as_f64().unwrap_or(f64::NAN) * 100.0);
+                    vec![
+                        (i + 1).to_string(),
+                        format!("{:.1}", w["peak_travel"].as_f64().unwrap_or(f64::NAN) * 1e3),
+                        pct("bump_stop_fraction"),
+                        pct("rebound_stop_fraction"),
+                        pct("lift_off_fraction"),
+                        format!("{:.0}", w["peak_tire_force"].as_f64().unwrap_or(f64::NAN)),
+                    ]
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    r.table(
+        "Road wheels",
+        &[
+            "wheel",
+            "peak travel [mm]",
+            "bump stop [%]",
+            "rebound stop [%]",
+            "tyre lift-off [%]",
+            "peak tyre force [N]",
+        ],
+        &rows,
+    );
     r.json_table("Summary", json);
     r.write(&staging.path("report.html"))
 }
 
-fn print_human(vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig, sim: &Simulation, s: &RunSummary, out: &std::path::Path) {
+fn print_human(
+    vehicle: &Vehicle,
+    spec: &RoadSpec,
+    config: &RunConfig,
+    sim: &Simulation,
+    s: &RunSummary,
+    out: &std::path::Path,
+) {
     let eq = sim.equilibrium();
     println!(
         "{} on {} at {:.1} km/h for {} s ({} samples)",
@@ -318,7 +388,11 @@ fn print_human(vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig, sim: &Sim
         "static: hull sinkage {:.1} mm, pitch {:.2} mrad, wheel loads {} N",
         -eq.z_hull * 1e3,
         eq.pitch * 1e3,
-        eq.tire_force.iter().map(|f| format!("{f:.0}")).collect::<Vec<_>>().join(" ")
+        eq.tire_force
+            .iter()
+            .map(|f| format!("{f:.0}"))
+            .collect::<Vec<_>>()
+            .join(" ")
     );
     println!(
         "bounce  rms {:7.2} mm   peak {:7.2} mm",
@@ -355,5 +429,8 @@ fn print_human(vehicle: &Vehicle, spec: &RoadSpec, config: &RunConfig, sim: &Sim
         "solver: {} steps ({} rejected), {} rhs evaluations",
         s.solver.accepted_steps, s.solver.rejected_steps, s.solver.rhs_evaluations
     );
-    println!("wrote {}/ (timeseries.csv, summary.json, *.svg, report.html)", out.display());
+    println!(
+        "wrote {}/ (timeseries.csv, summary.json, *.svg, report.html)",
+        out.display()
+    );
 }

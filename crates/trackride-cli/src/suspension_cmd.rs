@@ -23,7 +23,8 @@ pub struct SuspensionArgs {
 
 pub fn run(a: &SuspensionArgs) -> Result<()> {
     let vehicle = load_vehicle(&a.vehicle)?;
-    let spring = Spring::try_from_spec(&vehicle.torsion_bar).map_err(|e| input_error(format!("{}: {e}", a.vehicle.vehicle)))?;
+    let spring = Spring::try_from_spec(&vehicle.torsion_bar)
+        .map_err(|e| input_error(format!("{}: {e}", a.vehicle.vehicle)))?;
     let Spring::TorsionBar(bar) = spring else {
         return Err(input_error(format!(
             "{}: torsion_bar.characteristic = \"linear\": this command shows the geometric torsion-bar characteristic",
@@ -46,7 +47,9 @@ pub fn run(a: &SuspensionArgs) -> Result<()> {
         }
         w.flush()?;
     }
-    let in_range: Vec<usize> = (0..defl.len()).filter(|&i| defl[i] >= 0.0 && defl[i] <= bar.full_travel).collect();
+    let in_range: Vec<usize> = (0..defl.len())
+        .filter(|&i| defl[i] >= 0.0 && defl[i] <= bar.full_travel)
+        .collect();
     let d_mm: Vec<f64> = in_range.iter().map(|&i| defl[i] * 1e3).collect();
     let f_kn: Vec<f64> = in_range.iter().map(|&i| force[i] * 1e-3).collect();
     let k_ncm: Vec<f64> = in_range.iter().map(|&i| stiff[i] * 1e-2).collect();
@@ -64,7 +67,10 @@ pub fn run(a: &SuspensionArgs) -> Result<()> {
             Panel {
                 title: "stiffness dP/df".into(),
                 y_label: "stiffness [N/cm]".into(),
-                series: vec![Series::line("dP/df", &d_mm, &k_ncm), Series::line("mean P_max/f_max", &d_mm, &mean)],
+                series: vec![
+                    Series::line("dP/df", &d_mm, &k_ncm),
+                    Series::line("mean P_max/f_max", &d_mm, &mean),
+                ],
             },
         ],
     )?;
@@ -78,9 +84,19 @@ pub fn run(a: &SuspensionArgs) -> Result<()> {
         println!("torsional rate k_theta  {:10.1} N·m/rad", bar.torsional_rate);
         println!("full travel f_max       {:10.4} m", bar.full_travel);
         println!("force at full travel    {:10.0} N", bar.full_travel_force);
-        println!("mean stiffness          {:10.1} N/cm (P_max / f_max)", bar.mean_rate() * 1e-2);
-        println!("stiffness free / full   {:10.1} / {:.1} N/cm", bar.free_rate * 1e-2, bar.full_travel_rate * 1e-2);
-        println!("wrote {}/suspension.csv, suspension.svg, suspension.json", out.display());
+        println!(
+            "mean stiffness          {:10.1} N/cm (P_max / f_max)",
+            bar.mean_rate() * 1e-2
+        );
+        println!(
+            "stiffness free / full   {:10.1} / {:.1} N/cm",
+            bar.free_rate * 1e-2,
+            bar.full_travel_rate * 1e-2
+        );
+        println!(
+            "wrote {}/suspension.csv, suspension.svg, suspension.json",
+            out.display()
+        );
     }
     Ok(())
 }

@@ -28,7 +28,11 @@ pub fn parse_speed(text: &str) -> Result<f64, String> {
         "km/h" | "kmh" | "kph" => v / 3.6,
         "m/s" => v,
         "" => return Err(format!("a bare speed is ambiguous: write {v}km/h or {v}m/s")),
-        other => return Err(format!("unknown speed unit `{other}`: use km/h or m/s, e.g. 20km/h")),
+        other => {
+            return Err(format!(
+                "unknown speed unit `{other}`: use km/h or m/s, e.g. 20km/h"
+            ))
+        }
     };
     if ms > 0.0 {
         Ok(ms)
@@ -45,7 +49,11 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
         "ms" => v * 1e-3,
         "min" => v * 60.0,
         "h" => v * 3600.0,
-        other => return Err(format!("unknown time unit `{other}`: use s, ms, min or h, e.g. 30s")),
+        other => {
+            return Err(format!(
+                "unknown time unit `{other}`: use s, ms, min or h, e.g. 30s"
+            ))
+        }
     };
     if s > 0.0 {
         Ok(s)
@@ -62,7 +70,11 @@ pub fn parse_length(text: &str) -> Result<f64, String> {
         "mm" => v * 1e-3,
         "cm" => v * 1e-2,
         "km" => v * 1e3,
-        other => return Err(format!("unknown length unit `{other}`: use m, cm or mm, e.g. 50mm")),
+        other => {
+            return Err(format!(
+                "unknown length unit `{other}`: use m, cm or mm, e.g. 50mm"
+            ))
+        }
     };
     if m > 0.0 {
         Ok(m)

@@ -17,22 +17,25 @@ fn edited(dir: &Path, from: &str, to: &str) -> String {
 
 fn refused(name: &str, args: &[&str], needles: &[&str], setup: impl FnOnce(&Path) -> Vec<String>) {
     let dir = scratch(&format!("bad-{name}"));
-    let mut all: Vec<String> = setup(&dir);
-    all.extend(args.iter().map(|s| s.to_string()));
+    let mut all: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    all.extend(setup(&dir));
     all.extend(["--out".into(), "out".into()]);
     let refs: Vec<&str> = all.iter().map(String::as_str).collect();
     let o = trackride(&dir, &refs);
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{name}: expected exit 2, got {:?}; stderr: {err}", o.status.code());
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{name}: expected exit 2, got {:?}; stderr: {err}",
+        o.status.code()
+    );
     assert!(!err.contains("panicked"), "{name}: panic: {err}");
     for n in needles {
         assert!(err.contains(n), "{name}: message should name `{n}`: {err}");
     }
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    // clap's usage errors add a usage line and a help hint; ours are one line.
-    if err.starts_with("error: ") && !err.contains("Usage:") {
-        assert_eq!(lines.len(), 1, "{name}: one line expected: {err}");
-    }
+    assert_eq!(lines.len(), 1, "{name}: one line expected: {err}");
+    assert!(err.starts_with("error: "), "{name}: {err}");
     let left: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -47,22 +50,42 @@ fn none(_: &Path) -> Vec<String> {
 
 #[test]
 fn bare_speed_is_refused_with_a_hint() {
-    refused("bare-speed", &["simulate", "--speed", "20"], &["--speed", "20km/h"], none);
+    refused(
+        "bare-speed",
+        &["simulate", "--speed", "20"],
+        &["--speed", "20km/h"],
+        none,
+    );
 }
 
 #[test]
 fn negative_speed() {
-    refused("neg-speed", &["simulate", "--speed", "-5km/h"], &["--speed", "> 0"], none);
+    refused(
+        "neg-speed",
+        &["simulate", "--speed", "-5km/h"],
+        &["--speed", "> 0"],
+        none,
+    );
 }
 
 #[test]
 fn zero_duration() {
-    refused("zero-duration", &["simulate", "--duration", "0s"], &["--duration"], none);
+    refused(
+        "zero-duration",
+        &["simulate", "--duration", "0s"],
+        &["--duration"],
+        none,
+    );
 }
 
 #[test]
 fn output_interval_longer_than_run() {
-    refused("dt-out", &["simulate", "--duration", "1s", "--dt-out", "5"], &["dt-out"], none);
+    refused(
+        "dt-out",
+        &["simulate", "--duration", "1s", "--dt-out", "5"],
+        &["dt-out"],
+        none,
+    );
 }
 
 #[test]
@@ -72,78 +95,148 @@ fn zero_tolerance() {
 
 #[test]
 fn unknown_solver() {
-    refused("solver", &["simulate", "--solver", "euler"], &["--solver", "euler"], none);
+    refused(
+        "solver",
+        &["simulate", "--solver", "euler"],
+        &["--solver", "euler"],
+        none,
+    );
 }
 
 #[test]
 fn unknown_road_kind() {
-    refused("road-kind", &["simulate", "--road", "wobbly"], &["road", "wobbly", "sine"], none);
+    refused(
+        "road-kind",
+        &["simulate", "--road", "wobbly"],
+        &["road", "wobbly", "sine"],
+        none,
+    );
 }
 
 #[test]
 fn misspelt_road_key_suggests() {
-    refused("road-key", &["simulate", "--road", "sine:amplitud=0.1"], &["amplitud", "amplitude"], none);
+    refused(
+        "road-key",
+        &["simulate", "--road", "sine:amplitud=0.1"],
+        &["amplitud", "amplitude"],
+        none,
+    );
 }
 
 #[test]
 fn negative_roughness() {
-    refused("road-rho", &["simulate", "--road", "random:rho=-1"], &["rho", "-1"], none);
+    refused(
+        "road-rho",
+        &["simulate", "--road", "random:rho=-1"],
+        &["rho", "-1"],
+        none,
+    );
 }
 
 #[test]
 fn unknown_iso_class() {
-    refused("road-class", &["simulate", "--road", "iso8608:class=Z"], &["class", "Z"], none);
+    refused(
+        "road-class",
+        &["simulate", "--road", "iso8608:class=Z"],
+        &["class", "Z"],
+        none,
+    );
 }
 
 #[test]
 fn missing_road_file() {
-    refused("road-file", &["simulate", "--road", "file:nowhere.csv"], &["nowhere.csv"], none);
+    refused(
+        "road-file",
+        &["simulate", "--road", "file:nowhere.csv"],
+        &["nowhere.csv"],
+        none,
+    );
 }
 
 #[test]
 fn road_file_with_nan() {
-    refused("road-nan", &["simulate", "--road", "file:bad.csv"], &["bad.csv", "line 3", "z"], |d| {
-        std::fs::write(d.join("bad.csv"), "x,z\n0,0\n1,nan\n2,0\n").unwrap();
-        Vec::new()
-    });
+    refused(
+        "road-nan",
+        &["simulate", "--road", "file:bad.csv"],
+        &["bad.csv", "line 3", "z"],
+        |d| {
+            std::fs::write(d.join("bad.csv"), "x,z\n0,0\n1,nan\n2,0\n").unwrap();
+            Vec::new()
+        },
+    );
 }
 
 #[test]
 fn road_file_without_z_column() {
-    refused("road-col", &["simulate", "--road", "file:bad.csv"], &["bad.csv", "`z`"], |d| {
-        std::fs::write(d.join("bad.csv"), "x,height\n0,0\n1,0\n").unwrap();
-        Vec::new()
-    });
+    refused(
+        "road-col",
+        &["simulate", "--road", "file:bad.csv"],
+        &["bad.csv", "`z`"],
+        |d| {
+            std::fs::write(d.join("bad.csv"), "x,height\n0,0\n1,0\n").unwrap();
+            Vec::new()
+        },
+    );
 }
 
 #[test]
 fn misspelt_set_key_suggests() {
-    refused("set-key", &["simulate", "--set", "hull.mas=6000"], &["hull.mas", "hull.mass"], none);
+    refused(
+        "set-key",
+        &["simulate", "--set", "hull.mas=6000"],
+        &["hull.mas", "hull.mass"],
+        none,
+    );
 }
 
 #[test]
 fn negative_mass_via_set() {
-    refused("set-mass", &["simulate", "--set", "hull.mass=-5"], &["hull.mass", "-5"], none);
+    refused(
+        "set-mass",
+        &["simulate", "--set", "hull.mass=-5"],
+        &["hull.mass", "-5"],
+        none,
+    );
 }
 
 #[test]
 fn assembly_angle_out_of_domain() {
-    refused("angle", &["suspension", "--set", "torsion_bar.assembly_angle=95"], &["torsion_bar.assembly_angle", "95"], none);
+    refused(
+        "angle",
+        &["suspension", "--set", "torsion_bar.assembly_angle=95"],
+        &["torsion_bar.assembly_angle", "95"],
+        none,
+    );
 }
 
 #[test]
 fn damper_on_missing_wheel() {
-    refused("damper-wheel", &["simulate", "--set", "shock_absorber.wheels=[1,9]"], &["shock_absorber.wheels[2]", "9"], none);
+    refused(
+        "damper-wheel",
+        &["simulate", "--set", "shock_absorber.wheels=[1,9]"],
+        &["shock_absorber.wheels[2]", "9"],
+        none,
+    );
 }
 
 #[test]
 fn unknown_contact_model() {
-    refused("contact", &["simulate", "--set", "road_wheels.contact=disc"], &["road_wheels.contact", "envelope"], none);
+    refused(
+        "contact",
+        &["simulate", "--set", "road_wheels.contact=disc"],
+        &["road_wheels.contact", "envelope"],
+        none,
+    );
 }
 
 #[test]
 fn missing_vehicle_file() {
-    refused("no-file", &["simulate", "--vehicle", "nowhere.toml"], &["nowhere.toml"], none);
+    refused(
+        "no-file",
+        &["simulate", "--vehicle", "nowhere.toml"],
+        &["nowhere.toml"],
+        none,
+    );
 }
 
 #[test]
@@ -163,29 +256,46 @@ fn unknown_section_in_file() {
 #[test]
 fn wheels_not_front_to_rear() {
     refused("order", &["simulate"], &["bad.toml", "road_wheels.x[2]"], |d| {
-        vec!["--vehicle".into(), edited(d, "x = [1.60, 0.90", "x = [0.80, 0.90")]
+        vec![
+            "--vehicle".into(),
+            edited(d, "x = [1.60, 0.90", "x = [0.80, 0.90"),
+        ]
     });
 }
 
 #[test]
 fn damper_table_lengths_differ() {
-    refused("table", &["simulate"], &["bad.toml", "shock_absorber.force"], |d| {
-        vec!["--vehicle".into(), edited(d, "5800.0, 7000.0]", "5800.0]")]
-    });
+    refused(
+        "table",
+        &["simulate"],
+        &["bad.toml", "shock_absorber.force"],
+        |d| vec!["--vehicle".into(), edited(d, "5800.0, 7000.0]", "5800.0]")],
+    );
 }
 
 #[test]
 fn text_where_a_number_belongs() {
-    refused("type", &["simulate"], &["bad.toml", "road_wheels.tire_stiffness"], |d| {
-        vec!["--vehicle".into(), edited(d, "tire_stiffness = 1.5e6", "tire_stiffness = \"stiff\"")]
-    });
+    refused(
+        "type",
+        &["simulate"],
+        &["bad.toml", "road_wheels.tire_stiffness"],
+        |d| {
+            vec![
+                "--vehicle".into(),
+                edited(d, "tire_stiffness = 1.5e6", "tire_stiffness = \"stiff\""),
+            ]
+        },
+    );
 }
 
 #[test]
 fn missing_required_key() {
-    refused("missing", &["simulate"], &["bad.toml", "torsion_bar.diameter"], |d| {
-        vec!["--vehicle".into(), edited(d, "diameter = 0.038", "# no diameter")]
-    });
+    refused(
+        "missing",
+        &["simulate"],
+        &["bad.toml", "torsion_bar.diameter"],
+        |d| vec!["--vehicle".into(), edited(d, "diameter = 0.038", "# no diameter")],
+    );
 }
 
 #[test]

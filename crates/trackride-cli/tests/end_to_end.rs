@@ -11,17 +11,36 @@ fn bare_simulate_writes_the_contract_outputs() {
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let mut expected = vec!["t", "x", "z_hull", "pitch", "vz_hull", "vpitch", "acc_hull", "acc_pitch", "acc_seat"]
-        .into_iter()
-        .map(String::from)
-        .collect::<Vec<_>>();
+    let mut expected = vec![
+        "t",
+        "x",
+        "z_hull",
+        "pitch",
+        "vz_hull",
+        "vpitch",
+        "acc_hull",
+        "acc_pitch",
+        "acc_seat",
+    ]
+    .into_iter()
+    .map(String::from)
+    .collect::<Vec<_>>();
     for i in 1..=6 {
-        for c in ["road", "z_wheel", "susp_defl", "spring_force", "damper_force", "tire_force"] {
+        for c in [
+            "road",
+            "z_wheel",
+            "susp_defl",
+            "spring_force",
+            "damper_force",
+            "tire_force",
+        ] {
             expected.push(format!("{c}_{i}"));
         }
     }
     assert_eq!(header, expected);
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), 3001, "30 s at 0.01 s");
     assert_eq!(rows[3000][0], 30.0);
     // Starts at rest in equilibrium: displacements zero, x = v·t.
@@ -32,7 +51,8 @@ fn bare_simulate_writes_the_contract_outputs() {
     assert!(rows.iter().any(|r| r[damper(1)] != 0.0));
     assert!(rows.iter().all(|r| r[damper(2)] == 0.0));
 
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["vehicle"], "BMP-1");
     assert_eq!(summary["road"], "random:rho=0.45,sigma=0.01732,seed=1,dx=0.02");
     assert_eq!(summary["seed"], 1);
@@ -40,17 +60,32 @@ fn bare_simulate_writes_the_contract_outputs() {
     for k in ["z_hull", "pitch", "susp_defl", "tire_force"] {
         assert!(!summary["static"][k].is_null(), "static.{k}");
     }
-    let loads: f64 = summary["static"]["tire_force"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).sum();
+    let loads: f64 = summary["static"]["tire_force"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .sum();
     assert!((loads - (5500.0 + 720.0) * 9.81).abs() < 1e-6);
     assert!(summary["z_hull"]["rms"].as_f64().unwrap() > 0.0);
     let w = &summary["wheels"][0];
-    for k in ["peak_travel", "bump_stop_fraction", "rebound_stop_fraction", "lift_off_fraction"] {
+    for k in [
+        "peak_travel",
+        "bump_stop_fraction",
+        "rebound_stop_fraction",
+        "lift_off_fraction",
+    ] {
         assert!(w[k].is_number(), "wheels[0].{k}");
     }
     // Point contact on the seed's random road: tyres are off the ground a large share of the time.
     let lift = summary["mean_lift_off_fraction"].as_f64().unwrap();
     assert!(lift > 0.2, "lift-off fraction {lift}");
-    for f in ["hull_response.svg", "seat_acceleration.svg", "road.svg", "suspension_deflection.svg"] {
+    for f in [
+        "hull_response.svg",
+        "seat_acceleration.svg",
+        "road.svg",
+        "suspension_deflection.svg",
+    ] {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(svg.contains("<svg") && svg.contains("</svg>"), "{f}");
     }
@@ -62,7 +97,18 @@ fn bare_simulate_writes_the_contract_outputs() {
 #[test]
 fn json_flag_prints_the_summary() {
     let dir = scratch("e2e-json");
-    let o = trackride(&dir, &["simulate", "--road", "sine", "--duration", "3s", "--json", "--no-plots"]);
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--road",
+            "sine",
+            "--duration",
+            "3s",
+            "--json",
+            "--no-plots",
+        ],
+    );
     assert_eq!(o.status.code(), Some(0));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["road"], "sine:amplitude=0.1,wavelength=6");
@@ -73,7 +119,15 @@ fn json_flag_prints_the_summary() {
 fn rk4_and_dopri5_agree() {
     let dir = scratch("e2e-solvers");
     let run = |args: &[&str]| {
-        let mut all = vec!["simulate", "--road", "sine:amplitude=0.02,wavelength=6", "--duration", "5s", "--json", "--no-plots"];
+        let mut all = vec![
+            "simulate",
+            "--road",
+            "sine:amplitude=0.02,wavelength=6",
+            "--duration",
+            "5s",
+            "--json",
+            "--no-plots",
+        ];
         all.extend_from_slice(args);
         let o = trackride(&dir, &all);
         assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
@@ -89,31 +143,74 @@ fn rk4_and_dopri5_agree() {
 fn blow_up_exits_1_naming_time_and_state() {
     let dir = scratch("e2e-blowup");
     // RK4 with a step far beyond its stability limit for the wheel-hop mode (ω·dt ≈ 5.6).
-    let o = trackride(&dir, &["simulate", "--road", "sine", "--solver", "rk4", "--dt", "0.05", "--duration", "30s"]);
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--road",
+            "sine",
+            "--solver",
+            "rk4",
+            "--dt",
+            "0.05",
+            "--duration",
+            "30s",
+        ],
+    );
     let err = crate::stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("non-finite") && err.contains("t = "), "{err}");
-    assert!(err.contains("wheel") || err.contains("hull") || err.contains("pitch"), "{err}");
+    assert!(
+        err.contains("wheel") || err.contains("hull") || err.contains("pitch"),
+        "{err}"
+    );
     assert!(!dir.join("trackride-out").exists());
 }
 
 #[test]
 fn road_command_round_trips_through_file_road() {
     let dir = scratch("e2e-road");
-    let o = trackride(&dir, &["road", "--road", "bump:height=0.08,length=1.5,at=2", "--length", "60", "--out", "bump.csv"]);
+    let o = trackride(
+        &dir,
+        &[
+            "road",
+            "--road",
+            "bump:height=0.08,length=1.5,at=2",
+            "--length",
+            "60",
+            "--out",
+            "bump.csv",
+        ],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
     let text = std::fs::read_to_string(dir.join("bump.csv")).unwrap();
     assert!(text.starts_with("x,z\n"));
     assert!(dir.join("bump.svg").exists());
     let json_of = |road: &str| {
-        let o = trackride(&dir, &["simulate", "--road", road, "--duration", "8s", "--json", "--no-plots", "--out", "o"]);
+        let o = trackride(
+            &dir,
+            &[
+                "simulate",
+                "--road",
+                road,
+                "--duration",
+                "8s",
+                "--json",
+                "--no-plots",
+                "--out",
+                "o",
+            ],
+        );
         assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
         let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
         v["z_hull"]["peak"].as_f64().unwrap()
     };
     let analytic = json_of("bump:height=0.08,length=1.5,at=2");
     let from_file = json_of("file:bump.csv");
-    assert!((analytic - from_file).abs() < 0.02 * analytic, "{analytic} vs {from_file}");
+    assert!(
+        (analytic - from_file).abs() < 0.02 * analytic,
+        "{analytic} vs {from_file}"
+    );
 }
 
 #[test]

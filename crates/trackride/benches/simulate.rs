@@ -44,9 +44,16 @@ fn runs(c: &mut Criterion) {
         ("sine_small", "sine:amplitude=0.02,wavelength=6", &[][..]),
     ] {
         let sim = setup(road, o);
-        g.bench_function(name, |b| b.iter(|| black_box(sim.run(|s| {
-            black_box(s);
-        }).unwrap())));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    sim.run(|s| {
+                        black_box(s);
+                    })
+                    .unwrap(),
+                )
+            })
+        });
     }
     g.finish();
 }

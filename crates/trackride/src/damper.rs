@@ -82,7 +82,7 @@ impl Damper {
             ));
         }
         for (i, w) in velocity.windows(2).enumerate() {
-            if !(w[1] > w[0]) {
+            if w[1] <= w[0] || w[1].is_nan() {
                 return Err(Error::invalid(
                     format!("shock_absorber.velocity[{}]", i + 2),
                     w[1],
@@ -95,7 +95,10 @@ impl Damper {
                 return Err(Error::invalid(
                     format!("shock_absorber.force[{}]", i + 2),
                     w[1],
-                    format!("not less than the previous force ({}): a passive damper's force grows with velocity", w[0]),
+                    format!(
+                        "not less than the previous force ({}): a passive damper's force grows with velocity",
+                        w[0]
+                    ),
                 ));
             }
         }
@@ -126,10 +129,7 @@ impl Damper {
     pub fn force(&self, v: f64) -> f64 {
         match self {
             Damper::Linear { coefficient } => coefficient * v,
-            Damper::Bilinear {
-                compression,
-                rebound,
-            } => {
+            Damper::Bilinear { compression, rebound } => {
                 if v >= 0.0 {
                     rebound * v
                 } else {
@@ -138,9 +138,15 @@ impl Damper {
             }
             Damper::Table { velocity, force } => {
                 let n = velocity.len();
-                // partition_point gives the first knot above v; clamp to an end segment
-                // so that extrapolation uses the end slopes.
-                let i = velocity.partition_point(|&x| x <= v).clamp(1, n - 1);
+                // Index of the first knot above v, clamped to an end segment so that
+                // extrapolation uses the end slopes. Measured tables are short (≈10 knots),
+                // where a branch-free count beats a binary search's mispredicted branches.
+                let above = if n <= 32 {
+                    velocity.iter().map(|&x| usize::from(x <= v)).sum()
+                } else {
+                    velocity.partition_point(|&x| x <= v)
+                };
+                let i = above.clamp(1, n - 1);
                 let (v0, v1) = (velocity[i - 1], velocity[i]);
                 let (f0, f1) = (force[i - 1], force[i]);
                 f0 + (f1 - f0) * (v - v0) / (v1 - v0)
@@ -152,10 +158,7 @@ impl Damper {
     pub fn zero_velocity_coefficient(&self) -> f64 {
         match self {
             Damper::Linear { coefficient } => *coefficient,
-            Damper::Bilinear {
-                compression,
-                rebound,
-            } => 0.5 * (compression + rebound),
+            Damper::Bilinear { compression, rebound } => 0.5 * (compression + rebound),
             Damper::Table { .. } => {
                 let h = 1e-6;
                 (self.force(h) - self.force(-h)) / (2.0 * h)

@@ -65,7 +65,9 @@ pub enum Error {
         max_steps: u64,
     },
     /// Newton's method for the static equilibrium did not converge.
-    #[error("static equilibrium not found after {iterations} Newton iterations (residual {residual:e} N): {hint}")]
+    #[error(
+        "static equilibrium not found after {iterations} Newton iterations (residual {residual:e} N): {hint}"
+    )]
     EquilibriumNotConverged {
         /// Iterations performed.
         iterations: usize,

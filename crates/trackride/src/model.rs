@@ -94,6 +94,10 @@ pub struct HalfVehicleModel {
     pub layout: StateLayout,
     hull_mass: f64,
     pitch_inertia: f64,
+    /// 1/m_b, 1/J_y, 1/m_w: the right-hand side multiplies instead of dividing.
+    inv_hull_mass: f64,
+    inv_pitch_inertia: f64,
+    inv_wheel_mass: f64,
     seat_x: f64,
     x: Vec<f64>,
     /// Wheel offsets on the ground behind the front wheel, x[i] − x[0] (≤ 0) [m].
@@ -124,6 +128,9 @@ impl HalfVehicleModel {
             layout: StateLayout { wheels: n },
             hull_mass: vehicle.hull.mass,
             pitch_inertia: vehicle.hull.pitch_inertia,
+            inv_hull_mass: 1.0 / vehicle.hull.mass,
+            inv_pitch_inertia: 1.0 / vehicle.hull.pitch_inertia,
+            inv_wheel_mass: 1.0 / vehicle.road_wheels.mass,
             seat_x: vehicle.hull.seat_x,
             ground_offset: x.iter().map(|xi| xi - x[0]).collect(),
             x,
@@ -191,7 +198,7 @@ impl HalfVehicleModel {
             sum_u += u;
             sum_xu += xi * u;
             dydt[2 + i] = vw;
-            dydt[p + 2 + i] = (tire_force - u) / self.wheel_mass - GRAVITY;
+            dydt[p + 2 + i] = (tire_force - u) * self.inv_wheel_mass - GRAVITY;
             station(
                 i,
                 &StationState {
@@ -205,8 +212,8 @@ impl HalfVehicleModel {
         }
         dydt[0] = vb;
         dydt[1] = vphi;
-        dydt[p] = sum_u / self.hull_mass - GRAVITY;
-        dydt[p + 1] = sum_xu / self.pitch_inertia;
+        dydt[p] = sum_u * self.inv_hull_mass - GRAVITY;
+        dydt[p + 1] = sum_xu * self.inv_pitch_inertia;
     }
 
     /// Right-hand side plus the per-station forces (for output).
@@ -416,12 +423,21 @@ mod tests {
         let p = m.layout.positions();
         // Relative to the accelerations gravity would cause: forces/g and moments/(g·J).
         for (j, a) in dy[p..].iter().enumerate() {
-            assert!(a.abs() < 1e-9 * GRAVITY, "state {} acceleration {a}", m.layout.name(p + j));
+            assert!(
+                a.abs() < 1e-9 * GRAVITY,
+                "state {} acceleration {a}",
+                m.layout.name(p + j)
+            );
         }
         let total: f64 = eq.tire_force.iter().sum();
         let weight = (5500.0 + 6.0 * 120.0) * GRAVITY;
         assert!(((total - weight) / weight).abs() < 1e-9);
-        let moment: f64 = eq.tire_force.iter().zip(m.wheel_x()).map(|(f, x)| f * x).sum::<f64>()
+        let moment: f64 = eq
+            .tire_force
+            .iter()
+            .zip(m.wheel_x())
+            .map(|(f, x)| f * x)
+            .sum::<f64>()
             - 120.0 * GRAVITY * m.wheel_x().iter().sum::<f64>();
         assert!(moment.abs() < 1e-9 * weight, "moment {moment}");
         assert!(eq.z_hull < 0.0 && eq.susp_defl.iter().all(|d| *d > 0.0));

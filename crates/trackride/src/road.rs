@@ -312,11 +312,7 @@ impl<'a> Params<'a> {
             Ok(v) if rule_of(self.kind, key).0.accepts(v) => Ok(v),
             _ => {
                 let (rule, unit) = rule_of(self.kind, key);
-                Err(Error::invalid(
-                    key_name(self.kind, key),
-                    text,
-                    rule.allowed(unit),
-                ))
+                Err(Error::invalid(key_name(self.kind, key), text, rule.allowed(unit)))
             }
         }
     }
@@ -426,12 +422,9 @@ impl fmt::Display for RoadSpec {
                 amplitude,
                 wavelength,
             } => write!(f, "sine:amplitude={amplitude},wavelength={wavelength}"),
-            RoadSpec::Random {
-                rho,
-                sigma,
-                seed,
-                dx,
-            } => write!(f, "random:rho={rho},sigma={sigma},seed={seed},dx={dx}"),
+            RoadSpec::Random { rho, sigma, seed, dx } => {
+                write!(f, "random:rho={rho},sigma={sigma},seed={seed},dx={dx}")
+            }
             RoadSpec::Iso8608 { class, seed, dx } => {
                 write!(f, "iso8608:class={},seed={seed},dx={dx}", class.letter())
             }
@@ -542,6 +535,8 @@ enum Shape {
     Grid {
         x0: f64,
         dx: f64,
+        /// 1/dx [1/m]: the hot path multiplies instead of dividing.
+        inv_dx: f64,
         z: Vec<f64>,
         before: f64,
         after: f64,
@@ -575,38 +570,32 @@ impl RoadProfile {
             ));
         }
         spec.check()?;
-        let shape = match *spec {
-            RoadSpec::Flat => Shape::Flat,
-            RoadSpec::Sine {
-                amplitude,
-                wavelength,
-            } => Shape::Sine {
-                amplitude,
-                wavenumber: TAU / wavelength,
-            },
-            RoadSpec::Step { height, at } => Shape::Step { height, at },
-            RoadSpec::Ramp { height, length, at } => Shape::Ramp { height, length, at },
-            RoadSpec::Bump { height, length, at } => Shape::Bump { height, length, at },
-            RoadSpec::Random {
-                rho,
-                sigma,
-                seed,
-                dx,
-            } => {
-                let n = grid_points(length_m, dx)?;
-                grid_shape(0.0, dx, ou_grid(rho, sigma, seed, dx, n))
-            }
-            RoadSpec::Iso8608 { class, seed, dx } => {
-                grid_shape(0.0, dx, iso8608_grid(class, seed, dx, length_m)?)
-            }
-            RoadSpec::File { .. } => {
-                return Err(Error::invalid(
+        let shape =
+            match *spec {
+                RoadSpec::Flat => Shape::Flat,
+                RoadSpec::Sine {
+                    amplitude,
+                    wavelength,
+                } => Shape::Sine {
+                    amplitude,
+                    wavenumber: TAU / wavelength,
+                },
+                RoadSpec::Step { height, at } => Shape::Step { height, at },
+                RoadSpec::Ramp { height, length, at } => Shape::Ramp { height, length, at },
+                RoadSpec::Bump { height, length, at } => Shape::Bump { height, length, at },
+                RoadSpec::Random { rho, sigma, seed, dx } => {
+                    let n = grid_points(length_m, dx)?;
+                    grid_shape(0.0, dx, ou_grid(rho, sigma, seed, dx, n))
+                }
+                RoadSpec::Iso8608 { class, seed, dx } => {
+                    grid_shape(0.0, dx, iso8608_grid(class, seed, dx, length_m)?)
+                }
+                RoadSpec::File { .. } => return Err(Error::invalid(
                     "road",
                     spec,
                     "a file road is loaded by the front end: read the CSV and call RoadProfile::from_points",
-                ))
-            }
-        };
+                )),
+            };
         Ok(RoadProfile { shape })
     }
 
@@ -718,12 +707,13 @@ impl RoadProfile {
             }
             Shape::Grid {
                 x0,
-                dx,
+                inv_dx,
                 z,
                 before,
                 after,
+                ..
             } => {
-                let t = (x - x0) / dx;
+                let t = (x - x0) * inv_dx;
                 let last = z.len() - 1;
                 if t >= 0.0 {
                     if t >= last as f64 {
@@ -782,6 +772,15 @@ impl RoadProfile {
                 vec![at, at + length]
             }
             Shape::Flat | Shape::Grid { .. } | Shape::Points { .. } => vec![],
+        }
+    }
+
+    /// Origin and spacing (x0, dx) [m] of a uniform-grid profile, whose slope changes at
+    /// every node X = x0 + k·dx; `None` for analytic and non-uniform profiles.
+    pub fn grid(&self) -> Option<(f64, f64)> {
+        match self.shape {
+            Shape::Grid { x0, dx, .. } => Some((x0, dx)),
+            _ => None,
         }
     }
 
@@ -872,6 +871,7 @@ fn grid_shape(x0: f64, dx: f64, z: Vec<f64>) -> Shape {
     Shape::Grid {
         x0,
         dx,
+        inv_dx: 1.0 / dx,
         z,
         before,
         after,
@@ -1046,13 +1046,7 @@ mod tests {
                 dx: 0.02
             }
         );
-        assert_eq!(
-            parse("step").unwrap(),
-            RoadSpec::Step {
-                height: 0.1,
-                at: 1.0
-            }
-        );
+        assert_eq!(parse("step").unwrap(), RoadSpec::Step { height: 0.1, at: 1.0 });
         assert_eq!(
             parse("ramp").unwrap(),
             RoadSpec::Ramp {
@@ -1207,10 +1201,7 @@ mod tests {
             parse("sine:wavelength=-6").unwrap_err(),
             Error::invalid("road.sine.wavelength", "-6", "a finite number > 0 (m)")
         );
-        assert!(
-            parse("random:sigma=0").is_ok(),
-            "sigma = 0 is a flat random road"
-        );
+        assert!(parse("random:sigma=0").is_ok(), "sigma = 0 is a flat random road");
     }
 
     #[test]
@@ -1372,14 +1363,7 @@ mod tests {
             RoadProfile::from_points(&[0.0, 1.0, 2.0], &[0.1, 0.2, 0.4]).unwrap(),
         ];
         for p in &profiles {
-            for x in [
-                1e9,
-                -1e9,
-                f64::MAX,
-                f64::MIN,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-            ] {
+            for x in [1e9, -1e9, f64::MAX, f64::MIN, f64::INFINITY, f64::NEG_INFINITY] {
                 assert!(p.height(x).is_finite(), "{x} on {p:?}");
             }
             // NaN gives the value before the start (documented), never a panic.
@@ -1387,11 +1371,7 @@ mod tests {
             assert_eq!(p.height(f64::NEG_INFINITY), p.height(-1e9));
         }
         let random = &profiles[5];
-        assert_eq!(
-            random.height(1e9),
-            random.height(100.0),
-            "holds its last value"
-        );
+        assert_eq!(random.height(1e9), random.height(100.0), "holds its last value");
         assert_eq!(profiles[7].height(f64::NAN), 0.1);
     }
 
@@ -1428,9 +1408,7 @@ mod tests {
 
     #[test]
     fn from_points_rejects_bad_input() {
-        let key = |x: &[f64], z: &[f64]| {
-            invalid_key(&RoadProfile::from_points(x, z).unwrap_err()).to_owned()
-        };
+        let key = |x: &[f64], z: &[f64]| invalid_key(&RoadProfile::from_points(x, z).unwrap_err()).to_owned();
         assert_eq!(key(&[1.0], &[0.0]), "road.file.x");
         assert_eq!(key(&[], &[]), "road.file.x");
         assert_eq!(key(&[0.0, 1.0], &[0.0]), "road.file.z");
@@ -1468,10 +1446,7 @@ mod tests {
         for lag in [0.5, 1.0, 2.0, 4.0] {
             let k = (lag / dx).round() as usize;
             let m = z.len() - k;
-            let cov = (0..m)
-                .map(|i| (z[i] - mean) * (z[i + k] - mean))
-                .sum::<f64>()
-                / m as f64;
+            let cov = (0..m).map(|i| (z[i] - mean) * (z[i + k] - mean)).sum::<f64>() / m as f64;
             let expected = s2 * (-rho * lag).exp();
             eprintln!(
                 "OU autocovariance at {lag} m: {:.4} sigma^2 (expected {:.4})",
@@ -1507,12 +1482,7 @@ mod tests {
         );
 
         let again = RoadProfile::from_spec(&spec, 10.0).unwrap();
-        let bits = |p: &RoadProfile| {
-            p.grid_values()
-                .iter()
-                .map(|v| v.to_bits())
-                .collect::<Vec<_>>()
-        };
+        let bits = |p: &RoadProfile| p.grid_values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&p), bits(&again));
         let other = RoadProfile::from_spec(&spec.with_seed(6), 10.0).unwrap();
         assert_ne!(bits(&p), bits(&other));
@@ -1546,19 +1516,12 @@ mod tests {
                 .iter()
                 .map(|h| h.amplitude * (TAU * h.bin as f64 / period * x + h.phase).cos())
                 .sum();
-            assert!(
-                (z[j] - direct).abs() < 1e-12,
-                "node {j}: {} vs {direct}",
-                z[j]
-            );
+            assert!((z[j] - direct).abs() < 1e-12, "node {j}: {} vs {direct}", z[j]);
         }
         // Over one full period the mean square is exactly Σ a²/2 (Parseval), and that is
         // exactly the PSD integrated over [n_min, n_max].
         let ms = z.iter().map(|v| v * v).sum::<f64>() / n as f64;
-        let sum_a2: f64 = harmonics
-            .iter()
-            .map(|h| 0.5 * h.amplitude * h.amplitude)
-            .sum();
+        let sum_a2: f64 = harmonics.iter().map(|h| 0.5 * h.amplitude * h.amplitude).sum();
         assert!((ms / sum_a2 - 1.0).abs() < 1e-12, "{}", ms / sum_a2);
         assert!(
             (ms / iso_variance(class) - 1.0).abs() < 1e-9,
@@ -1665,10 +1628,7 @@ mod tests {
                 let x = i as f64 * 0.01;
                 let w = 0.5 * (1.0 - (PI * x / ISO_FADE_LENGTH).cos());
                 // The unfaded road essentially never exceeds 6 sigma over 5 m.
-                assert!(
-                    p.height(x).abs() <= w * 6.0 * sigma + 1e-15,
-                    "{text} at {x}"
-                );
+                assert!(p.height(x).abs() <= w * 6.0 * sigma + 1e-15, "{text} at {x}");
             }
             assert!(p.breakpoints().is_empty());
         }
@@ -1729,10 +1689,7 @@ mod tests {
             );
             for (j, &v) in z.iter().enumerate() {
                 let x = j as f64 * dx;
-                assert!(
-                    (v - step_envelope(h, at, x)).abs() < 1e-12,
-                    "at {at}, x {x}: {v}"
-                );
+                assert!((v - step_envelope(h, at, x)).abs() < 1e-12, "at {at}, x {x}: {v}");
                 if x >= at {
                     assert_eq!(v, h);
                 }

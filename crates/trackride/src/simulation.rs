@@ -43,10 +43,18 @@ impl RunConfig {
     /// Checks the run parameters.
     pub fn validate(&self) -> Result<()> {
         if !(self.speed.is_finite() && self.speed > 0.0 && self.speed <= 100.0) {
-            return Err(Error::invalid("speed", format!("{} m/s", self.speed), "a speed in (0, 360] km/h"));
+            return Err(Error::invalid(
+                "speed",
+                format!("{} m/s", self.speed),
+                "a speed in (0, 360] km/h",
+            ));
         }
         if !(self.duration.is_finite() && self.duration > 0.0 && self.duration <= 1e6) {
-            return Err(Error::invalid("duration", format!("{} s", self.duration), "a duration in (0, 1e6] s"));
+            return Err(Error::invalid(
+                "duration",
+                format!("{} s", self.duration),
+                "a duration in (0, 1e6] s",
+            ));
         }
         if !(self.dt_out.is_finite() && self.dt_out > 0.0 && self.dt_out <= self.duration) {
             return Err(Error::invalid(
@@ -56,7 +64,11 @@ impl RunConfig {
             ));
         }
         if self.duration / self.dt_out > 1e9 {
-            return Err(Error::invalid("dt-out", self.dt_out, "at most 1e9 output samples per run"));
+            return Err(Error::invalid(
+                "dt-out",
+                self.dt_out,
+                "at most 1e9 output samples per run",
+            ));
         }
         self.solver.validate()
     }
@@ -113,13 +125,28 @@ impl Sample {
     /// Column names of the time-series file, in order (the output contract).
     pub fn column_names(wheels: usize) -> Vec<String> {
         let mut c: Vec<String> = [
-            "t", "x", "z_hull", "pitch", "vz_hull", "vpitch", "acc_hull", "acc_pitch", "acc_seat",
+            "t",
+            "x",
+            "z_hull",
+            "pitch",
+            "vz_hull",
+            "vpitch",
+            "acc_hull",
+            "acc_pitch",
+            "acc_seat",
         ]
         .iter()
         .map(|s| s.to_string())
         .collect();
         for i in 1..=wheels {
-            for name in ["road", "z_wheel", "susp_defl", "spring_force", "damper_force", "tire_force"] {
+            for name in [
+                "road",
+                "z_wheel",
+                "susp_defl",
+                "spring_force",
+                "damper_force",
+                "tire_force",
+            ] {
                 c.push(format!("{name}_{i}"));
             }
         }
@@ -141,7 +168,14 @@ impl Sample {
             self.acc_seat,
         ]);
         for w in &self.wheels {
-            row.extend_from_slice(&[w.road, w.z_wheel, w.susp_defl, w.spring_force, w.damper_force, w.tire_force]);
+            row.extend_from_slice(&[
+                w.road,
+                w.z_wheel,
+                w.susp_defl,
+                w.spring_force,
+                w.damper_force,
+                w.tire_force,
+            ]);
         }
     }
 }
@@ -237,7 +271,8 @@ impl Accumulator {
             w.rebound_stop_fraction /= n;
             w.lift_off_fraction /= n;
         }
-        let mean_lift = self.wheels.iter().map(|w| w.lift_off_fraction).sum::<f64>() / self.wheels.len().max(1) as f64;
+        let mean_lift =
+            self.wheels.iter().map(|w| w.lift_off_fraction).sum::<f64>() / self.wheels.len().max(1) as f64;
         RunSummary {
             samples: self.n,
             z_hull: stats(0),
@@ -248,6 +283,26 @@ impl Accumulator {
             solver,
         }
     }
+}
+
+/// Times [s] in (0, duration) at which some wheel crosses a node of a grid road: the
+/// input's slope jumps there, and stopping on them spares the error control from
+/// rejecting the steps that straddle them.
+fn grid_crossings(x0: f64, dx: f64, x: &[f64], config: &RunConfig) -> Vec<f64> {
+    let mut times = Vec::new();
+    let front_end = config.speed * config.duration;
+    for xi in x {
+        let offset = xi - x[0];
+        let first = ((offset - x0) / dx).ceil().max(((0.0 - x0) / dx).ceil()) as i64;
+        let last = ((front_end + offset - x0) / dx).floor() as i64;
+        for k in first..=last {
+            let t = (x0 + k as f64 * dx - offset) / config.speed;
+            if t > 0.0 && t < config.duration {
+                times.push(t);
+            }
+        }
+    }
+    times
 }
 
 /// A prepared run: model, equilibrium and settings.
@@ -284,8 +339,13 @@ impl Simulation {
             .flat_map(|xb| (0..x.len()).map(move |i| (xb - (x[i] - x[0])) / config.speed))
             .filter(|t| *t > 0.0 && *t < config.duration)
             .collect();
+        if let Some((x0, dx)) = model.input().grid() {
+            breakpoints.extend(grid_crossings(x0, dx, x, &config));
+        }
         breakpoints.sort_by(f64::total_cmp);
-        breakpoints.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        // Wheels a whole number of nodes apart cross nodes together: one stop serves all.
+        let merge = 1e-9 * config.dt_out;
+        breakpoints.dedup_by(|a, b| (*a - *b).abs() < merge);
         Ok(Simulation {
             model,
             config,

@@ -60,7 +60,8 @@ pub trait OdeSystem {
 /// Which integrator and its settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
-    /// Adaptive Dormand–Prince 5(4) with error control per component: sc_i = atol + rtol·max(|y_i|, |y_new_i|).
+    /// Adaptive Dormand–Prince 5(4) with error control per component:
+    /// sc_i = atol + rtol·max(|y_i|, |y_new_i|).
     Dopri5 {
         /// Relative tolerance [-], in (0, 0.1].
         rtol: f64,
@@ -174,7 +175,7 @@ impl Default for SolverSettings {
 }
 
 /// Counters of one integration.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct SolverStats {
     /// Steps that were kept.
     pub accepted_steps: u64,
@@ -433,16 +434,9 @@ impl Integrator {
                 &mut observer,
                 &mut stats,
             )?,
-            Method::Rk4 { dt } => self.run_rk4(
-                sys,
-                t0,
-                t_end,
-                dt,
-                bps,
-                &mut samples,
-                &mut observer,
-                &mut stats,
-            )?,
+            Method::Rk4 { dt } => {
+                self.run_rk4(sys, t0, t_end, dt, bps, &mut samples, &mut observer, &mut stats)?
+            }
         }
         Ok(stats)
     }
@@ -511,10 +505,7 @@ impl Integrator {
                 None => (t_end, false),
             };
             if attempts >= max_steps {
-                return Err(Error::TooManySteps {
-                    time: *t,
-                    max_steps,
-                });
+                return Err(Error::TooManySteps { time: *t, max_steps });
             }
             let min_step = 10.0 * UROUND * t.abs().max(span);
             if h < min_step {
@@ -565,14 +556,13 @@ impl Integrator {
                 let k5 = &k5[..n];
                 let ysti = &mut ysti[..n];
                 for i in 0..n {
-                    ysti[i] = y[i]
-                        + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+                    ysti[i] =
+                        y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
                 }
                 sys.rhs(t_full, ysti, k6);
                 let k6 = &k6[..n];
                 for i in 0..n {
-                    y1[i] = y[i]
-                        + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+                    y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
                 }
             }
             sys.rhs(t_full, y1, k7);
@@ -684,10 +674,7 @@ impl Integrator {
         let mut next_bp = 0usize;
         loop {
             if stats.accepted_steps >= max_steps {
-                return Err(Error::TooManySteps {
-                    time: *t,
-                    max_steps,
-                });
+                return Err(Error::TooManySteps { time: *t, max_steps });
             }
             let tg = t0 + grid as f64 * dt;
             let (limit, at_bp) = match bps.get(next_bp) {
@@ -1065,13 +1052,7 @@ fn next_down(x: f64) -> f64 {
 /// Fixed-step Dormand–Prince 5 from (t0, y0) to t_end in `steps` equal steps;
 /// returns the final state. A verification tool (order tests, comparisons), not
 /// for production runs: it allocates and has no error control.
-pub fn dopri5_fixed_step<S: OdeSystem>(
-    sys: &S,
-    t0: f64,
-    y0: &[f64],
-    t_end: f64,
-    steps: usize,
-) -> Vec<f64> {
+pub fn dopri5_fixed_step<S: OdeSystem>(sys: &S, t0: f64, y0: &[f64], t_end: f64, steps: usize) -> Vec<f64> {
     let n = y0.len();
     let mut y = y0.to_vec();
     let mut yt = vec![0.0; n];
@@ -1098,8 +1079,7 @@ pub fn dopri5_fixed_step<S: OdeSystem>(
         }
         sys.rhs(t + C5 * h, &yt, k5);
         for i in 0..n {
-            yt[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+            yt[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         sys.rhs(t + h, &yt, k6);
         for i in 0..n {
@@ -1195,11 +1175,7 @@ mod tests {
             1
         }
         fn rhs(&self, t: f64, _y: &[f64], d: &mut [f64]) {
-            let after = if self.inclusive {
-                t > self.tb
-            } else {
-                t >= self.tb
-            };
+            let after = if self.inclusive { t > self.tb } else { t >= self.tb };
             d[0] = if after { 1.0 } else { 0.0 };
         }
     }
@@ -1256,10 +1232,7 @@ mod tests {
     }
 
     fn methods() -> [SolverSettings; 2] {
-        [
-            SolverSettings::dopri5(1e-9, 1e-12),
-            SolverSettings::rk4(1e-3),
-        ]
+        [SolverSettings::dopri5(1e-9, 1e-12), SolverSettings::rk4(1e-3)]
     }
 
     #[test]
@@ -1278,10 +1251,7 @@ mod tests {
         assert_eq!(trace.len(), 10_001);
         // Far more samples than steps: nearly all come from the dense output.
         assert!(stats.accepted_steps < 2_000, "{stats:?}");
-        let worst = trace
-            .iter()
-            .map(|(t, y)| osc_error(*t, y))
-            .fold(0.0, f64::max);
+        let worst = trace.iter().map(|(t, y)| osc_error(*t, y)).fold(0.0, f64::max);
         eprintln!(
             "dopri5 oscillator: {stats:?}, worst sample error {worst:.2e}, final {:.2e}",
             osc_error(10.0, &yend)
@@ -1301,16 +1271,10 @@ mod tests {
             &[],
         )
         .unwrap();
-        let worst_between = trace
-            .iter()
-            .map(|(t, y)| osc_error(*t, y))
-            .fold(0.0, f64::max);
+        let worst_between = trace.iter().map(|(t, y)| osc_error(*t, y)).fold(0.0, f64::max);
         let at_end = osc_error(10.0, &yend);
         eprintln!("dopri5 rtol 1e-6: {coarse:?}, worst sample error {worst_between:.3e}, final {at_end:.3e}");
-        assert!(
-            worst_between < 1.2 * at_end,
-            "{worst_between:e} vs {at_end:e}"
-        );
+        assert!(worst_between < 1.2 * at_end, "{worst_between:e} vs {at_end:e}");
         // Every stage is a call; FSAL: six per attempt plus f(y0) and hinit's probe.
         assert_eq!(
             stats.rhs_evaluations,
@@ -1322,25 +1286,15 @@ mod tests {
     fn oscillator_rk4_matches_cos_sin_within_its_phase_error() {
         let sys = Oscillator { w: W };
         for (dt, dt_out) in [(1e-3, 1e-3), (1e-3, 3.7e-4), (1e-2, 1e-3)] {
-            let (trace, stats, yend) = run(
-                SolverSettings::rk4(dt),
-                &sys,
-                0.0,
-                &[1.0, 0.0],
-                10.0,
-                dt_out,
-                &[],
-            )
-            .unwrap();
+            let (trace, stats, yend) =
+                run(SolverSettings::rk4(dt), &sys, 0.0, &[1.0, 0.0], 10.0, dt_out, &[]).unwrap();
             assert_eq!(stats.accepted_steps, (10.0 / dt).round() as u64);
             assert_eq!(stats.rhs_evaluations, 1 + 4 * stats.accepted_steps);
             // RK4 on y' = iωy: per step the phase lags by (ωh)^5/120 (amplitude error
             // (ωh)^6/144 is far smaller), so after t/h steps the error is t/h·(ωh)^5/120;
             // the cubic Hermite adds (h^4/384)·ω^4 between steps.
             let z = W * dt;
-            let bound = |t: f64| {
-                1.2 * (t / dt) * z.powi(5) / 120.0 + dt.powi(4) / 384.0 * W.powi(4) + 1e-12
-            };
+            let bound = |t: f64| 1.2 * (t / dt) * z.powi(5) / 120.0 + dt.powi(4) / 384.0 * W.powi(4) + 1e-12;
             let mut worst_ratio: f64 = 0.0;
             for (t, y) in &trace {
                 let e = osc_error(*t, y);
@@ -1348,7 +1302,10 @@ mod tests {
                 worst_ratio = worst_ratio.max(e / bound(*t));
             }
             let e_end = osc_error(10.0, &yend);
-            eprintln!("rk4 dt {dt} dt_out {dt_out}: final error {e_end:.3e}, bound {:.3e}, worst error/bound {worst_ratio:.2}", bound(10.0));
+            eprintln!(
+                "rk4 dt {dt} dt_out {dt_out}: final error {e_end:.3e}, bound {:.3e}, worst error/bound {worst_ratio:.2}",
+                bound(10.0)
+            );
             if dt == 1e-3 {
                 assert!(e_end < 5e-9);
                 // The bound is tight, not vacuous: the error is most of it.
@@ -1358,10 +1315,7 @@ mod tests {
     }
 
     fn sci(v: &[f64]) -> String {
-        v.iter()
-            .map(|x| format!("{x:.2e}"))
-            .collect::<Vec<_>>()
-            .join(" ")
+        v.iter().map(|x| format!("{x:.2e}")).collect::<Vec<_>>().join(" ")
     }
 
     #[test]
@@ -1426,10 +1380,7 @@ mod tests {
             let ((r0, e0, n0), (r1, e1, n1)) = (w[0], w[1]);
             // One decade of rtol: between a third of a decade and three decades of error.
             let decades = (e0 / e1).log10() / (r0 / r1).log10();
-            assert!(
-                (0.3..=3.0).contains(&decades),
-                "rtol {r0:e}→{r1:e}: {decades}"
-            );
+            assert!((0.3..=3.0).contains(&decades), "rtol {r0:e}→{r1:e}: {decades}");
             assert!(n1 > n0);
         }
         // Over four decades of rtol the slope is close to 1.
@@ -1446,10 +1397,7 @@ mod tests {
     #[test]
     fn breakpoint_is_hit_exactly_by_both_methods_and_both_conventions() {
         for inclusive in [false, true] {
-            let sys = Jump {
-                tb: 0.37,
-                inclusive,
-            };
+            let sys = Jump { tb: 0.37, inclusive };
             for settings in [
                 SolverSettings::dopri5(1e-6, 1e-8),
                 SolverSettings::default(),
@@ -1457,8 +1405,7 @@ mod tests {
                 SolverSettings::rk4(0.05),
                 SolverSettings::rk4(0.37),
             ] {
-                let (trace, stats, yend) =
-                    run(settings, &sys, 0.0, &[0.0], 1.0, 0.01, &[0.37]).unwrap();
+                let (trace, stats, yend) = run(settings, &sys, 0.0, &[0.0], 1.0, 0.01, &[0.37]).unwrap();
                 assert!(
                     (yend[0] - 0.63).abs() < 1e-12,
                     "{settings:?} {inclusive}: {}",
@@ -1486,16 +1433,7 @@ mod tests {
             tb: 0.37,
             inclusive: false,
         };
-        let (_, stats, _) = run(
-            SolverSettings::rk4(0.1),
-            &sys,
-            0.0,
-            &[0.0],
-            1.0,
-            1.0,
-            &[0.37],
-        )
-        .unwrap();
+        let (_, stats, _) = run(SolverSettings::rk4(0.1), &sys, 0.0, &[0.0], 1.0, 1.0, &[0.37]).unwrap();
         assert_eq!(stats.accepted_steps, 11);
         // One extra call per breakpoint for the restart on its right side.
         assert_eq!(stats.rhs_evaluations, 1 + 4 * 11 + 1);
@@ -1513,16 +1451,7 @@ mod tests {
         assert_eq!(stats2, stats);
         assert!((y[0] - 0.63).abs() < 1e-12);
         // A breakpoint on a grid point adds no step.
-        let (_, stats3, _) = run(
-            SolverSettings::rk4(0.1),
-            &sys,
-            0.0,
-            &[0.0],
-            1.0,
-            1.0,
-            &[0.3],
-        )
-        .unwrap();
+        let (_, stats3, _) = run(SolverSettings::rk4(0.1), &sys, 0.0, &[0.0], 1.0, 1.0, &[0.3]).unwrap();
         assert_eq!(stats3.accepted_steps, 10);
         let (_, d, _) = run(
             SolverSettings::dopri5(1e-6, 1e-8),
@@ -1567,9 +1496,7 @@ mod tests {
         )
         .unwrap();
         let e = (yend[0] - 0.63).abs();
-        eprintln!(
-            "jump without breakpoint: error {e:.2e}, {without:?} vs with breakpoint {with:?}"
-        );
+        eprintln!("jump without breakpoint: error {e:.2e}, {without:?} vs with breakpoint {with:?}");
         assert!(e < 1e-5, "{e:e}");
         // The error control fights the jump: more work than with the breakpoint.
         assert!(without.rhs_evaluations > with.rhs_evaluations);
@@ -1593,32 +1520,15 @@ mod tests {
             }
         }
         // Offset start, span not a multiple of dt_out: last sample ≤ t_end.
-        let (trace, _, _) = run(
-            SolverSettings::default(),
-            &sys,
-            0.25,
-            &[1.0, 0.0],
-            1.0,
-            0.1,
-            &[],
-        )
-        .unwrap();
+        let (trace, _, _) = run(SolverSettings::default(), &sys, 0.25, &[1.0, 0.0], 1.0, 0.1, &[]).unwrap();
         let ts: Vec<f64> = trace.iter().map(|s| s.0).collect();
         assert_eq!(ts.len(), 8);
         for (k, t) in ts.iter().enumerate() {
             assert_eq!(*t, 0.25 + k as f64 * 0.1);
         }
         // t_end == t0: only the initial sample.
-        let (trace, stats, _) = run(
-            SolverSettings::default(),
-            &sys,
-            2.0,
-            &[1.0, 0.0],
-            2.0,
-            0.1,
-            &[],
-        )
-        .unwrap();
+        let (trace, stats, _) =
+            run(SolverSettings::default(), &sys, 2.0, &[1.0, 0.0], 2.0, 0.1, &[]).unwrap();
         assert_eq!(trace.len(), 1);
         assert_eq!(stats, SolverStats::default());
     }
@@ -1634,24 +1544,14 @@ mod tests {
             let err = run(settings, &sys, 0.0, &[0.0, 1.0], 2.0, 0.1, &[]).unwrap_err();
             eprintln!("dopri5 blow-up: {err}");
             match err {
-                Error::NonFiniteState { time, state }
-                | Error::StepSizeTooSmall { time, state, .. } => {
+                Error::NonFiniteState { time, state } | Error::StepSizeTooSmall { time, state, .. } => {
                     assert!((time - 1.0).abs() < 1e-3, "{time}");
                     assert_eq!(state, "z_blow");
                 }
                 e => panic!("{e:?}"),
             }
         }
-        let err = run(
-            SolverSettings::rk4(0.01),
-            &sys,
-            0.0,
-            &[0.0, 1.0],
-            2.0,
-            0.1,
-            &[],
-        )
-        .unwrap_err();
+        let err = run(SolverSettings::rk4(0.01), &sys, 0.0, &[0.0, 1.0], 2.0, 0.1, &[]).unwrap_err();
         eprintln!("rk4 blow-up: {err}");
         match err {
             Error::NonFiniteState { time, state } => {
@@ -1772,16 +1672,7 @@ mod tests {
             initial_step: 1e-20,
             ..SolverSettings::default()
         };
-        let err = run(
-            settings,
-            &Oscillator { w: W },
-            0.0,
-            &[1.0, 0.0],
-            1.0,
-            1.0,
-            &[],
-        )
-        .unwrap_err();
+        let err = run(settings, &Oscillator { w: W }, 0.0, &[1.0, 0.0], 1.0, 1.0, &[]).unwrap_err();
         assert!(
             matches!(err, Error::StepSizeTooSmall { time: 0.0, .. }),
             "{err:?}"
@@ -1791,40 +1682,21 @@ mod tests {
             initial_step: 1e-3,
             ..SolverSettings::dopri5(1e-9, 1e-12)
         };
-        let (_, _, y) = run(
-            settings,
-            &Oscillator { w: W },
-            0.0,
-            &[1.0, 0.0],
-            1.0,
-            1.0,
-            &[],
-        )
-        .unwrap();
+        let (_, _, y) = run(settings, &Oscillator { w: W }, 0.0, &[1.0, 0.0], 1.0, 1.0, &[]).unwrap();
         assert!(osc_error(1.0, &y) < 1e-8);
     }
 
     #[test]
     fn max_step_is_respected() {
         let sys = Oscillator { w: W };
-        let free = run(
-            SolverSettings::default(),
-            &sys,
-            0.0,
-            &[1.0, 0.0],
-            10.0,
-            10.0,
-            &[],
-        )
-        .unwrap()
-        .1;
+        let free = run(SolverSettings::default(), &sys, 0.0, &[1.0, 0.0], 10.0, 10.0, &[])
+            .unwrap()
+            .1;
         let capped = SolverSettings {
             max_step: 1e-3,
             ..SolverSettings::default()
         };
-        let capped = run(capped, &sys, 0.0, &[1.0, 0.0], 10.0, 10.0, &[])
-            .unwrap()
-            .1;
+        let capped = run(capped, &sys, 0.0, &[1.0, 0.0], 10.0, 10.0, &[]).unwrap().1;
         assert!(free.accepted_steps < 2_000);
         assert!(capped.accepted_steps >= 10_000, "{capped:?}");
     }
@@ -1854,13 +1726,7 @@ mod tests {
             (SolverSettings::rk4(0.0), "solver.dt"),
             (SolverSettings::rk4(-1.0), "solver.dt"),
             (SolverSettings::rk4(f64::INFINITY), "solver.dt"),
-            (
-                SolverSettings {
-                    max_step: 0.0,
-                    ..ok
-                },
-                "solver.max_step",
-            ),
+            (SolverSettings { max_step: 0.0, ..ok }, "solver.max_step"),
             (
                 SolverSettings {
                     max_step: f64::NAN,
@@ -1911,18 +1777,10 @@ mod tests {
                 let mut last = 0.0;
                 let before = allocations();
                 let stats = it
-                    .integrate(
-                        &sys,
-                        0.0,
-                        &[1.0, 0.0],
-                        t_end,
-                        0.01,
-                        &[0.123, 0.5],
-                        |_, y| {
-                            last = y[0];
-                            ControlFlow::Continue(())
-                        },
-                    )
+                    .integrate(&sys, 0.0, &[1.0, 0.0], t_end, 0.01, &[0.123, 0.5], |_, y| {
+                        last = y[0];
+                        ControlFlow::Continue(())
+                    })
                     .unwrap();
                 counts.push((allocations() - before, stats.accepted_steps));
                 finals.push((last, it.state()[0]));

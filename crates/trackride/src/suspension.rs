@@ -9,8 +9,13 @@ use std::f64::consts::PI;
 use crate::error::{Error, Result};
 use crate::vehicle::{non_negative, positive, SpringCharacteristic, TorsionBarSpec};
 
+/// Intervals of the cubic Hermite table that serves [`TorsionBar::force`] on the
+/// bar's own range: 256 keeps the interpolation error below 1e-9 of the force
+/// (checked in a test) while a lookup costs a few multiplications instead of an asin.
+const TABLE_INTERVALS: usize = 256;
+
 /// A torsion bar with a trailing arm, and its stops; all derived constants precomputed.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TorsionBar {
     /// Torsional rate k_theta = π·d⁴·G/(32·L) [N·m/rad].
     pub torsional_rate: f64,
@@ -32,6 +37,12 @@ pub struct TorsionBar {
     pub bump_stop_stiffness: f64,
     /// Extra stiffness of the rebound stop below the free position [N/m].
     pub rebound_stop_stiffness: f64,
+    /// sin(beta0), cached because every exact evaluation needs it.
+    sin_assembly: f64,
+    /// Exact force and rate at TABLE_INTERVALS + 1 equally spaced deflections in [0, f_max].
+    table: Vec<(f64, f64)>,
+    /// TABLE_INTERVALS / f_max [1/m].
+    table_scale: f64,
 }
 
 impl TorsionBar {
@@ -43,7 +54,11 @@ impl TorsionBar {
         positive("torsion_bar.shear_modulus", s.shear_modulus, "Pa")?;
         positive("torsion_bar.arm_length", s.arm_length, "m")?;
         non_negative("torsion_bar.bump_stop_stiffness", s.bump_stop_stiffness, "N/m")?;
-        non_negative("torsion_bar.rebound_stop_stiffness", s.rebound_stop_stiffness, "N/m")?;
+        non_negative(
+            "torsion_bar.rebound_stop_stiffness",
+            s.rebound_stop_stiffness,
+            "N/m",
+        )?;
         if !(s.assembly_angle.is_finite() && s.assembly_angle > 0.0 && s.assembly_angle < 89.0) {
             return Err(Error::invalid(
                 "torsion_bar.assembly_angle",
@@ -70,7 +85,7 @@ impl TorsionBar {
         };
         for i in 0..=200 {
             let b = bmax * i as f64 / 200.0;
-            if !(rate(b) > 0.0) {
+            if rate(b).is_nan() || rate(b) <= 0.0 {
                 return Err(Error::invalid(
                     "torsion_bar.max_twist",
                     s.max_twist,
@@ -93,24 +108,40 @@ impl TorsionBar {
             full_travel_rate: rate(bmax),
             bump_stop_stiffness: s.bump_stop_stiffness,
             rebound_stop_stiffness: s.rebound_stop_stiffness,
+            sin_assembly: b0.sin(),
+            table: Vec::new(),
+            table_scale: 0.0,
         };
-        Ok(bar)
+        let f = bar.full_travel;
+        let table = (0..=TABLE_INTERVALS)
+            .map(|k| {
+                let d = f * k as f64 / TABLE_INTERVALS as f64;
+                (bar.exact_force(d), bar.stiffness(d))
+            })
+            .collect();
+        Ok(TorsionBar {
+            table,
+            table_scale: TABLE_INTERVALS as f64 / f,
+            ..bar
+        })
     }
 
     /// Twist beta [rad] for a wheel travel within [0, full_travel].
     #[inline]
     pub fn twist(&self, delta: f64) -> f64 {
-        let s = (self.assembly_angle.sin() - delta / self.arm_length).clamp(-1.0, 1.0);
+        let s = (self.sin_assembly - delta / self.arm_length).clamp(-1.0, 1.0);
         self.assembly_angle - s.asin()
     }
 
     /// Wheel travel f(beta) [m] for a twist beta [rad], compression positive.
     #[inline]
     pub fn travel(&self, beta: f64) -> f64 {
-        self.arm_length * (self.assembly_angle.sin() - (self.assembly_angle - beta).sin())
+        self.arm_length * (self.sin_assembly - (self.assembly_angle - beta).sin())
     }
 
     /// Vertical wheel force S(delta) [N], compression positive, continuous in delta.
+    /// In the bar's range it is the cubic Hermite interpolant of the exact P(beta(delta))
+    /// (values and slopes exact at the nodes, relative error below 1e-9).
     #[inline]
     pub fn force(&self, delta: f64) -> f64 {
         if delta < 0.0 {
@@ -119,9 +150,27 @@ impl TorsionBar {
             self.full_travel_force
                 + (self.full_travel_rate + self.bump_stop_stiffness) * (delta - self.full_travel)
         } else {
-            let b = self.twist(delta);
-            self.torsional_rate * b / (self.arm_length * (self.assembly_angle - b).cos())
+            let u = delta * self.table_scale;
+            let k = (u as usize).min(TABLE_INTERVALS - 1);
+            let t = u - k as f64;
+            let h = 1.0 / self.table_scale;
+            let (p0, m0) = self.table[k];
+            let (p1, m1) = self.table[k + 1];
+            let t2 = t * t;
+            let t3 = t2 * t;
+            (2.0 * t3 - 3.0 * t2 + 1.0) * p0
+                + (t3 - 2.0 * t2 + t) * h * m0
+                + (-2.0 * t3 + 3.0 * t2) * p1
+                + (t3 - t2) * h * m1
         }
+    }
+
+    /// The seed's formula P(beta(delta)) evaluated directly [N], for 0 ≤ delta ≤ f_max.
+    pub fn exact_force(&self, delta: f64) -> f64 {
+        // With s = sin(beta0 − beta): cos(beta0 − beta) = sqrt(1 − s²).
+        let s = self.sin_assembly - delta / self.arm_length;
+        let beta = self.assembly_angle - s.asin();
+        self.torsional_rate * beta / (self.arm_length * (1.0 - s * s).sqrt())
     }
 
     /// Wheel rate dS/d(delta) [N/m].
@@ -162,7 +211,7 @@ impl TorsionBar {
 }
 
 /// The spring of a wheel station as used by the model.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Spring {
     /// Geometric torsion-bar characteristic with stops.
     TorsionBar(TorsionBar),
@@ -272,7 +321,11 @@ mod tests {
         for &d in &[-0.05, 0.01, 0.08, 0.15, 0.25, 0.29, 0.35] {
             let h = 1e-6;
             let num = (b.force(d + h) - b.force(d - h)) / (2.0 * h);
-            assert!((num - b.stiffness(d)).abs() < 1e-4 * b.stiffness(d), "delta {d}: {num} vs {}", b.stiffness(d));
+            assert!(
+                (num - b.stiffness(d)).abs() < 1e-4 * b.stiffness(d),
+                "delta {d}: {num} vs {}",
+                b.stiffness(d)
+            );
         }
     }
 
@@ -297,8 +350,28 @@ mod tests {
                 }
                 w += s * h / 3.0;
             }
-            assert!((w - b.potential_energy(d)).abs() < 1e-6 * w.abs().max(1.0), "{d}: {w} vs {}", b.potential_energy(d));
+            assert!(
+                (w - b.potential_energy(d)).abs() < 1e-6 * w.abs().max(1.0),
+                "{d}: {w} vs {}",
+                b.potential_energy(d)
+            );
         }
+    }
+
+    #[test]
+    fn tabulated_force_matches_the_formula() {
+        let b = bmp1_bar();
+        // Against the force at full travel: near delta = 0 the force itself tends to zero.
+        let mut worst: f64 = 0.0;
+        for i in 0..=100_000 {
+            let d = b.full_travel * i as f64 / 100_000.0;
+            worst = worst.max((b.force(d) - b.exact_force(d)).abs() / b.full_travel_force);
+        }
+        assert!(worst < 1e-9, "error {worst} of the full-travel force");
+        // And the formula itself against the seed's P(beta) at a chosen twist.
+        let beta = 30f64.to_radians();
+        let p = b.torsional_rate * beta / (b.arm_length * (b.assembly_angle - beta).cos());
+        assert!((b.exact_force(b.travel(beta)) - p).abs() < 1e-9 * p);
     }
 
     #[test]

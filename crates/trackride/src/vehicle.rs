@@ -204,7 +204,13 @@ pub const SCHEMA: &[SchemaKey] = &[
     k("road_wheels", "mass", Number, true, "kg per wheel"),
     k("road_wheels", "tire_stiffness", Number, true, "N/m"),
     k("road_wheels", "radius", Number, true, "m"),
-    k("road_wheels", "contact", Word(&["point", "envelope"]), false, "contact model"),
+    k(
+        "road_wheels",
+        "contact",
+        Word(&["point", "envelope"]),
+        false,
+        "contact model",
+    ),
     k("torsion_bar", "diameter", Number, true, "m"),
     k("torsion_bar", "length", Number, true, "m"),
     k("torsion_bar", "shear_modulus", Number, true, "Pa"),
@@ -213,15 +219,51 @@ pub const SCHEMA: &[SchemaKey] = &[
     k("torsion_bar", "max_twist", Number, true, "deg"),
     k("torsion_bar", "bump_stop_stiffness", Number, true, "N/m"),
     k("torsion_bar", "rebound_stop_stiffness", Number, true, "N/m"),
-    k("torsion_bar", "characteristic", Word(&["geometric", "linear"]), false, "spring kind"),
-    k("torsion_bar", "rate", Number, false, "N/m, for characteristic = \"linear\""),
-    k("shock_absorber", "wheels", Integers, true, "1-based station numbers"),
-    k("shock_absorber", "ratio", Number, true, "piston stroke per wheel travel"),
-    k("shock_absorber", "model", Word(&["linear", "bilinear", "table"]), true, "damper kind"),
+    k(
+        "torsion_bar",
+        "characteristic",
+        Word(&["geometric", "linear"]),
+        false,
+        "spring kind",
+    ),
+    k(
+        "torsion_bar",
+        "rate",
+        Number,
+        false,
+        "N/m, for characteristic = \"linear\"",
+    ),
+    k(
+        "shock_absorber",
+        "wheels",
+        Integers,
+        true,
+        "1-based station numbers",
+    ),
+    k(
+        "shock_absorber",
+        "ratio",
+        Number,
+        true,
+        "piston stroke per wheel travel",
+    ),
+    k(
+        "shock_absorber",
+        "model",
+        Word(&["linear", "bilinear", "table"]),
+        true,
+        "damper kind",
+    ),
     k("shock_absorber", "coefficient", Number, false, "N·s/m"),
     k("shock_absorber", "compression", Number, false, "N·s/m"),
     k("shock_absorber", "rebound", Number, false, "N·s/m"),
-    k("shock_absorber", "velocity", Numbers, false, "m/s, rebound positive"),
+    k(
+        "shock_absorber",
+        "velocity",
+        Numbers,
+        false,
+        "m/s, rebound positive",
+    ),
     k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
 ];
 
@@ -313,7 +355,9 @@ fn check_value(s: &SchemaKey, v: &toml::Value) -> Result<toml::Value> {
 fn parse_override_value(text: &str) -> toml::Value {
     let doc = format!("v = {text}");
     match doc.parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_owned())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.to_owned())),
         Err(_) => toml::Value::String(text.trim().to_owned()),
     }
 }
@@ -328,7 +372,7 @@ impl Vehicle {
     /// Parses and validates a vehicle file, applying `section.key=value` overrides first.
     pub fn from_toml(text: &str, overrides: &[String]) -> Result<Vehicle> {
         let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Parse {
-            message: format!("TOML syntax: {}", e.message().trim()) + &line_of(text, e.span()),
+            message: format!("TOML syntax: {}", one_line(e.message())) + &line_of(text, e.span()),
         })?;
         check_keys(&table)?;
         for o in overrides {
@@ -364,7 +408,7 @@ impl Vehicle {
             }
         }
         let vehicle = Vehicle::deserialize(toml::Value::Table(checked)).map_err(|e| Error::Parse {
-            message: format!("vehicle schema: {}", e.message().trim()),
+            message: format!("vehicle schema: {}", one_line(e.message())),
         })?;
         vehicle.validate()?;
         Ok(vehicle)
@@ -405,15 +449,28 @@ impl Vehicle {
                 return Err(Error::invalid(
                     format!("road_wheels.x[{}]", i + 2),
                     w[1],
-                    format!("strictly less than the wheel in front ({}): positions run front to rear", w[0]),
+                    format!(
+                        "strictly less than the wheel in front ({}): positions run front to rear",
+                        w[0]
+                    ),
                 ));
             }
         }
         for (i, xi) in x.iter().enumerate() {
-            within(&format!("road_wheels.x[{}]", i + 1), *xi, -50.0, 50.0, "m forward of CG")?;
+            within(
+                &format!("road_wheels.x[{}]", i + 1),
+                *xi,
+                -50.0,
+                50.0,
+                "m forward of CG",
+            )?;
         }
         positive("road_wheels.mass", self.road_wheels.mass, "kg")?;
-        positive("road_wheels.tire_stiffness", self.road_wheels.tire_stiffness, "N/m")?;
+        positive(
+            "road_wheels.tire_stiffness",
+            self.road_wheels.tire_stiffness,
+            "N/m",
+        )?;
         within("road_wheels.radius", self.road_wheels.radius, 1e-3, 5.0, "m")?;
         TorsionBar::try_from_spec(&self.torsion_bar)?;
         let n = x.len() as i64;
@@ -428,10 +485,26 @@ impl Vehicle {
             }
             seen.push(w);
         }
-        within("shock_absorber.ratio", self.shock_absorber.ratio, 1e-3, 10.0, "piston stroke per unit wheel travel")?;
+        within(
+            "shock_absorber.ratio",
+            self.shock_absorber.ratio,
+            1e-3,
+            10.0,
+            "piston stroke per unit wheel travel",
+        )?;
         Damper::try_from_spec(&self.shock_absorber)?;
         Ok(())
     }
+}
+
+/// Joins a multi-line parser message into one line.
+fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
@@ -522,7 +595,11 @@ pub(crate) fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(Error::invalid(key, v, format!("a number from {lo} to {hi} ({unit})")))
+        Err(Error::invalid(
+            key,
+            v,
+            format!("a number from {lo} to {hi} ({unit})"),
+        ))
     }
 }
 
@@ -570,7 +647,9 @@ mod tests {
 
     fn key_of(e: &Error) -> String {
         match e {
-            Error::InvalidValue { key, .. } | Error::UnknownKey { key, .. } | Error::MissingKey { key, .. } => key.clone(),
+            Error::InvalidValue { key, .. }
+            | Error::UnknownKey { key, .. }
+            | Error::MissingKey { key, .. } => key.clone(),
             other => panic!("unexpected error kind {other:?}"),
         }
     }
@@ -585,7 +664,9 @@ mod tests {
                 suggestion: Some("hull.mass".into())
             }
         );
-        let e = Vehicle::bmp1().with_overrides(&["torsion_bar.diamter=0.04".into()]).unwrap_err();
+        let e = Vehicle::bmp1()
+            .with_overrides(&["torsion_bar.diamter=0.04".into()])
+            .unwrap_err();
         assert!(e.to_string().contains("torsion_bar.diameter"), "{e}");
     }
 
@@ -597,12 +678,18 @@ mod tests {
             (("x = [1.60, 0.90", "x = [0.80, 0.90"), "road_wheels.x[2]"),
             (("wheels = [1, 6]", "wheels = [1, 7]"), "shock_absorber.wheels[2]"),
             (("wheels = [1, 6]", "wheels = [1, 1]"), "shock_absorber.wheels[2]"),
-            (("assembly_angle = 35.0", "assembly_angle = 95.0"), "torsion_bar.assembly_angle"),
+            (
+                ("assembly_angle = 35.0", "assembly_angle = 95.0"),
+                "torsion_bar.assembly_angle",
+            ),
             (("max_twist = 50.0", "max_twist = 130.0"), "torsion_bar.max_twist"),
             (("model = \"table\"", "model = \"magic\""), "shock_absorber.model"),
             (("1.0, 1.6]", "1.0]"), "shock_absorber.force"),
             (("-0.2, -0.1", "-0.1, -0.2"), "shock_absorber.velocity[5]"),
-            (("tire_stiffness = 1.5e6", "tire_stiffness = nan"), "road_wheels.tire_stiffness"),
+            (
+                ("tire_stiffness = 1.5e6", "tire_stiffness = nan"),
+                "road_wheels.tire_stiffness",
+            ),
             (("diameter = 0.038", "#"), "torsion_bar.diameter"),
         ];
         for (edit, key) in cases {

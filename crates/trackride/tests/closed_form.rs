@@ -58,7 +58,9 @@ fn run(solver: SolverSettings) -> f64 {
     let mut worst: f64 = 0.0;
     sim.run_from(&y0, |s| {
         let (zb, zw) = closed_form(a, s.t);
-        worst = worst.max((s.z_hull - zb).abs()).max((s.wheels[0].z_wheel - zw).abs());
+        worst = worst
+            .max((s.z_hull - zb).abs())
+            .max((s.wheels[0].z_wheel - zw).abs());
         assert_eq!(s.pitch, 0.0, "a wheel under the CG makes no moment");
     })
     .unwrap();

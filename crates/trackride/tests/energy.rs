@@ -38,9 +38,18 @@ fn energy_never_rises_with_dampers() {
     let e = energy_history(&[], 0.08);
     let lowest = e.iter().cloned().fold(f64::INFINITY, f64::min);
     let scale = e[0] - lowest;
-    assert!(scale > 100.0, "the disturbance should put hundreds of joules in play: {scale}");
-    let largest_rise = e.windows(2).map(|w| w[1] - w[0]).fold(f64::NEG_INFINITY, f64::max);
-    assert!(largest_rise < 1e-6 * scale, "energy rose by {largest_rise} J (scale {scale} J)");
+    assert!(
+        scale > 100.0,
+        "the disturbance should put hundreds of joules in play: {scale}"
+    );
+    let largest_rise = e
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        largest_rise < 1e-6 * scale,
+        "energy rose by {largest_rise} J (scale {scale} J)"
+    );
     // The dampers really dissipate: nearly all of it is gone after 8 s.
     assert!(e[e.len() - 1] - lowest < 0.05 * scale);
 }

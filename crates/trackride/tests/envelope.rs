@@ -33,6 +33,9 @@ fn envelope_rise_distance_over_a_step() {
     .unwrap();
     let expected = (2.0 * r * h - h * h).sqrt();
     let rise = full.unwrap() - first_rise.unwrap();
-    assert!((rise - expected).abs() < 0.01, "rise over {rise} m, geometry says {expected} m");
+    assert!(
+        (rise - expected).abs() < 0.01,
+        "rise over {rise} m, geometry says {expected} m"
+    );
     assert!((full.unwrap() - at).abs() < 0.01);
 }
