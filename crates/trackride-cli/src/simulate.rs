@@ -128,16 +128,14 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let bar = progress_bar(samples, config.duration);
     let mut plot = PlotData::new(samples, vehicle.wheel_count());
     let mut row = Vec::with_capacity(columns.len());
-    let mut text_row: Vec<String> = Vec::with_capacity(columns.len());
     let mut write_error: Option<csv::Error> = None;
     let bar_every = (samples / 200).max(1);
     let mut done = 0u64;
     let summary = sim.run(|s| {
         s.values_into(&mut row);
-        text_row.clear();
-        text_row.extend(row.iter().map(|v| format!("{v:.9e}")));
+        // serde's float path writes the shortest text that reads back to the same f64.
         if write_error.is_none() {
-            if let Err(e) = csv.write_record(&text_row) {
+            if let Err(e) = csv.serialize(&row) {
                 write_error = Some(e);
             }
         }
