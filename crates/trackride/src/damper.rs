@@ -1,8 +1,14 @@
-//! Hydraulic shock-absorber characteristics D(v): piston velocity v [m/s] to force
-//! [N], both rebound (extension) positive. All are passive: F·v ≥ 0 and D(0) = 0.
+//! Hydraulic shock absorbers. Piston velocity v [m/s] and force [N] are both rebound
+//! (extension) positive.
+//!
+//! A [`Damper`] is a static characteristic D(v), passive (F·v ≥ 0, D(0) = 0). It cannot
+//! show what rig tests at several frequencies do (force depending on frequency as well
+//! as velocity), so a [`SeriesDamper`] puts a valve characteristic in series with a
+//! stiffness for oil compressibility and mount compliance; its force is a state that
+//! follows `dF/dt = k(F)·(v − D⁻¹(F))`. [`ShockAbsorber`] is either.
 
 use crate::error::{Error, Result};
-use crate::vehicle::{non_negative, DamperModel, ShockAbsorberSpec};
+use crate::vehicle::{non_negative, positive, DamperModel, ShockAbsorberSpec};
 
 /// A static (velocity-only) damper characteristic.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,10 +59,13 @@ impl Damper {
                     rebound: r,
                 })
             }
-            DamperModel::Table => {
+            DamperModel::Table | DamperModel::Series => {
                 let missing = |key: &str| Error::MissingKey {
                     key: format!("shock_absorber.{key}"),
-                    allowed: "required by model = \"table\" (arrays of equal length)".into(),
+                    allowed: format!(
+                        "required by model = \"{}\" (arrays of equal length)",
+                        model_name(s.model)
+                    ),
                 };
                 let v = s.velocity.clone().ok_or_else(|| missing("velocity"))?;
                 let f = s.force.clone().ok_or_else(|| missing("force"))?;
@@ -154,6 +163,41 @@ impl Damper {
         }
     }
 
+    /// Valve velocity [m/s] at which the characteristic gives `force` [N]: D⁻¹(F).
+    /// Needs a strictly increasing characteristic (checked by [`SeriesDamper::try_new`]).
+    #[inline]
+    pub fn inverse(&self, force: f64) -> f64 {
+        match self {
+            Damper::Linear { coefficient } => force / coefficient,
+            Damper::Bilinear { compression, rebound } => {
+                if force >= 0.0 {
+                    force / rebound
+                } else {
+                    force / compression
+                }
+            }
+            Damper::Table { velocity, force: f } => {
+                let n = f.len();
+                let above = if n <= 32 {
+                    f.iter().map(|&x| usize::from(x <= force)).sum()
+                } else {
+                    f.partition_point(|&x| x <= force)
+                };
+                let i = above.clamp(1, n - 1);
+                velocity[i - 1] + (velocity[i] - velocity[i - 1]) * (force - f[i - 1]) / (f[i] - f[i - 1])
+            }
+        }
+    }
+
+    /// True if the force rises strictly with velocity everywhere (so D⁻¹ exists).
+    pub fn is_strictly_increasing(&self) -> bool {
+        match self {
+            Damper::Linear { coefficient } => *coefficient > 0.0,
+            Damper::Bilinear { compression, rebound } => *compression > 0.0 && *rebound > 0.0,
+            Damper::Table { force, .. } => force.windows(2).all(|w| w[1] > w[0]),
+        }
+    }
+
     /// Slope dF/dv at zero velocity [N·s/m], used to linearise the model (rebound side).
     pub fn zero_velocity_coefficient(&self) -> f64 {
         match self {
@@ -172,6 +216,128 @@ fn model_name(m: DamperModel) -> &'static str {
         DamperModel::Linear => "linear",
         DamperModel::Bilinear => "bilinear",
         DamperModel::Table => "table",
+        DamperModel::Series => "series",
+    }
+}
+
+/// A valve characteristic in series with a stiffness (Maxwell element). The internal
+/// state is the series spring's deflection s [m], extension positive; the force is
+/// F = k·s with k = `stiffness_rebound` for s ≥ 0 and `stiffness_compression` for s < 0,
+/// and ds/dt = v − D⁻¹(F). At low frequency the force tends to D(v); at high frequency
+/// the compliance makes it lag and caps it, more on the softer side. The state is a
+/// length (not the force) so that it shares the positions' tolerance, and its rate is
+/// continuous where k changes side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeriesDamper {
+    /// Valve (hydraulic) characteristic, strictly increasing.
+    pub valve: Damper,
+    /// Series stiffness while the force is rebound (tension) [N/m].
+    pub stiffness_rebound: f64,
+    /// Series stiffness while the force is compression [N/m].
+    pub stiffness_compression: f64,
+}
+
+impl SeriesDamper {
+    /// Builds and checks the element.
+    pub fn try_new(
+        valve: Damper,
+        stiffness_rebound: f64,
+        stiffness_compression: f64,
+    ) -> Result<SeriesDamper> {
+        positive("shock_absorber.stiffness_rebound", stiffness_rebound, "N/m")?;
+        positive(
+            "shock_absorber.stiffness_compression",
+            stiffness_compression,
+            "N/m",
+        )?;
+        if !valve.is_strictly_increasing() {
+            return Err(Error::invalid(
+                "shock_absorber.force",
+                "a flat segment",
+                "strictly increasing forces for model = \"series\" (the valve velocity must follow from the force)",
+            ));
+        }
+        Ok(SeriesDamper {
+            valve,
+            stiffness_rebound,
+            stiffness_compression,
+        })
+    }
+
+    /// Force [N], rebound positive, at series deflection s [m].
+    #[inline]
+    pub fn force(&self, deflection: f64) -> f64 {
+        if deflection >= 0.0 {
+            self.stiffness_rebound * deflection
+        } else {
+            self.stiffness_compression * deflection
+        }
+    }
+
+    /// Series deflection [m] that carries force F [N].
+    pub fn deflection(&self, force: f64) -> f64 {
+        if force >= 0.0 {
+            force / self.stiffness_rebound
+        } else {
+            force / self.stiffness_compression
+        }
+    }
+
+    /// ds/dt [m/s] at series deflection s [m] and piston velocity v [m/s].
+    #[inline]
+    pub fn deflection_rate(&self, deflection: f64, piston_velocity: f64) -> f64 {
+        piston_velocity - self.valve.inverse(self.force(deflection))
+    }
+
+    /// Energy stored in the series stiffness at deflection s [J]: k·s²/2.
+    pub fn stored_energy(&self, deflection: f64) -> f64 {
+        0.5 * self.force(deflection) * deflection
+    }
+}
+
+/// A shock absorber as the vehicle model uses it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShockAbsorber {
+    /// Force is a function of piston velocity only.
+    Static(Damper),
+    /// Force is an internal state (frequency dependent).
+    Series(SeriesDamper),
+}
+
+impl ShockAbsorber {
+    /// Builds the absorber from the vehicle file's `[shock_absorber]` section.
+    pub fn try_from_spec(s: &ShockAbsorberSpec) -> Result<ShockAbsorber> {
+        let valve = Damper::try_from_spec(s)?;
+        match s.model {
+            DamperModel::Series => {
+                let need = |key: &str, v: Option<f64>| {
+                    v.ok_or_else(|| Error::MissingKey {
+                        key: format!("shock_absorber.{key}"),
+                        allowed: "required by model = \"series\" (N/m)".into(),
+                    })
+                };
+                let kr = need("stiffness_rebound", s.stiffness_rebound)?;
+                let kc = need("stiffness_compression", s.stiffness_compression)?;
+                SeriesDamper::try_new(valve, kr, kc).map(ShockAbsorber::Series)
+            }
+            _ => Ok(ShockAbsorber::Static(valve)),
+        }
+    }
+
+    /// Number of internal states per absorber (0 or 1).
+    pub fn internal_states(&self) -> usize {
+        match self {
+            ShockAbsorber::Static(_) => 0,
+            ShockAbsorber::Series(_) => 1,
+        }
+    }
+
+    /// The velocity characteristic: the damper itself, or the series element's valve.
+    pub fn characteristic(&self) -> &Damper {
+        match self {
+            ShockAbsorber::Static(d) => d,
+            ShockAbsorber::Series(s) => &s.valve,
+        }
     }
 }
 
@@ -208,6 +374,40 @@ mod tests {
                 assert!(d.force(v) * v >= 0.0, "{d:?} at {v}");
             }
         }
+    }
+
+    #[test]
+    fn inverse_undoes_the_characteristic() {
+        let d = Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap();
+        for i in -250..=250 {
+            let v = i as f64 * 0.01;
+            assert!((d.inverse(d.force(v)) - v).abs() < 1e-12, "{v}");
+        }
+        let b = Damper::Bilinear {
+            compression: 9000.0,
+            rebound: 4000.0,
+        };
+        assert!((b.inverse(b.force(-0.3)) + 0.3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn series_damper_relaxes_to_the_valve_force() {
+        // Constant piston velocity: F → D(v) with time constant c/k.
+        let valve = Damper::Linear {
+            coefficient: 10_000.0,
+        };
+        let s = SeriesDamper::try_new(valve, 1e6, 1e6).unwrap();
+        let (v, dt) = (0.3, 1e-6);
+        let mut d = 0.0;
+        let mut t = 0.0;
+        while t < 0.01 {
+            d += dt * s.deflection_rate(d, v);
+            t += dt;
+        }
+        let f = s.force(d);
+        // Closed form: F = c·v·(1 − exp(−k·t/c)), τ = 10 ms.
+        let exact = 3000.0 * (1.0 - (-1.0_f64).exp());
+        assert!((f - exact).abs() < 1.0, "{f} vs {exact}");
     }
 
     #[test]

@@ -22,6 +22,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod damper;
 pub mod error;
 pub mod model;
@@ -31,7 +32,7 @@ pub mod solver;
 pub mod suspension;
 pub mod vehicle;
 
-pub use damper::Damper;
+pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
 pub use model::{HalfVehicleModel, StateLayout, StaticEquilibrium, GRAVITY};
 pub use road::{IsoClass, RoadProfile, RoadSpec};

@@ -1,11 +1,12 @@
 //! The half-vehicle model of DESIGN §1: state layout, right-hand side, static
 //! equilibrium and mechanical energy.
 //!
-//! State vector `[z_b, phi, z_w[1..n], z_b', phi', z_w'[1..n]]`, positions measured
-//! from the free state (springs unloaded, tyres just touching flat ground), up
-//! positive, pitch nose-up positive.
+//! State vector `[z_b, phi, z_w[1..n], z_b', phi', z_w'[1..n], internal..]`, positions
+//! measured from the free state (springs unloaded, tyres just touching flat ground), up
+//! positive, pitch nose-up positive. Internal states (the series-spring deflection of
+//! each frequency-dependent damper, extension positive) follow the mechanical ones.
 
-use crate::damper::Damper;
+use crate::damper::ShockAbsorber;
 use crate::error::{Error, Result};
 use crate::road::RoadProfile;
 use crate::solver::OdeSystem;
@@ -20,6 +21,8 @@ pub const GRAVITY: f64 = 9.81;
 pub struct StateLayout {
     /// Number of road wheels n.
     pub wheels: usize,
+    /// Number of internal (damper) states after the 2·(n + 2) mechanical ones.
+    pub internal: usize,
 }
 
 impl StateLayout {
@@ -31,9 +34,13 @@ impl StateLayout {
     pub fn positions(&self) -> usize {
         self.wheels + 2
     }
-    /// Total state dimension 2·(n + 2).
+    /// Total state dimension 2·(n + 2) + internal.
     pub fn dim(&self) -> usize {
-        2 * self.positions()
+        2 * self.positions() + self.internal
+    }
+    /// Index of internal state k.
+    pub fn internal(&self, k: usize) -> usize {
+        2 * self.positions() + k
     }
     /// Index of wheel i's position (0-based i).
     pub fn wheel(&self, i: usize) -> usize {
@@ -46,6 +53,9 @@ impl StateLayout {
     /// Name of state j, for messages (wheels 1-based as in the output columns).
     pub fn name(&self, j: usize) -> String {
         let p = self.positions();
+        if j >= 2 * p {
+            return format!("damper_state_{}", j - 2 * p + 1);
+        }
         let (base, prefix) = if j < p { (j, "") } else { (j - p, "v") };
         match base {
             0 => format!("{prefix}z_hull"),
@@ -87,6 +97,15 @@ pub struct StaticEquilibrium {
     pub iterations: usize,
 }
 
+/// What damps a wheel station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StationDamper {
+    None,
+    Static,
+    /// Index of the force state in the state vector.
+    Series(usize),
+}
+
 /// The half-vehicle model ready to integrate at a given speed over a given road.
 #[derive(Debug, Clone)]
 pub struct HalfVehicleModel {
@@ -105,8 +124,9 @@ pub struct HalfVehicleModel {
     wheel_mass: f64,
     tire_stiffness: f64,
     spring: Spring,
-    damper: Damper,
-    has_damper: Vec<bool>,
+    absorber: ShockAbsorber,
+    /// Per station: no damper, a static one, or a series one with its internal state index.
+    station_damper: Vec<StationDamper>,
     ratio: f64,
     /// Road input seen by the wheels (already contact-filtered).
     input: RoadProfile,
@@ -120,12 +140,27 @@ impl HalfVehicleModel {
         vehicle.validate()?;
         let x = vehicle.road_wheels.x.clone();
         let n = x.len();
-        let mut has_damper = vec![false; n];
-        for &w in &vehicle.shock_absorber.wheels {
-            has_damper[(w - 1) as usize] = true;
+        let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
+        let mut station_damper = vec![StationDamper::None; n];
+        let mut internal = 0;
+        let mut stations: Vec<usize> = vehicle
+            .shock_absorber
+            .wheels
+            .iter()
+            .map(|&w| (w - 1) as usize)
+            .collect();
+        stations.sort_unstable();
+        for i in stations {
+            station_damper[i] = match absorber {
+                ShockAbsorber::Static(_) => StationDamper::Static,
+                ShockAbsorber::Series(_) => {
+                    internal += 1;
+                    StationDamper::Series(2 * (n + 2) + internal - 1)
+                }
+            };
         }
         Ok(HalfVehicleModel {
-            layout: StateLayout { wheels: n },
+            layout: StateLayout { wheels: n, internal },
             hull_mass: vehicle.hull.mass,
             pitch_inertia: vehicle.hull.pitch_inertia,
             inv_hull_mass: 1.0 / vehicle.hull.mass,
@@ -137,8 +172,8 @@ impl HalfVehicleModel {
             wheel_mass: vehicle.road_wheels.mass,
             tire_stiffness: vehicle.road_wheels.tire_stiffness,
             spring: Spring::try_from_spec(&vehicle.torsion_bar)?,
-            damper: Damper::try_from_spec(&vehicle.shock_absorber)?,
-            has_damper,
+            absorber,
+            station_damper,
             ratio: vehicle.shock_absorber.ratio,
             input,
             speed,
@@ -188,11 +223,23 @@ impl HalfVehicleModel {
             let spring_force = self.spring.force(delta);
             let mut u = spring_force;
             let mut damper_force = 0.0;
-            if self.has_damper[i] {
-                let delta_rate = vw - vb - xi * vphi;
-                damper_force = self.damper.force(-self.ratio * delta_rate);
-                u -= self.ratio * damper_force;
+            match self.station_damper[i] {
+                StationDamper::None => {}
+                StationDamper::Static => {
+                    let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
+                    if let ShockAbsorber::Static(d) = &self.absorber {
+                        damper_force = d.force(piston_velocity);
+                    }
+                }
+                StationDamper::Series(k) => {
+                    let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
+                    if let ShockAbsorber::Series(sd) = &self.absorber {
+                        damper_force = sd.force(y[k]);
+                        dydt[k] = sd.deflection_rate(y[k], piston_velocity);
+                    }
+                }
             }
+            u -= self.ratio * damper_force;
             let road = self.input.height(self.speed * t + self.ground_offset[i]);
             let tire_force = self.tire_stiffness * (road - zw).max(0.0);
             sum_u += u;
@@ -244,6 +291,11 @@ impl HalfVehicleModel {
                 + self.wheel_mass * GRAVITY * zw
                 + self.spring.potential_energy(delta)
                 + 0.5 * self.tire_stiffness * pen * pen;
+            if let (StationDamper::Series(k), ShockAbsorber::Series(sd)) =
+                (self.station_damper[i], &self.absorber)
+            {
+                e += sd.stored_energy(y[k]);
+            }
         }
         e
     }
@@ -363,7 +415,14 @@ impl OdeSystem for HalfVehicleModel {
         self.evaluate(t, y, dydt, |_, _| {});
     }
     fn state_name(&self, i: usize) -> String {
-        self.layout.name(i)
+        match self
+            .station_damper
+            .iter()
+            .position(|d| *d == StationDamper::Series(i))
+        {
+            Some(station) => format!("damper_deflection_{}", station + 1),
+            None => self.layout.name(i),
+        }
     }
 }
 
@@ -445,13 +504,18 @@ mod tests {
 
     #[test]
     fn state_names_follow_output_columns() {
-        let l = StateLayout { wheels: 6 };
+        let l = StateLayout {
+            wheels: 6,
+            internal: 2,
+        };
         assert_eq!(l.name(0), "z_hull");
         assert_eq!(l.name(1), "pitch");
         assert_eq!(l.name(2), "z_wheel_1");
         assert_eq!(l.name(7), "z_wheel_6");
         assert_eq!(l.name(8), "vz_hull");
         assert_eq!(l.name(15), "vz_wheel_6");
+        assert_eq!(l.name(17), "damper_state_2");
+        assert_eq!(l.dim(), 18);
     }
 
     #[test]

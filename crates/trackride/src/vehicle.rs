@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::damper::Damper;
+use crate::damper::ShockAbsorber;
 use crate::error::{nearest, Error, Result};
 use crate::suspension::TorsionBar;
 
@@ -117,6 +117,9 @@ pub enum DamperModel {
     Bilinear,
     /// Measured `velocity` [m/s] → `force` [N] table, linear interpolation.
     Table,
+    /// Valve table (`velocity`, `force`) in series with the oil and mount compliance
+    /// (`stiffness_rebound`, `stiffness_compression` [N/m]): force depends on frequency.
+    Series,
 }
 
 /// Shock absorbers: which stations carry one and their characteristic.
@@ -144,6 +147,12 @@ pub struct ShockAbsorberSpec {
     /// Table forces [N], rebound positive, same length as `velocity`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<Vec<f64>>,
+    /// Series stiffness while the force is rebound (tension) [N/m] (`model = "series"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_rebound: Option<f64>,
+    /// Series stiffness while the force is compression [N/m] (`model = "series"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_compression: Option<f64>,
 }
 
 /// Type of a schema value, for checking before deserialisation.
@@ -250,7 +259,7 @@ pub const SCHEMA: &[SchemaKey] = &[
     k(
         "shock_absorber",
         "model",
-        Word(&["linear", "bilinear", "table"]),
+        Word(&["linear", "bilinear", "table", "series"]),
         true,
         "damper kind",
     ),
@@ -265,6 +274,20 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m/s, rebound positive",
     ),
     k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
+    k(
+        "shock_absorber",
+        "stiffness_rebound",
+        Number,
+        false,
+        "N/m, series compliance in rebound",
+    ),
+    k(
+        "shock_absorber",
+        "stiffness_compression",
+        Number,
+        false,
+        "N/m, series compliance in compression",
+    ),
 ];
 
 const SECTIONS: &[&str] = &["hull", "road_wheels", "torsion_bar", "shock_absorber"];
@@ -492,7 +515,7 @@ impl Vehicle {
             10.0,
             "piston stroke per unit wheel travel",
         )?;
-        Damper::try_from_spec(&self.shock_absorber)?;
+        ShockAbsorber::try_from_spec(&self.shock_absorber)?;
         Ok(())
     }
 }

@@ -61,3 +61,27 @@ fn energy_is_conserved_without_dampers() {
     // Against the disturbance energy: hull lift · weight ≈ 0.08 m · 54 kN ≈ 4 kJ.
     assert!(drift < 1e-6 * 4000.0, "energy drift {drift} J");
 }
+
+#[test]
+fn energy_never_rises_with_series_dampers() {
+    // The series compliance stores F²/2k; with it counted the total still only falls.
+    let e = energy_history(
+        &[
+            "shock_absorber.model=series",
+            "shock_absorber.stiffness_rebound=4e6",
+            "shock_absorber.stiffness_compression=1.5e6",
+        ],
+        0.08,
+    );
+    let lowest = e.iter().cloned().fold(f64::INFINITY, f64::min);
+    let scale = e[0] - lowest;
+    let largest_rise = e
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        largest_rise < 1e-6 * scale,
+        "energy rose by {largest_rise} J (scale {scale} J)"
+    );
+    assert!(e[e.len() - 1] - lowest < 0.05 * scale);
+}
