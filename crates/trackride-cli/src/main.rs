@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 mod common;
+mod damper_cmd;
 mod output;
 mod plot;
 mod report;
@@ -38,6 +39,11 @@ enum Command {
     Road(road_cmd::RoadArgs),
     /// Torsion-bar characteristic: force and stiffness versus wheel travel.
     Suspension(suspension_cmd::SuspensionArgs),
+    /// Shock absorber: virtual test rig and identification from rig records.
+    Damper {
+        #[command(subcommand)]
+        command: damper_cmd::DamperCommand,
+    },
 }
 
 /// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
@@ -104,6 +110,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Road(a) => road_cmd::run(a),
         Command::Suspension(a) => suspension_cmd::run(a),
+        Command::Damper { command } => damper_cmd::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -118,4 +118,68 @@ mod tests {
         assert!(parse_length("0").is_err());
         assert!(parse_duration("nan").is_err());
     }
+
+    #[test]
+    fn lists_share_the_last_unit() {
+        let a = parse_length_list("10,20,50mm").unwrap().0;
+        assert_eq!(a.len(), 3);
+        assert!((a[2] - 0.05).abs() < 1e-15 && (a[0] - 0.01).abs() < 1e-15);
+        assert_eq!(parse_length_list("0.01,2cm").unwrap().0.len(), 2);
+        assert_eq!(parse_frequency_list("1,2,3").unwrap().0, vec![1.0, 2.0, 3.0]);
+        assert_eq!(parse_frequency_list("1,2.5Hz").unwrap().0, vec![1.0, 2.5]);
+        assert!(parse_frequency_list("1,0").is_err());
+        assert!(parse_length_list("10,x,20mm").is_err());
+    }
+}
+
+/// Splits a comma list whose last item may carry a unit for all, e.g. `10,20,50mm`.
+fn list_with_unit(text: &str, default_unit: &str) -> Vec<String> {
+    let items: Vec<&str> = text.split(',').map(str::trim).collect();
+    let unit = items
+        .last()
+        .map(|l| {
+            l.trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'))
+        })
+        .filter(|u| !u.is_empty())
+        .unwrap_or(default_unit)
+        .to_owned();
+    items
+        .iter()
+        .map(|i| {
+            if i.chars().last().is_some_and(|c| c.is_ascii_digit() || c == '.') {
+                format!("{i}{unit}")
+            } else {
+                i.to_string()
+            }
+        })
+        .collect()
+}
+
+/// A comma-separated list of quantities in SI units (one flag value, many numbers).
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuantityList(pub Vec<f64>);
+
+/// Lengths in m from `10,20,30mm` (a unit on the last item applies to all).
+pub fn parse_length_list(text: &str) -> Result<QuantityList, String> {
+    list_with_unit(text, "m")
+        .iter()
+        .map(|s| parse_length(s))
+        .collect::<Result<_, _>>()
+        .map(QuantityList)
+}
+
+/// Frequencies in Hz from `1,2,3` or `1,2,3Hz`.
+pub fn parse_frequency_list(text: &str) -> Result<QuantityList, String> {
+    list_with_unit(text, "hz")
+        .iter()
+        .map(|s| {
+            let (v, unit) = split_number(s)?;
+            match unit.as_str() {
+                "hz" if v > 0.0 && v <= 1000.0 => Ok(v),
+                "hz" => Err(format!("`{s}`: a frequency in (0, 1000] Hz")),
+                other => Err(format!("unknown frequency unit `{other}`: use Hz")),
+            }
+        })
+        .collect::<Result<_, _>>()
+        .map(QuantityList)
 }

@@ -225,3 +225,80 @@ fn suspension_prints_seed_figures() {
     assert!(csv.starts_with("deflection,force,stiffness\n"));
     assert!(dir.join("trackride-out/suspension.svg").exists());
 }
+
+#[test]
+fn damper_bench_writes_records_peaks_and_plots() {
+    let dir = scratch("e2e-bench");
+    let o = trackride(
+        &dir,
+        &[
+            "damper",
+            "bench",
+            "--freqs",
+            "1,3",
+            "--amplitudes",
+            "20,50mm",
+            "--json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 4);
+    // The BMP-1 table at the peak velocity 2π·3·0.05 = 0.942 m/s: 4200 + (0.942−0.5)/0.5·1600 N.
+    let t = &tests[3];
+    let v_peak = 2.0 * std::f64::consts::PI * 3.0 * 0.05;
+    assert!((t["peak_velocity_rebound"].as_f64().unwrap() - v_peak).abs() < 1e-9);
+    let expected = 4200.0 + (v_peak - 0.5) / 0.5 * 1600.0;
+    assert!((t["peak_force_rebound"].as_f64().unwrap() - expected).abs() < 1e-6 * expected);
+    let out = dir.join("trackride-out");
+    let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
+    assert!(peaks.starts_with(
+        "frequency,amplitude,peak_velocity_rebound,peak_force_rebound,peak_velocity_compression,peak_force_compression"
+    ));
+    assert_eq!(peaks.lines().count(), 5);
+    let rec = std::fs::read_to_string(out.join("records/bench_3hz_50mm.csv")).unwrap();
+    assert!(rec.starts_with("t,displacement,velocity,force\n"));
+    for f in [
+        "peak_force_velocity.svg",
+        "loops_force_velocity_1hz.svg",
+        "loops_force_displacement_3hz.svg",
+        "time_1hz_20mm.svg",
+        "time_1hz_50mm.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn simulation_with_a_series_damper_runs() {
+    let dir = scratch("e2e-series");
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--road",
+            "sine:amplitude=0.03,wavelength=6",
+            "--duration",
+            "5s",
+            "--json",
+            "--no-plots",
+            "--set",
+            "shock_absorber.model=series",
+            "--set",
+            "shock_absorber.stiffness_rebound=2e6",
+            "--set",
+            "shock_absorber.stiffness_compression=5e5",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+    let csv = std::fs::read_to_string(dir.join("trackride-out/timeseries.csv")).unwrap();
+    // Damper force of wheel 1 is non-zero and the column layout is unchanged by internal states.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 9 + 6 * 6);
+    let col = header.iter().position(|h| *h == "damper_force_1").unwrap();
+    assert!(csv
+        .lines()
+        .skip(1)
+        .any(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap().abs() > 10.0));
+}

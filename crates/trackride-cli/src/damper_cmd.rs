@@ -1,0 +1,292 @@
+//! `trackride damper bench`: the virtual rig of the seed's figures 7–12.
+
+use std::io::Write;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use serde_json::json;
+use trackride::bench::{run_test, GasForce, RigRecord, RigTest};
+use trackride::ShockAbsorber;
+
+use crate::common::{input_error, load_vehicle, write_json};
+use crate::output::Staging;
+use crate::plot::{write_chart, write_panels, Panel, Series};
+use crate::units::{parse_frequency_list, parse_length_list, QuantityList};
+use crate::{OutArgs, VehicleArgs};
+
+/// `trackride damper ...`
+#[derive(Subcommand, Debug)]
+pub enum DamperCommand {
+    /// Virtual rig: drive the vehicle's damper with sinusoidal strokes, write records,
+    /// loops and peak force against peak velocity.
+    Bench(BenchArgs),
+}
+
+/// Arguments of `trackride damper bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    vehicle: VehicleArgs,
+    /// Stroke frequencies [Hz], comma separated.
+    #[arg(long, default_value = "1,2,3,4,5", value_parser = parse_frequency_list)]
+    freqs: QuantityList,
+    /// Stroke amplitudes, comma separated; a unit on the last applies to all (e.g. 10,20,50mm).
+    #[arg(long, default_value = "10,20,30,40,50mm", value_parser = parse_length_list)]
+    amplitudes: QuantityList,
+    /// Recorded cycles per test.
+    #[arg(long, default_value_t = 2)]
+    cycles: usize,
+    /// Samples per cycle.
+    #[arg(long, default_value_t = 400)]
+    samples_per_cycle: usize,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+pub fn run(cmd: &DamperCommand) -> Result<()> {
+    match cmd {
+        DamperCommand::Bench(a) => bench(a),
+    }
+}
+
+fn record_name(rec: &RigRecord) -> String {
+    format!(
+        "bench_{}hz_{}mm.csv",
+        fmt_num(rec.frequency),
+        fmt_num(rec.amplitude * 1e3)
+    )
+}
+
+fn fmt_num(v: f64) -> String {
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').replace('.', "p")
+}
+
+fn bench(a: &BenchArgs) -> Result<()> {
+    let vehicle = load_vehicle(&a.vehicle)?;
+    let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)
+        .map_err(|e| input_error(format!("{}: {e}", a.vehicle.vehicle)))?;
+    let freqs = a.freqs.0.clone();
+    let amps = a.amplitudes.0.clone();
+    if a.cycles == 0 || a.cycles > 100 {
+        return Err(input_error(format!("--cycles {}: from 1 to 100", a.cycles)));
+    }
+    if !(16..=100_000).contains(&a.samples_per_cycle) {
+        return Err(input_error(format!(
+            "--samples-per-cycle {}: from 16 to 100000",
+            a.samples_per_cycle
+        )));
+    }
+    let mut records = Vec::new();
+    for &f in &freqs {
+        for &amp in &amps {
+            let test = RigTest {
+                frequency: f,
+                amplitude: amp,
+                cycles: a.cycles,
+                samples_per_cycle: a.samples_per_cycle,
+            };
+            let rec =
+                run_test(&absorber, &test, GasForce::default()).map_err(|e| match e.is_input_error() {
+                    true => input_error(format!("damper bench: {e}")),
+                    false => anyhow::Error::new(e),
+                })?;
+            records.push(rec);
+        }
+    }
+    let staging = Staging::new(&a.out.out)?;
+    std::fs::create_dir_all(staging.path("records"))?;
+    for rec in &records {
+        let path = staging.path("records").join(record_name(rec));
+        let mut w = std::io::BufWriter::new(
+            std::fs::File::create(&path).with_context(|| format!("cannot create {}", path.display()))?,
+        );
+        writeln!(w, "t,displacement,velocity,force")?;
+        for k in 0..rec.t.len() {
+            writeln!(
+                w,
+                "{},{},{},{}",
+                rec.t[k], rec.displacement[k], rec.velocity[k], rec.force[k]
+            )?;
+        }
+        w.flush()?;
+    }
+    let peaks: Vec<_> = records.iter().map(|r| r.peaks()).collect();
+    {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(staging.path("peaks.csv"))?);
+        writeln!(
+            w,
+            "frequency,amplitude,peak_velocity_rebound,peak_force_rebound,peak_velocity_compression,peak_force_compression,loop_energy"
+        )?;
+        for (p, r) in peaks.iter().zip(&records) {
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{}",
+                p.frequency,
+                p.amplitude,
+                p.peak_velocity_rebound,
+                p.peak_force_rebound,
+                p.peak_velocity_compression,
+                p.peak_force_compression,
+                r.loop_energy()
+            )?;
+        }
+        w.flush()?;
+    }
+    write_bench_plots(&staging, &records, &freqs, &vehicle.name)?;
+    let model = match &absorber {
+        ShockAbsorber::Static(_) => "static",
+        ShockAbsorber::Series(_) => "series",
+    };
+    let summary = json!({
+        "vehicle": vehicle.name,
+        "model": model,
+        "frequencies_hz": freqs,
+        "amplitudes_m": amps,
+        "tests": peaks.iter().zip(&records).map(|(p, r)| {
+            let mut v = serde_json::to_value(p).unwrap_or_default();
+            v["loop_energy_j"] = json!(r.loop_energy());
+            v
+        }).collect::<Vec<_>>(),
+    });
+    write_json(&staging.path("summary.json"), &summary)?;
+    let out = staging.commit()?;
+    if a.out.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{} shock absorber on the virtual rig ({model} model)",
+            vehicle.name
+        );
+        println!("  f[Hz]  A[mm]  v_reb[m/s]  F_reb[N]  v_comp[m/s]  F_comp[N]  loop[J]");
+        for (p, r) in peaks.iter().zip(&records) {
+            println!(
+                "  {:5.2}  {:5.1}  {:10.3}  {:8.0}  {:11.3}  {:9.0}  {:7.1}",
+                p.frequency,
+                p.amplitude * 1e3,
+                p.peak_velocity_rebound,
+                p.peak_force_rebound,
+                p.peak_velocity_compression,
+                p.peak_force_compression,
+                r.loop_energy()
+            );
+        }
+        println!(
+            "wrote {}/ (records/, peaks.csv, summary.json, *.svg)",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_bench_plots(staging: &Staging, records: &[RigRecord], freqs: &[f64], name: &str) -> Result<()> {
+    let at = |f: f64| records.iter().filter(move |r| r.frequency == f);
+    let mm = |v: &[f64]| v.iter().map(|x| x * 1e3).collect::<Vec<_>>();
+    let kn = |v: &[f64]| v.iter().map(|x| x * 1e-3).collect::<Vec<_>>();
+    // Figure 7: time histories at the lowest frequency, as the seed at 20 mm (or the
+    // nearest tested amplitude) and at the largest amplitude.
+    let f0 = freqs.iter().cloned().fold(f64::INFINITY, f64::min);
+    let lowest: Vec<&RigRecord> = at(f0).collect();
+    let near_20mm = lowest
+        .iter()
+        .min_by(|a, b| (a.amplitude - 0.02).abs().total_cmp(&(b.amplitude - 0.02).abs()))
+        .copied();
+    let largest = lowest
+        .iter()
+        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+        .copied();
+    let mut shown: Vec<&RigRecord> = near_20mm.into_iter().chain(largest).collect();
+    shown.dedup_by(|a, b| a.amplitude == b.amplitude);
+    for rec in shown {
+        let (d, f) = (mm(&rec.displacement), kn(&rec.force));
+        write_panels(
+            &staging.path(&format!(
+                "time_{}hz_{}mm.svg",
+                fmt_num(rec.frequency),
+                fmt_num(rec.amplitude * 1e3)
+            )),
+            &format!(
+                "{name} damper at {} Hz, {} mm: rig signals (rebound +)",
+                rec.frequency,
+                rec.amplitude * 1e3
+            ),
+            "time [s]",
+            &[
+                Panel::new("displacement", "x [mm]", vec![Series::line("x", &rec.t, &d)]),
+                Panel::new(
+                    "velocity",
+                    "v [m/s]",
+                    vec![Series::line("v", &rec.t, &rec.velocity)],
+                ),
+                Panel::new("force", "F [kN]", vec![Series::line("F", &rec.t, &f)]),
+            ],
+        )?;
+    }
+    // Figures 8 and 9: loops per frequency, one line per amplitude.
+    for &f in freqs {
+        let recs: Vec<&RigRecord> = at(f).collect();
+        let data: Vec<(String, Vec<f64>, Vec<f64>)> = recs
+            .iter()
+            .map(|r| {
+                (
+                    format!("{} mm", r.amplitude * 1e3),
+                    mm(&r.displacement),
+                    kn(&r.force),
+                )
+            })
+            .collect();
+        let fd: Vec<Series> = data
+            .iter()
+            .map(|(l, d, fo)| Series::line(l.as_str(), d, fo))
+            .collect();
+        write_chart(
+            &staging.path(&format!("loops_force_displacement_{}hz.svg", fmt_num(f))),
+            &format!("{name} damper at {f} Hz: force against displacement"),
+            "displacement [mm] (rebound +)",
+            "force [kN] (rebound +)",
+            &fd,
+        )?;
+        let fv: Vec<Series> = recs
+            .iter()
+            .zip(&data)
+            .map(|(r, (l, _, fo))| Series::line(l.as_str(), &r.velocity, fo))
+            .collect();
+        write_chart(
+            &staging.path(&format!("loops_force_velocity_{}hz.svg", fmt_num(f))),
+            &format!("{name} damper at {f} Hz: force against velocity"),
+            "velocity [m/s] (rebound +)",
+            "force [kN] (rebound +)",
+            &fv,
+        )?;
+    }
+    // Figures 10–12: peak force against peak velocity, one line per frequency.
+    let pts: Vec<(String, Vec<f64>, Vec<f64>)> = freqs
+        .iter()
+        .map(|&f| {
+            let mut p: Vec<(f64, f64)> = Vec::new();
+            for r in at(f) {
+                let k = r.peaks();
+                p.push((k.peak_velocity_compression, k.peak_force_compression * 1e-3));
+                p.push((k.peak_velocity_rebound, k.peak_force_rebound * 1e-3));
+            }
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (
+                format!("{f} Hz"),
+                p.iter().map(|x| x.0).collect(),
+                p.iter().map(|x| x.1).collect(),
+            )
+        })
+        .collect();
+    let series: Vec<Series> = pts
+        .iter()
+        .map(|(l, v, f)| Series::points(l.as_str(), v, f))
+        .collect();
+    write_chart(
+        &staging.path("peak_force_velocity.svg"),
+        &format!("{name} damper: peak force against peak velocity"),
+        "peak velocity [m/s] (rebound +, compression −)",
+        "peak force [kN]",
+        &series,
+    )?;
+    Ok(())
+}
