@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod comfort;
 pub mod damper;
 pub mod error;
 pub mod model;

@@ -206,10 +206,17 @@ impl HalfVehicleModel {
         &self.input
     }
 
-    /// Evaluates the equations of motion, reporting each station's forces to `station`.
-    /// One implementation serves the integrator (no-op callback, inlined away) and the output.
+    /// Evaluates the equations of motion with the road input under wheel i given by
+    /// `road(i)`, reporting each station's forces to `station`. One implementation serves
+    /// the integrator (no-op callback, inlined away), the output and the linearisation.
     #[inline(always)]
-    fn evaluate<F: FnMut(usize, &StationState)>(&self, t: f64, y: &[f64], dydt: &mut [f64], mut station: F) {
+    fn evaluate<R: Fn(usize) -> f64, F: FnMut(usize, &StationState)>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        road: R,
+        mut station: F,
+    ) {
         let n = self.layout.wheels;
         let p = n + 2;
         let (zb, phi, vb, vphi) = (y[0], y[1], y[p], y[p + 1]);
@@ -240,7 +247,7 @@ impl HalfVehicleModel {
                 }
             }
             u -= self.ratio * damper_force;
-            let road = self.input.height(self.speed * t + self.ground_offset[i]);
+            let road = road(i);
             let tire_force = self.tire_stiffness * (road - zw).max(0.0);
             sum_u += u;
             sum_xu += xi * u;
@@ -265,7 +272,19 @@ impl HalfVehicleModel {
 
     /// Right-hand side plus the per-station forces (for output).
     pub fn rhs_with_stations(&self, t: f64, y: &[f64], dydt: &mut [f64], stations: &mut [StationState]) {
-        self.evaluate(t, y, dydt, |i, s| stations[i] = *s);
+        self.evaluate(y, dydt, |i| self.road_under(i, t), |i, s| stations[i] = *s);
+    }
+
+    /// Right-hand side with the road inputs under the wheels given directly [m]
+    /// (`road.len()` = wheels), for linearisation and frequency response.
+    pub fn rhs_with_road(&self, y: &[f64], road: &[f64], dydt: &mut [f64]) {
+        self.evaluate(y, dydt, |i| road[i], |_, _| {});
+    }
+
+    /// Road input under wheel i at time t [m] (after the contact filter).
+    #[inline]
+    pub fn road_under(&self, i: usize, t: f64) -> f64 {
+        self.input.height(self.speed * t + self.ground_offset[i])
     }
 
     /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²] from a state derivative.
@@ -412,7 +431,7 @@ impl OdeSystem for HalfVehicleModel {
     }
     #[inline]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        self.evaluate(t, y, dydt, |_, _| {});
+        self.evaluate(y, dydt, |i| self.road_under(i, t), |_, _| {});
     }
     fn state_name(&self, i: usize) -> String {
         match self
