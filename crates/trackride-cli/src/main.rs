@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+mod comfort_cmd;
 mod common;
 mod damper_cmd;
 mod output;
@@ -39,6 +40,8 @@ enum Command {
     Road(road_cmd::RoadArgs),
     /// Torsion-bar characteristic: force and stiffness versus wheel travel.
     Suspension(suspension_cmd::SuspensionArgs),
+    /// Ride comfort (ISO 2631-1, absorbed power) of an acceleration record.
+    Comfort(comfort_cmd::ComfortArgs),
     /// Shock absorber: virtual test rig and identification from rig records.
     Damper {
         #[command(subcommand)]
@@ -111,6 +114,7 @@ fn main() -> ExitCode {
         Command::Road(a) => road_cmd::run(a),
         Command::Suspension(a) => suspension_cmd::run(a),
         Command::Damper { command } => damper_cmd::run(command),
+        Command::Comfort(a) => comfort_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

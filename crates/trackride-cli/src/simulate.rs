@@ -233,6 +233,7 @@ fn summary_json(
         "pitch": s.pitch,
         "acc_seat": s.acc_seat,
         "mean_lift_off_fraction": s.mean_lift_off_fraction,
+        "comfort": s.comfort,
         "wheels": s.wheels,
         "solver_stats": s.solver,
     })
@@ -406,6 +407,20 @@ fn print_human(
         "seat    rms {:7.3} m/s² peak {:7.3} m/s²",
         s.acc_seat.rms, s.acc_seat.peak
     );
+    if let Some(c) = &s.comfort {
+        println!(
+            "comfort a_w {:.3} m/s² (W_k, {}), VDV {:.2} m/s^1.75, absorbed power {:.1} W{}",
+            c.seat.a_w,
+            c.seat.comfort,
+            c.seat.vdv,
+            c.seat.absorbed_power,
+            if c.seat.absorbed_power > trackride::comfort::ABSORBED_POWER_LIMIT_W {
+                " (above the 6 W ride limit)"
+            } else {
+                ""
+            }
+        );
+    }
     println!("wheel  travel[mm]  bump-stop  rebound-stop  lift-off");
     for (i, w) in s.wheels.iter().enumerate() {
         println!(

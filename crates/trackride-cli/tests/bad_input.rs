@@ -19,7 +19,9 @@ fn refused(name: &str, args: &[&str], needles: &[&str], setup: impl FnOnce(&Path
     let dir = scratch(&format!("bad-{name}"));
     let mut all: Vec<String> = args.iter().map(|s| s.to_string()).collect();
     all.extend(setup(&dir));
-    all.extend(["--out".into(), "out".into()]);
+    if all[0] != "comfort" {
+        all.extend(["--out".into(), "out".into()]);
+    }
     let refs: Vec<&str> = all.iter().map(String::as_str).collect();
     let o = trackride(&dir, &refs);
     let err = stderr(&o);
@@ -301,4 +303,30 @@ fn missing_required_key() {
 #[test]
 fn bad_road_length_for_road_command() {
     refused("road-length", &["road", "--length", "-3"], &["--length"], none);
+}
+
+#[test]
+fn comfort_without_the_column() {
+    refused(
+        "comfort-col",
+        &["comfort", "--input", "bad.csv", "--column", "acc_seat"],
+        &["bad.csv", "acc_seat"],
+        |d| {
+            std::fs::write(d.join("bad.csv"), "t,acc\n0,0\n0.01,1\n").unwrap();
+            Vec::new()
+        },
+    );
+}
+
+#[test]
+fn comfort_with_uneven_time() {
+    refused(
+        "comfort-dt",
+        &["comfort", "--input", "bad.csv"],
+        &["bad.csv", "uniformly"],
+        |d| {
+            std::fs::write(d.join("bad.csv"), "t,acc_seat\n0,0\n0.01,1\n0.05,0\n0.06,1\n").unwrap();
+            Vec::new()
+        },
+    );
 }

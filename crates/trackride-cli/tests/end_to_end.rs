@@ -302,3 +302,36 @@ fn simulation_with_a_series_damper_runs() {
         .skip(1)
         .any(|l| l.split(',').nth(col).unwrap().parse::<f64>().unwrap().abs() > 10.0));
 }
+
+#[test]
+fn comfort_of_a_run_file_matches_the_run_summary() {
+    let dir = scratch("e2e-comfort");
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--road",
+            "sine:amplitude=0.03,wavelength=6",
+            "--speed",
+            "30km/h",
+            "--duration",
+            "10s",
+            "--json",
+            "--no-plots",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+    let run: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let o = trackride(
+        &dir,
+        &["comfort", "--input", "trackride-out/timeseries.csv", "--json"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+    let c: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for k in ["a_w", "crest_factor", "mtvv", "vdv", "absorbed_power"] {
+        let (a, b) = (run["comfort"][k].as_f64().unwrap(), c[k].as_f64().unwrap());
+        assert!((a - b).abs() <= 1e-9 * a.abs().max(1e-12), "{k}: {a} vs {b}");
+    }
+    assert_eq!(run["comfort"]["comfort"], c["comfort"]);
+    assert!(c["a_w"].as_f64().unwrap() > 0.1);
+}

@@ -64,6 +64,12 @@ pub enum Error {
         /// The step budget.
         max_steps: u64,
     },
+    /// A numerical method (eigenvalues, a linear solve) failed.
+    #[error("numerics failed: {what}")]
+    Numerics {
+        /// What failed.
+        what: String,
+    },
     /// Newton's method for the static equilibrium did not converge.
     #[error(
         "static equilibrium not found after {iterations} Newton iterations (residual {residual:e} N): {hint}"
@@ -107,6 +113,7 @@ impl Error {
                 | Error::StepSizeTooSmall { .. }
                 | Error::TooManySteps { .. }
                 | Error::EquilibriumNotConverged { .. }
+                | Error::Numerics { .. }
         )
     }
 }

@@ -37,7 +37,7 @@ pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
 pub use model::{HalfVehicleModel, StateLayout, StaticEquilibrium, GRAVITY};
 pub use road::{IsoClass, RoadProfile, RoadSpec};
-pub use simulation::{RunConfig, RunSummary, Sample, Simulation, WheelSample};
+pub use simulation::{RideComfort, RunConfig, RunSummary, Sample, Simulation, WheelSample};
 pub use solver::{Method, SolverSettings, SolverStats};
 pub use suspension::{Spring, TorsionBar};
 pub use vehicle::{Contact, Vehicle};

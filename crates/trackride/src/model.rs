@@ -180,6 +180,14 @@ impl HalfVehicleModel {
         })
     }
 
+    /// Diagonal of the mass matrix for the position coordinates:
+    /// [m_b (kg), J_y (kg·m²), m_w (kg) per wheel].
+    pub fn mass_diagonal(&self) -> Vec<f64> {
+        let mut m = vec![self.hull_mass, self.pitch_inertia];
+        m.extend(std::iter::repeat_n(self.wheel_mass, self.layout.wheels));
+        m
+    }
+
     /// Forward speed [m/s].
     pub fn speed(&self) -> f64 {
         self.speed

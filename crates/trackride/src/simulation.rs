@@ -8,6 +8,7 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
+use crate::comfort::{comfort_metrics, ComfortMetrics, Weighting};
 use crate::error::{Error, Result};
 use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
 use crate::road::RoadProfile;
@@ -208,6 +209,30 @@ pub struct WheelStats {
     pub peak_tire_force: f64,
 }
 
+/// Ride comfort of a run: the seat's vertical acceleration through ISO 2631-1 W_k and
+/// the NRMM absorbed-power filter, and the pitch acceleration through W_e.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RideComfort {
+    /// Seat vertical (W_k): a_w [m/s²], crest factor, MTVV, VDV, absorbed power [W], label.
+    #[serde(flatten)]
+    pub seat: ComfortMetrics,
+    /// Hull pitch acceleration (W_e): a_w [rad/s²], crest factor, MTVV, VDV.
+    pub pitch: PitchComfort,
+}
+
+/// W_e-weighted figures of the pitch acceleration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PitchComfort {
+    /// Weighted RMS [rad/s²].
+    pub a_w: f64,
+    /// Peak over RMS of the weighted signal [-].
+    pub crest_factor: f64,
+    /// Largest 1 s running RMS [rad/s²].
+    pub mtvv: f64,
+    /// Vibration dose value [rad/s^1.75].
+    pub vdv: f64,
+}
+
 /// Figures of a whole run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -223,6 +248,8 @@ pub struct RunSummary {
     pub wheels: Vec<WheelStats>,
     /// Mean over the wheels of the lift-off fraction.
     pub mean_lift_off_fraction: f64,
+    /// Ride comfort (absent for runs of fewer than 2 samples).
+    pub comfort: Option<RideComfort>,
     /// Integrator counters.
     pub solver: SolverStats,
 }
@@ -233,11 +260,16 @@ struct Accumulator {
     sum_sq: [f64; 3],
     peak: [f64; 3],
     wheels: Vec<WheelStats>,
+    /// Seat and pitch accelerations, kept for the comfort filters (16 bytes per sample).
+    acc_seat: Vec<f64>,
+    acc_pitch: Vec<f64>,
 }
 
 impl Accumulator {
     fn add(&mut self, s: &Sample, bump: f64, rebound: f64, static_defl: &[f64]) {
         self.n += 1;
+        self.acc_seat.push(s.acc_seat);
+        self.acc_pitch.push(s.acc_pitch);
         for (k, v) in [s.z_hull, s.pitch, s.acc_seat].into_iter().enumerate() {
             self.sum_sq[k] += v * v;
             self.peak[k] = self.peak[k].max(v.abs());
@@ -259,7 +291,22 @@ impl Accumulator {
         }
     }
 
-    fn finish(mut self, solver: SolverStats) -> RunSummary {
+    fn comfort(&self, dt: f64) -> Option<RideComfort> {
+        let seat = comfort_metrics(&self.acc_seat, dt, Weighting::Wk).ok()?;
+        let p = comfort_metrics(&self.acc_pitch, dt, Weighting::We).ok()?;
+        Some(RideComfort {
+            seat,
+            pitch: PitchComfort {
+                a_w: p.a_w,
+                crest_factor: p.crest_factor,
+                mtvv: p.mtvv,
+                vdv: p.vdv,
+            },
+        })
+    }
+
+    fn finish(mut self, solver: SolverStats, dt: f64) -> RunSummary {
+        let comfort = self.comfort(dt);
         let n = self.n.max(1) as f64;
         let stats = |k: usize| SignalStats {
             rms: (self.sum_sq[k] / n).sqrt(),
@@ -280,6 +327,7 @@ impl Accumulator {
             acc_seat: stats(2),
             mean_lift_off_fraction: mean_lift,
             wheels: self.wheels,
+            comfort,
             solver,
         }
     }
@@ -426,6 +474,6 @@ impl Simulation {
                 ControlFlow::Continue(())
             },
         )?;
-        Ok(acc.finish(stats))
+        Ok(acc.finish(stats, self.config.dt_out))
     }
 }

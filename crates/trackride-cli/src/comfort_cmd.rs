@@ -1,0 +1,129 @@
+//! `trackride comfort`: ISO 2631-1 and absorbed-power figures of a measured (or
+//! simulated) acceleration record.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use serde_json::json;
+use trackride::comfort::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
+
+use crate::common::input_error;
+
+/// Frequency weighting on the command line.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WeightingName {
+    /// Vertical, seated (ISO 2631-1 W_k).
+    Wk,
+    /// Horizontal (W_d).
+    Wd,
+    /// Rotational (W_e).
+    We,
+}
+
+/// Arguments of `trackride comfort`.
+#[derive(Args, Debug)]
+pub struct ComfortArgs {
+    /// CSV file with a time column `t` [s] and an acceleration column [m/s² or rad/s²].
+    #[arg(long, default_value = "trackride-out/timeseries.csv")]
+    input: PathBuf,
+    /// Column to evaluate.
+    #[arg(long, default_value = "acc_seat")]
+    column: String,
+    /// Frequency weighting.
+    #[arg(long, value_enum, default_value_t = WeightingName::Wk)]
+    weighting: WeightingName,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: &ComfortArgs) -> Result<()> {
+    let name = a.input.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(&a.input)
+        .map_err(|e| input_error(format!("{name}: cannot read: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| input_error(format!("{name}: {e}")))?
+        .clone();
+    let find = |c: &str| {
+        headers.iter().position(|h| h == c).ok_or_else(|| {
+            input_error(format!(
+                "{name}: no column `{c}` (columns: {})",
+                headers.iter().take(12).collect::<Vec<_>>().join(", ")
+            ))
+        })
+    };
+    let (it, ia) = (find("t")?, find(&a.column)?);
+    let (mut t, mut acc) = (Vec::new(), Vec::new());
+    for (row, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
+        let line = row + 2;
+        let get = |i: usize, c: &str| -> Result<f64> {
+            let s = rec.get(i).unwrap_or("");
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                input_error(format!(
+                    "{name}: line {line}: {c} = `{s}`: expected a finite number"
+                ))
+            })
+        };
+        t.push(get(it, "t")?);
+        acc.push(get(ia, &a.column)?);
+    }
+    if t.len() < 2 {
+        return Err(input_error(format!(
+            "{name}: {} samples: at least 2 are needed",
+            t.len()
+        )));
+    }
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    // The filters assume a uniform sample interval.
+    if let Some(k) = (1..t.len()).find(|&k| ((t[k] - t[k - 1]) - dt).abs() > 1e-3 * dt || t[k] <= t[k - 1]) {
+        return Err(input_error(format!(
+            "{name}: line {}: t = {}: samples must be uniformly spaced (interval {dt} s) and increasing",
+            k + 2,
+            t[k]
+        )));
+    }
+    let weighting = match a.weighting {
+        WeightingName::Wk => Weighting::Wk,
+        WeightingName::Wd => Weighting::Wd,
+        WeightingName::We => Weighting::We,
+    };
+    let m = comfort_metrics(&acc, dt, weighting).map_err(|e| input_error(format!("{name}: {e}")))?;
+    let summary = json!({
+        "input": name, "column": a.column, "weighting": weighting.name(), "samples": acc.len(), "dt_s": dt,
+        "a_w": m.a_w, "crest_factor": m.crest_factor, "mtvv": m.mtvv, "vdv": m.vdv,
+        "absorbed_power": m.absorbed_power, "comfort": m.comfort,
+    });
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{name}: `{}`, {} samples at {:.4} s, weighting {}",
+            a.column,
+            acc.len(),
+            dt,
+            weighting.name()
+        );
+        println!("a_w            {:.4} m/s² ({})", m.a_w, m.comfort);
+        println!("crest factor   {:.2}", m.crest_factor);
+        println!("MTVV           {:.4} m/s²", m.mtvv);
+        println!("VDV            {:.4} m/s^1.75", m.vdv);
+        println!(
+            "absorbed power {:.3} W{}",
+            m.absorbed_power,
+            if m.absorbed_power > ABSORBED_POWER_LIMIT_W {
+                " (above the 6 W ride limit)"
+            } else {
+                ""
+            }
+        );
+        if weighting != Weighting::Wk {
+            println!("note: absorbed power is defined for vertical acceleration in m/s²");
+        }
+    }
+    Ok(())
+}
