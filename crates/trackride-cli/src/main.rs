@@ -11,6 +11,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 mod comfort_cmd;
 mod common;
 mod damper_cmd;
+mod modes_cmd;
 mod output;
 mod plot;
 mod report;
@@ -40,6 +41,11 @@ enum Command {
     Road(road_cmd::RoadArgs),
     /// Torsion-bar characteristic: force and stiffness versus wheel travel.
     Suspension(suspension_cmd::SuspensionArgs),
+    /// Modes of the model linearised about its static equilibrium.
+    Modes(modes_cmd::ModesArgs),
+    /// Frequency response (bounce, pitch, seat acceleration) to a sinusoidal road.
+    #[command(allow_negative_numbers = true)]
+    Frf(modes_cmd::FrfArgs),
     /// Ride comfort (ISO 2631-1, absorbed power) of an acceleration record.
     Comfort(comfort_cmd::ComfortArgs),
     /// Shock absorber: virtual test rig and identification from rig records.
@@ -115,6 +121,8 @@ fn main() -> ExitCode {
         Command::Suspension(a) => suspension_cmd::run(a),
         Command::Damper { command } => damper_cmd::run(command),
         Command::Comfort(a) => comfort_cmd::run(a),
+        Command::Modes(a) => modes_cmd::modes(a),
+        Command::Frf(a) => modes_cmd::frf(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -132,7 +132,45 @@ const TEXT: RGBColor = RGBColor(30, 30, 30);
 /// panel about 300 px high; all panels share one x range so that their time
 /// axes line up.
 pub fn write_panels(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
-    let svg = render_panels(title, x_label, panels)
+    write_figure(path, title, x_label, panels, false)
+}
+
+/// As [`write_panels`] with a logarithmic x axis (Bode plots): x values must be > 0.
+pub fn write_panels_log_x(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
+    // Drawn on log10(x), labelled with x itself.
+    let logs: Vec<Vec<Vec<f64>>> = panels
+        .iter()
+        .map(|p| {
+            p.series
+                .iter()
+                .map(|s| s.x.iter().map(|v| v.log10()).collect())
+                .collect()
+        })
+        .collect();
+    let log_panels: Vec<Panel> = panels
+        .iter()
+        .zip(&logs)
+        .map(|(p, xs)| Panel {
+            title: p.title.clone(),
+            y_label: p.y_label.clone(),
+            series: p
+                .series
+                .iter()
+                .zip(xs)
+                .map(|(s, x)| Series {
+                    label: s.label.clone(),
+                    x,
+                    y: s.y,
+                    markers: s.markers,
+                })
+                .collect(),
+        })
+        .collect();
+    write_figure(path, title, x_label, &log_panels, true)
+}
+
+fn write_figure(path: &Path, title: &str, x_label: &str, panels: &[Panel], log_x: bool) -> Result<()> {
+    let svg = render_panels(title, x_label, panels, log_x)
         .with_context(|| format!("cannot draw chart '{}' for {}", title, path.display()))?;
     // Rendered to memory first so a drawing error never leaves a half-written
     // file behind.
@@ -166,7 +204,7 @@ struct Ticks {
     longest: usize,
 }
 
-fn render_panels(title: &str, x_label: &str, panels: &[Panel]) -> Result<String> {
+fn render_panels(title: &str, x_label: &str, panels: &[Panel], log_x: bool) -> Result<String> {
     if panels.is_empty() {
         bail!("no panels to draw");
     }
@@ -252,6 +290,7 @@ fn render_panels(title: &str, x_label: &str, panels: &[Panel]) -> Result<String>
                 y_ticks: &y_ticks[i],
                 y_area,
                 margin_right: if legend_w.is_some() { 0 } else { MARGIN_RIGHT * S },
+                log_x,
             };
             let px = draw_panel(&chart_area, &panels[i], &prepared[i], &layout)?;
             if let (Some(la), true) = (legend_area, prepared[i].len() > 1) {
@@ -295,6 +334,8 @@ struct Layout<'l> {
     y_ticks: &'l Ticks,
     y_area: u32,
     margin_right: u32,
+    /// x values are log10 of what the labels show.
+    log_x: bool,
 }
 
 fn prepare_panel<'p>(index: usize, panel: &'p Panel) -> Result<Vec<Prepared<'p>>> {
@@ -365,7 +406,17 @@ fn draw_panel(
     let mut chart = builder.build_cartesian_2d(layout.x_range.clone(), layout.y_range.clone())?;
 
     let (xstep, ystep) = (layout.x_ticks.step, layout.y_ticks.step);
-    let x_fmt = move |v: &f64| format_tick(*v, xstep);
+    let log_x = layout.log_x;
+    let x_fmt = move |v: &f64| {
+        if log_x {
+            let x = 10f64.powf(*v);
+            // Two significant digits: 0.1, 0.32, 1, 3.2, 10.
+            let digits = (1 - x.log10().floor() as i32).max(0) as usize;
+            format!("{x:.digits$}")
+        } else {
+            format_tick(*v, xstep)
+        }
+    };
     let y_fmt = move |v: &f64| format_tick(*v, ystep);
     chart
         .configure_mesh()

@@ -26,6 +26,8 @@ pub mod bench;
 pub mod comfort;
 pub mod damper;
 pub mod error;
+pub mod linalg;
+pub mod linear;
 pub mod model;
 pub mod road;
 pub mod simulation;

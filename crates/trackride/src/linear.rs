@@ -95,7 +95,13 @@ impl LinearModel {
         for j in 0..dim {
             // Positions and series deflections in m or rad, velocities in m/s: steps far
             // below any kink (tyre compression ≈ mm) and far above round-off.
-            let h = if j < p { 1e-7 } else if j < 2 * p { 1e-6 } else { 1e-9 };
+            let h = if j < p {
+                1e-7
+            } else if j < 2 * p {
+                1e-6
+            } else {
+                1e-9
+            };
             y[j] = y0[j] + h;
             model.rhs_with_road(&y, &road0, &mut fp);
             y[j] = y0[j] - h;
@@ -160,7 +166,8 @@ impl LinearModel {
                 s[i * p + j] = inv_sqrt_m[i] * k[i * p + j] * inv_sqrt_m[j];
             }
         }
-        let (w2, v) = symmetric_eigen(&s, p).ok_or_else(|| numerics("undamped eigenproblem did not converge"))?;
+        let (w2, v) =
+            symmetric_eigen(&s, p).ok_or_else(|| numerics("undamped eigenproblem did not converge"))?;
         let shapes = (0..p)
             .map(|m| (0..p).map(|i| inv_sqrt_m[i] * v[i * p + m]).collect())
             .collect();
@@ -176,7 +183,8 @@ impl LinearModel {
     /// Modes with damping (eigenvalues of A) matched to the undamped modes by shape.
     pub fn modes(&self) -> Result<ModalAnalysis> {
         let (w2, undamped) = self.undamped()?;
-        let lambdas = eigenvalues(&self.a, self.dim).ok_or_else(|| numerics("eigenvalues did not converge"))?;
+        let lambdas =
+            eigenvalues(&self.a, self.dim).ok_or_else(|| numerics("eigenvalues did not converge"))?;
         let p = self.positions;
         let mut modes = Vec::new();
         let mut relaxation = Vec::new();
@@ -194,16 +202,27 @@ impl LinearModel {
             let v = eigenvector(&self.a, self.dim, lambda).ok_or_else(|| numerics("eigenvector failed"))?;
             // Rotate so the largest position component is real and positive.
             let pos = &v[..p];
-            let big = pos.iter().cloned().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or(Complex64::new(1.0, 0.0));
+            let big = pos
+                .iter()
+                .cloned()
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                .unwrap_or(Complex64::new(1.0, 0.0));
             let shape: Vec<f64> = pos.iter().map(|c| (c / big).re).collect();
             // Match by the mass-weighted correlation (MAC) with the undamped shapes.
             let mac = |u: &[f64]| {
-                let num: f64 = u.iter().zip(&shape).zip(&self.mass).map(|((a, b), m)| a * b * m).sum();
+                let num: f64 = u
+                    .iter()
+                    .zip(&shape)
+                    .zip(&self.mass)
+                    .map(|((a, b), m)| a * b * m)
+                    .sum();
                 let nu: f64 = u.iter().zip(&self.mass).map(|(a, m)| a * a * m).sum();
                 let ns: f64 = shape.iter().zip(&self.mass).map(|(a, m)| a * a * m).sum();
                 num * num / (nu * ns).max(f64::MIN_POSITIVE)
             };
-            let best = (0..p).max_by(|&i, &j| mac(&undamped[i]).total_cmp(&mac(&undamped[j]))).unwrap_or(0);
+            let best = (0..p)
+                .max_by(|&i, &j| mac(&undamped[i]).total_cmp(&mac(&undamped[j])))
+                .unwrap_or(0);
             let share = self.energy_share(&shape);
             let label = if share[2] > share[0] + share[1] {
                 "wheel hop"
@@ -224,7 +243,7 @@ impl LinearModel {
             });
         }
         modes.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz));
-        relaxation.sort_by(|a, b| b.total_cmp(a));
+        relaxation.sort_by(|a: &f64, b: &f64| b.total_cmp(a));
         Ok(ModalAnalysis {
             modes,
             relaxation_time_constants_s: relaxation,
@@ -257,19 +276,20 @@ impl LinearModel {
                 .collect();
             let mut rhs = vec![Complex64::new(0.0, 0.0); d];
             for i in 0..d {
-                for k in 0..n {
-                    rhs[i] += self.b[i * n + k] * u[k];
+                for (k, uk) in u.iter().enumerate() {
+                    rhs[i] += self.b[i * n + k] * uk;
                 }
                 for j in 0..d {
                     m[i * d + j] = Complex64::new(-self.a[i * d + j], if i == j { w } else { 0.0 });
                 }
             }
-            let x = solve_complex(&m, &rhs, d).ok_or_else(|| numerics("singular frequency-response system"))?;
+            let x =
+                solve_complex(&m, &rhs, d).ok_or_else(|| numerics("singular frequency-response system"))?;
             // Accelerations are rows of A·x + B·u, valid with internal states too.
             let acc = |row: usize| {
                 let mut s = rhs[row];
-                for j in 0..d {
-                    s += self.a[row * d + j] * x[j];
+                for (j, xj) in x.iter().enumerate() {
+                    s += self.a[row * d + j] * xj;
                 }
                 s
             };

@@ -12,7 +12,7 @@ use crate::comfort::{comfort_metrics, ComfortMetrics, Weighting};
 use crate::error::{Error, Result};
 use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
 use crate::road::RoadProfile;
-use crate::solver::{Integrator, OdeSystem, SolverSettings, SolverStats};
+use crate::solver::{Breakpoints, Integrator, OdeSystem, SolverSettings, SolverStats};
 use crate::vehicle::{Contact, Vehicle};
 
 /// Run parameters.
@@ -333,24 +333,68 @@ impl Accumulator {
     }
 }
 
-/// Times [s] in (0, duration) at which some wheel crosses a node of a grid road: the
-/// input's slope jumps there, and stopping on them spares the error control from
-/// rejecting the steps that straddle them.
-fn grid_crossings(x0: f64, dx: f64, x: &[f64], config: &RunConfig) -> Vec<f64> {
-    let mut times = Vec::new();
-    let front_end = config.speed * config.duration;
-    for xi in x {
-        let offset = xi - x[0];
-        let first = ((offset - x0) / dx).ceil().max(((0.0 - x0) / dx).ceil()) as i64;
-        let last = ((front_end + offset - x0) / dx).floor() as i64;
-        for k in first..=last {
-            let t = (x0 + k as f64 * dx - offset) / config.speed;
-            if t > 0.0 && t < config.duration {
-                times.push(t);
-            }
+/// Times [s] at which some wheel crosses a node of a grid road: the input's slope
+/// jumps there, and stopping on them spares the error control from rejecting the steps
+/// that straddle them. Wheels a whole number of nodes apart cross together, so only the
+/// distinct phases are kept and the times are generated on demand: memory does not
+/// grow with the run's length.
+#[derive(Debug, Clone, PartialEq)]
+struct GridCrossings {
+    /// Time between two nodes under one wheel, dx/v [s].
+    period: f64,
+    /// Distinct crossing phases in [0, 1) of a period.
+    phases: Vec<f64>,
+}
+
+impl GridCrossings {
+    fn new(x0: f64, dx: f64, x: &[f64], speed: f64) -> GridCrossings {
+        let mut phases: Vec<f64> = x
+            .iter()
+            .map(|xi| ((x0 - (xi - x[0])) / dx).rem_euclid(1.0))
+            .collect();
+        phases.sort_by(f64::total_cmp);
+        phases.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+        if phases.len() > 1 && phases[phases.len() - 1] - phases[0] > 1.0 - 1e-6 {
+            phases.pop();
+        }
+        GridCrossings {
+            period: dx / speed,
+            phases,
         }
     }
-    times
+
+    fn next_after(&self, t: f64) -> Option<f64> {
+        self.phases
+            .iter()
+            .map(|&ph| {
+                let mut m = (t / self.period - ph).floor() + 1.0;
+                let mut cand = (ph + m) * self.period;
+                while cand <= t {
+                    m += 1.0;
+                    cand = (ph + m) * self.period;
+                }
+                cand
+            })
+            .min_by(f64::total_cmp)
+    }
+}
+
+/// Every breakpoint of a run: obstacle edges under each wheel, and grid-node crossings.
+#[derive(Debug, Clone, PartialEq)]
+struct RunBreakpoints {
+    listed: Vec<f64>,
+    grid: Option<GridCrossings>,
+}
+
+impl Breakpoints for RunBreakpoints {
+    fn next_after(&self, t: f64) -> Option<f64> {
+        let a = self.listed.next_after(t);
+        let b = self.grid.as_ref().and_then(|g| g.next_after(t));
+        match (a, b) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
 }
 
 /// A prepared run: model, equilibrium and settings.
@@ -359,7 +403,7 @@ pub struct Simulation {
     model: HalfVehicleModel,
     config: RunConfig,
     equilibrium: StaticEquilibrium,
-    breakpoints: Vec<f64>,
+    breakpoints: RunBreakpoints,
 }
 
 impl Simulation {
@@ -382,18 +426,18 @@ impl Simulation {
         };
         let model = HalfVehicleModel::new(vehicle, input, config.speed)?;
         let equilibrium = model.static_equilibrium()?;
-        let mut breakpoints: Vec<f64> = road_breaks
+        let mut listed: Vec<f64> = road_breaks
             .iter()
             .flat_map(|xb| (0..x.len()).map(move |i| (xb - (x[i] - x[0])) / config.speed))
             .filter(|t| *t > 0.0 && *t < config.duration)
             .collect();
-        if let Some((x0, dx)) = model.input().grid() {
-            breakpoints.extend(grid_crossings(x0, dx, x, &config));
-        }
-        breakpoints.sort_by(f64::total_cmp);
-        // Wheels a whole number of nodes apart cross nodes together: one stop serves all.
-        let merge = 1e-9 * config.dt_out;
-        breakpoints.dedup_by(|a, b| (*a - *b).abs() < merge);
+        listed.sort_by(f64::total_cmp);
+        listed.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * config.dt_out);
+        let grid = model
+            .input()
+            .grid()
+            .map(|(x0, dx)| GridCrossings::new(x0, dx, x, config.speed));
+        let breakpoints = RunBreakpoints { listed, grid };
         Ok(Simulation {
             model,
             config,
@@ -441,7 +485,7 @@ impl Simulation {
         };
         let bump = m.spring().bump_stop_deflection();
         let rebound = m.spring().rebound_stop_deflection();
-        let stats = integrator.integrate(
+        let stats = integrator.integrate_with(
             m,
             0.0,
             y0,
@@ -475,5 +519,32 @@ impl Simulation {
             },
         )?;
         Ok(acc.finish(stats, self.config.dt_out))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_crossings_enumerate_every_node_once_in_order() {
+        // Wheels 0.7 m apart on a 0.02 m grid share one phase; a wheel 0.01 m off adds one.
+        let x = [1.6, 0.9, 0.2, 0.19];
+        let g = GridCrossings::new(0.0, 0.02, &x, 5.0);
+        assert_eq!(g.phases.len(), 2);
+        let (mut t, mut times) = (0.0, Vec::new());
+        while let Some(next) = g.next_after(t) {
+            if next > 0.1 {
+                break;
+            }
+            assert!(next > t);
+            times.push(next);
+            t = next;
+        }
+        // Nodes every 4 ms under the front wheel, shifted by 2 ms for the odd wheel.
+        assert_eq!(times.len(), 50);
+        for (k, t) in times.iter().enumerate() {
+            assert!((t - 0.002 * (k + 1) as f64).abs() < 1e-12, "{k}: {t}");
+        }
     }
 }

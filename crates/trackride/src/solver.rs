@@ -174,6 +174,20 @@ impl Default for SolverSettings {
     }
 }
 
+/// Times [s] where the right-hand side is discontinuous, asked for one at a time so
+/// that a long run's breakpoints (a grid road's node crossings) need not be stored.
+pub trait Breakpoints {
+    /// The first breakpoint strictly after `t`, if any.
+    fn next_after(&self, t: f64) -> Option<f64>;
+}
+
+impl Breakpoints for [f64] {
+    /// A sorted list: binary search.
+    fn next_after(&self, t: f64) -> Option<f64> {
+        self.get(self.partition_point(|&b| b <= t)).copied()
+    }
+}
+
 /// Counters of one integration.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct SolverStats {
@@ -367,6 +381,32 @@ impl Integrator {
         t_end: f64,
         dt_out: f64,
         breakpoints: &[f64],
+        observer: F,
+    ) -> Result<SolverStats> {
+        if let Some(b) = breakpoints.iter().find(|b| !b.is_finite()) {
+            return Err(Error::invalid("solver.breakpoints", b, "finite times in s"));
+        }
+        if let Some(w) = breakpoints.windows(2).find(|w| w[1] < w[0]) {
+            return Err(Error::invalid(
+                "solver.breakpoints",
+                format!("{} before {}", w[0], w[1]),
+                "times sorted in increasing order",
+            ));
+        }
+        self.integrate_with(sys, t0, y0, t_end, dt_out, breakpoints, observer)
+    }
+
+    /// As [`Integrator::integrate`], with the breakpoints given by a [`Breakpoints`]
+    /// source that must return finite, increasing times.
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate_with<S: OdeSystem, B: Breakpoints + ?Sized, F: FnMut(f64, &[f64]) -> ControlFlow<()>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        dt_out: f64,
+        bps: &B,
         mut observer: F,
     ) -> Result<SolverStats> {
         self.settings.validate()?;
@@ -395,20 +435,7 @@ impl Integrator {
                 format!("exactly {n} states (the system's dimension)"),
             ));
         }
-        if let Some(b) = breakpoints.iter().find(|b| !b.is_finite()) {
-            return Err(Error::invalid("solver.breakpoints", b, "finite times in s"));
-        }
-        if let Some(w) = breakpoints.windows(2).find(|w| w[1] < w[0]) {
-            return Err(Error::invalid(
-                "solver.breakpoints",
-                format!("{} before {}", w[0], w[1]),
-                "times sorted in increasing order",
-            ));
-        }
         let mut samples = Samples::new(t0, t_end, dt_out)?;
-        let lo = breakpoints.partition_point(|&b| b <= t0);
-        let hi = breakpoints.partition_point(|&b| b < t_end);
-        let bps = &breakpoints[lo..hi.max(lo)];
 
         self.resize(n);
         self.t = t0;
@@ -452,13 +479,13 @@ impl Integrator {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn run_dopri5<S: OdeSystem, F: FnMut(f64, &[f64]) -> ControlFlow<()>>(
+    fn run_dopri5<S: OdeSystem, B: Breakpoints + ?Sized, F: FnMut(f64, &[f64]) -> ControlFlow<()>>(
         &mut self,
         sys: &S,
         t_end: f64,
         rtol: f64,
         atol: f64,
-        bps: &[f64],
+        bps: &B,
         samples: &mut Samples,
         observer: &mut F,
         stats: &mut SolverStats,
@@ -497,11 +524,11 @@ impl Integrator {
         let mut reject = false;
         let mut attempts: u64 = 0;
         let mut buffers = Buffers::Fresh;
-        let mut next_bp = 0usize;
+        let mut next_bp = bps.next_after(t0).filter(|&b| b < t_end);
 
         loop {
-            let (target, at_bp) = match bps.get(next_bp) {
-                Some(&b) => (b, true),
+            let (target, at_bp) = match next_bp {
+                Some(b) => (b, true),
                 None => (t_end, false),
             };
             if attempts >= max_steps {
@@ -613,7 +640,7 @@ impl Integrator {
                 reject = false;
                 if last {
                     // Restart on the right of the breakpoint with a fresh controller.
-                    next_bp += bps[next_bp..].partition_point(|&b| b <= *t);
+                    next_bp = bps.next_after(*t).filter(|&b| b < t_end);
                     sys.rhs(next_up(*t), y, k1);
                     stats.rhs_evaluations += 1;
                     facold = FACOLD_RESET;
@@ -641,13 +668,13 @@ impl Integrator {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn run_rk4<S: OdeSystem, F: FnMut(f64, &[f64]) -> ControlFlow<()>>(
+    fn run_rk4<S: OdeSystem, B: Breakpoints + ?Sized, F: FnMut(f64, &[f64]) -> ControlFlow<()>>(
         &mut self,
         sys: &S,
         t0: f64,
         t_end: f64,
         dt: f64,
-        bps: &[f64],
+        bps: &B,
         samples: &mut Samples,
         observer: &mut F,
         stats: &mut SolverStats,
@@ -671,14 +698,14 @@ impl Integrator {
         sys.rhs(*t, y, k1);
         stats.rhs_evaluations += 1;
         let mut grid: u64 = 1;
-        let mut next_bp = 0usize;
+        let mut next_bp = bps.next_after(t0).filter(|&b| b < t_end);
         loop {
             if stats.accepted_steps >= max_steps {
                 return Err(Error::TooManySteps { time: *t, max_steps });
             }
             let tg = t0 + grid as f64 * dt;
-            let (limit, at_bp) = match bps.get(next_bp) {
-                Some(&b) => (b, true),
+            let (limit, at_bp) = match next_bp {
+                Some(b) => (b, true),
                 None => (t_end, false),
             };
             let (t_new, on_grid, on_limit) = if limit <= tg + snap {
@@ -756,7 +783,7 @@ impl Integrator {
                 return Ok(());
             }
             if on_limit {
-                next_bp += bps[next_bp..].partition_point(|&b| b <= *t);
+                next_bp = bps.next_after(*t).filter(|&b| b < t_end);
                 sys.rhs(next_up(*t), y, k1);
                 stats.rhs_evaluations += 1;
             }

@@ -4,6 +4,7 @@
 mod closed_form;
 mod energy;
 mod envelope;
+mod linear;
 
 use trackride::{RoadProfile, RoadSpec, Vehicle};
 
