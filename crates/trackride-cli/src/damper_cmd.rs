@@ -1,6 +1,7 @@
 //! `trackride damper bench`: the virtual rig of the seed's figures 7–12.
 
 use std::io::Write;
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
@@ -20,6 +21,32 @@ pub enum DamperCommand {
     /// Virtual rig: drive the vehicle's damper with sinusoidal strokes, write records,
     /// loops and peak force against peak velocity.
     Bench(BenchArgs),
+    /// Identify a damper from rig records (CSV `t,displacement,force`; unit suffixes such
+    /// as `displacement_mm`, `force_kN` are understood).
+    Fit(FitArgs),
+}
+
+/// Arguments of `trackride damper fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Rig records, one sinusoidal test each.
+    #[arg(required = true, value_name = "RECORD.csv")]
+    pub records: Vec<PathBuf>,
+    /// Gas force to remove: `auto` (mean force at the stroke's turning points) or newtons
+    /// as the load cell reads them (rebound positive), e.g. -250.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub gas_force: String,
+    /// Frequency of the trend line for the average damping coefficient [Hz].
+    #[arg(long, default_value_t = 3.0)]
+    pub frequency: f64,
+    /// Model written to damper.toml: table, bilinear, series or linear.
+    #[arg(long, default_value = "table")]
+    pub model: String,
+    /// Vehicle whose [shock_absorber] section is replaced in vehicle_fitted.toml.
+    #[arg(long, default_value = "bmp1")]
+    pub vehicle: String,
+    #[command(flatten)]
+    pub out: OutArgs,
 }
 
 /// Arguments of `trackride damper bench`.
@@ -46,6 +73,7 @@ pub struct BenchArgs {
 pub fn run(cmd: &DamperCommand) -> Result<()> {
     match cmd {
         DamperCommand::Bench(a) => bench(a),
+        DamperCommand::Fit(a) => crate::damper_fit::fit(a),
     }
 }
 

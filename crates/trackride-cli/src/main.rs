@@ -11,13 +11,16 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 mod comfort_cmd;
 mod common;
 mod damper_cmd;
+mod damper_fit;
 mod modes_cmd;
 mod output;
 mod plot;
 mod report;
+mod ride_limit_cmd;
 mod road_cmd;
 mod simulate;
 mod suspension_cmd;
+mod sweep_cmd;
 mod units;
 
 use common::InputError;
@@ -53,6 +56,14 @@ enum Command {
         #[command(subcommand)]
         command: damper_cmd::DamperCommand,
     },
+    /// Run every combination of speeds, roads and vehicle-key values in parallel:
+    /// results.csv (one row per case, written as cases finish; --resume), plots, summary.
+    #[command(allow_negative_numbers = true)]
+    Sweep(sweep_cmd::SweepArgs),
+    /// Ride-limited speed (absorbed power at the seat reaching a limit, 6 W) on each
+    /// road, and the plot of that speed versus terrain roughness.
+    #[command(allow_negative_numbers = true)]
+    RideLimit(ride_limit_cmd::RideLimitArgs),
 }
 
 /// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
@@ -121,6 +132,8 @@ fn main() -> ExitCode {
         Command::Suspension(a) => suspension_cmd::run(a),
         Command::Damper { command } => damper_cmd::run(command),
         Command::Comfort(a) => comfort_cmd::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
+        Command::RideLimit(a) => ride_limit_cmd::run(a),
         Command::Modes(a) => modes_cmd::modes(a),
         Command::Frf(a) => modes_cmd::frf(a),
     };

@@ -335,3 +335,132 @@ fn comfort_of_a_run_file_matches_the_run_summary() {
     assert_eq!(run["comfort"]["comfort"], c["comfort"]);
     assert!(c["a_w"].as_f64().unwrap() > 0.1);
 }
+
+/// The repository's synthetic rig records (see data/damper-rig/README.md).
+fn rig_records() -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/damper-rig");
+    let mut v: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .map(|p| p.display().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn damper_fit_recovers_the_sample_damper_and_the_vehicle_runs_with_it() {
+    let dir = scratch("e2e-fit");
+    let records = rig_records();
+    assert_eq!(records.len(), 25);
+    let mut args = vec![
+        "damper",
+        "fit",
+        "--gas-force",
+        "-250",
+        "--model",
+        "series",
+        "--json",
+    ];
+    args.extend(records.iter().map(String::as_str));
+    let o = trackride(&dir, &args);
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    // The documented reference damper: 4e6 / 1.5e6 N/m in series with the BMP-1 table.
+    let kr = v["series"]["stiffness_rebound"].as_f64().unwrap();
+    let kc = v["series"]["stiffness_compression"].as_f64().unwrap();
+    assert!((kr / 4.0e6 - 1.0).abs() < 0.05, "k_rebound {kr}");
+    assert!((kc / 1.5e6 - 1.0).abs() < 0.05, "k_compression {kc}");
+    assert!((v["gas_force"].as_f64().unwrap() + 250.0).abs() < 1e-9);
+    assert!(v["records"][0]["columns"]
+        .as_str()
+        .unwrap()
+        .contains("displacement_mm"));
+    let out = dir.join("trackride-out");
+    let section = std::fs::read_to_string(out.join("damper.toml")).unwrap();
+    assert!(section.starts_with("[shock_absorber]") && section.contains("model = \"series\""));
+    for f in [
+        "fit_peak_force_velocity.svg",
+        "fit_force_velocity_5hz.svg",
+        "fit_force_displacement_1hz.svg",
+        "summary.json",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--vehicle",
+            "trackride-out/vehicle_fitted.toml",
+            "--road",
+            "sine:amplitude=0.03",
+            "--duration",
+            "5s",
+            "--no-plots",
+            "--out",
+            "run",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", crate::stderr(&o));
+}
+
+#[test]
+fn damper_fit_refuses_bad_records() {
+    let dir = scratch("e2e-fit-bad");
+    let cases: &[(&str, String, &str)] = &[
+        (
+            "short.csv",
+            "t,displacement,force\n0,0,0\n0.01,0.001,10\n".into(),
+            "at least 64 samples",
+        ),
+        (
+            "nan.csv",
+            "t,displacement,force\n0,0,0\n0.01,nan,10\n".into(),
+            "line 3: displacement",
+        ),
+        (
+            "nocol.csv",
+            "t,stroke,force\n0,0,0\n".into(),
+            "missing column `displacement`",
+        ),
+        (
+            "flat.csv",
+            (0..200).fold("t,displacement,force\n".to_string(), |s, k| {
+                s + &format!("{},0.01,{}\n", k as f64 * 0.01, k)
+            }),
+            "displacement range",
+        ),
+        (
+            "backwards.csv",
+            (0..200).fold("t,displacement,force\n".to_string(), |s, k| {
+                s + &format!(
+                    "{},{},0\n",
+                    if k == 100 { 0.5 } else { k as f64 * 0.01 },
+                    (k as f64 * 0.3).sin() * 0.01
+                )
+            }),
+            "strictly increasing times",
+        ),
+        (
+            "partcycle.csv",
+            (0..200).fold("t,displacement,force\n".to_string(), |s, k| {
+                s + &format!(
+                    "{},{},0\n",
+                    k as f64 * 0.001,
+                    (k as f64 * 0.001 * 3.0).sin() * 0.01
+                )
+            }),
+            "whole stroke cycle",
+        ),
+    ];
+    for (file, text, needle) in cases {
+        std::fs::write(dir.join(file), text).unwrap();
+        let o = trackride(&dir, &["damper", "fit", file, "--out", "o"]);
+        let err = crate::stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(needle) && err.lines().count() == 1, "{file}: {err}");
+        assert!(!dir.join("o").exists());
+    }
+}

@@ -26,6 +26,7 @@ pub mod bench;
 pub mod comfort;
 pub mod damper;
 pub mod error;
+pub mod identify;
 pub mod linalg;
 pub mod linear;
 pub mod model;
@@ -33,6 +34,7 @@ pub mod road;
 pub mod simulation;
 pub mod solver;
 pub mod suspension;
+pub mod sweep;
 pub mod vehicle;
 
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};

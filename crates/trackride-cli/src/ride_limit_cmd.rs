@@ -1,0 +1,367 @@
+//! `trackride ride-limit`: the ride-limited speed on each road, the speed at which the
+//! NRMM absorbed power at the seat reaches a limit (6 W by default), and the classic
+//! plot of that speed versus terrain roughness.
+
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+use anyhow::Result;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use trackride::comfort::ABSORBED_POWER_LIMIT_W;
+use trackride::sweep::{speed_at_limit, LimitKind, SpeedLimit};
+use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, SolverSettings, Vehicle};
+
+use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
+use crate::output::Staging;
+use crate::plot::{write_chart, Series};
+use crate::units::{parse_length, parse_positive, parse_speed};
+use crate::{OutArgs, VehicleArgs};
+
+/// Bisection tolerance of the ride-limited speed [km/h].
+const TOLERANCE_KMH: f64 = 0.1;
+/// Longest output interval [s]; shorter runs sample finer (at least 100 samples).
+const DT_OUT: f64 = 0.01;
+/// Spacing at which the roughness (RMS height) of a profile is sampled [m].
+const ROUGHNESS_DX: f64 = 0.01;
+/// Road length beyond the run distance [m]: the front wheel's margin of every run.
+const ROAD_MARGIN: f64 = 3.0;
+
+/// Arguments of `trackride ride-limit`.
+#[derive(Args, Debug)]
+pub struct RideLimitArgs {
+    #[command(flatten)]
+    vehicle: VehicleArgs,
+    /// Road spec, repeatable (default: ISO 8608 classes B, C, D and E). Random roads
+    /// (random, iso8608) are averaged over the realisations seed=1..=SEEDS, which replace
+    /// the spec's seed.
+    #[arg(
+        long = "road",
+        default_values = ["iso8608:class=B", "iso8608:class=C", "iso8608:class=D", "iso8608:class=E"]
+    )]
+    roads: Vec<String>,
+    /// Absorbed-power limit at the seat [W], e.g. 6 or 6W.
+    #[arg(long, default_value_t = ABSORBED_POWER_LIMIT_W, value_parser = parse_power, allow_hyphen_values = true)]
+    power: f64,
+    /// Road realisations averaged per speed on random roads.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    seeds: u64,
+    /// Distance simulated at every speed (the same terrain at each speed), e.g. 300m.
+    #[arg(long, default_value = "300m", value_parser = parse_length, allow_hyphen_values = true)]
+    distance: f64,
+    /// Top speed of the vehicle: the search stops there.
+    #[arg(long, default_value = "65km/h", value_parser = parse_speed, allow_hyphen_values = true)]
+    max_speed: f64,
+    /// Lowest speed searched: the search starts there and steps up by 25 %.
+    #[arg(long, default_value = "2km/h", value_parser = parse_speed, allow_hyphen_values = true)]
+    min_speed: f64,
+    #[command(flatten)]
+    out: OutArgs,
+}
+
+/// Power in W from `6` or `6W`, > 0.
+pub fn parse_power(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let number = t.strip_suffix(['W', 'w']).unwrap_or(t);
+    parse_positive(number).map_err(|_| format!("`{text}`: expected a power limit > 0 in W, e.g. 6 or 6W"))
+}
+
+/// One road of the search, with its realisations built once (each speed sees the same terrain).
+struct RoadJob {
+    text: String,
+    spec: RoadSpec,
+    profiles: Vec<RoadProfile>,
+    /// Mean over the realisations of the RMS height over the run distance [m].
+    roughness: f64,
+}
+
+/// The outcome for one road.
+struct RoadResult {
+    limit: SpeedLimit,
+    seconds: f64,
+}
+
+/// RMS height [m] of `profile` over [0, distance].
+fn rms_height(profile: &RoadProfile, distance: f64) -> f64 {
+    let n = (distance / ROUGHNESS_DX).round().max(1.0) as usize;
+    let dx = distance / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|k| {
+            let z = profile.height(k as f64 * dx);
+            z * z
+        })
+        .sum();
+    (sum / (n + 1) as f64).sqrt()
+}
+
+fn config(speed: f64, distance: f64) -> RunConfig {
+    let duration = distance / speed;
+    RunConfig {
+        speed,
+        duration,
+        dt_out: DT_OUT.min(duration / 100.0),
+        solver: SolverSettings::default(),
+    }
+}
+
+/// Mean absorbed power [W] over the realisations at `speed` [m/s], in parallel.
+fn mean_power(vehicle: &Vehicle, job: &RoadJob, speed: f64, distance: f64) -> trackride::Result<f64> {
+    let cfg = config(speed, distance);
+    let powers = job
+        .profiles
+        .par_iter()
+        .map(|road| {
+            let summary = Simulation::new(vehicle, road, cfg)?.run(|_| {})?;
+            summary
+                .comfort
+                .map(|c| c.seat.absorbed_power)
+                .ok_or_else(|| trackride::Error::Numerics {
+                    what: "too few samples for the absorbed power".into(),
+                })
+        })
+        .collect::<trackride::Result<Vec<f64>>>()?;
+    // Summed in realisation order: the same bits on any number of threads.
+    Ok(powers.iter().sum::<f64>() / powers.len() as f64)
+}
+
+fn progress(roads: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("ride-limit {spinner} {msg}  {elapsed}") {
+        bar.set_style(style);
+    }
+    bar.set_message(format!("0/{roads} roads, 0 evaluations"));
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+pub fn run(a: &RideLimitArgs) -> Result<()> {
+    let vehicle = load_vehicle(&a.vehicle)?;
+    if a.min_speed >= a.max_speed {
+        return Err(input_error(format!(
+            "--min-speed {:.1} km/h: must be below --max-speed {:.1} km/h",
+            a.min_speed * 3.6,
+            a.max_speed * 3.6
+        )));
+    }
+    for (flag, v) in [("--min-speed", a.min_speed), ("--max-speed", a.max_speed)] {
+        config(v, a.distance)
+            .validate()
+            .map_err(|e| input_error(format!("{flag} with --distance {} m: {e}", a.distance)))?;
+    }
+    let mut jobs = Vec::new();
+    for text in &a.roads {
+        let spec = parse_road(text)?;
+        let specs: Vec<RoadSpec> = if spec.is_stochastic() {
+            (1..=a.seeds).map(|s| spec.with_seed(s)).collect()
+        } else {
+            vec![spec.clone()]
+        };
+        let profiles = specs
+            .iter()
+            .map(|s| road_profile(s, a.distance + ROAD_MARGIN))
+            .collect::<Result<Vec<_>>>()?;
+        let roughness =
+            profiles.iter().map(|p| rms_height(p, a.distance)).sum::<f64>() / profiles.len() as f64;
+        jobs.push(RoadJob {
+            text: text.trim().to_owned(),
+            spec,
+            profiles,
+            roughness,
+        });
+    }
+
+    let bar = progress(jobs.len());
+    let (evaluations, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let tol = TOLERANCE_KMH / 3.6;
+    let results: Vec<Result<RoadResult>> = jobs
+        .par_iter()
+        .map(|job| {
+            let started = std::time::Instant::now();
+            let mut last_speed = a.min_speed;
+            let limit = speed_at_limit(
+                |v| {
+                    last_speed = v;
+                    let p = mean_power(&vehicle, job, v, a.distance);
+                    let n = evaluations.fetch_add(1, Ordering::Relaxed) + 1;
+                    bar.set_message(format!(
+                        "{}/{} roads, {n} evaluations",
+                        finished.load(Ordering::Relaxed),
+                        jobs.len()
+                    ));
+                    p
+                },
+                a.power,
+                a.min_speed,
+                a.max_speed,
+                tol,
+            )
+            .map_err(|e| {
+                let is_input = e.is_input_error();
+                let context = format!("--road {}: at {:.2} km/h", job.text, last_speed * 3.6);
+                if is_input {
+                    input_error(format!("{context}: {e}"))
+                } else {
+                    anyhow::Error::new(e).context(context)
+                }
+            })?;
+            finished.fetch_add(1, Ordering::Relaxed);
+            Ok(RoadResult {
+                limit,
+                seconds: started.elapsed().as_secs_f64(),
+            })
+        })
+        .collect();
+    bar.finish_and_clear();
+    let results = results.into_iter().collect::<Result<Vec<_>>>()?;
+
+    let staging = Staging::new(&a.out.out)?;
+    write_csv(&staging.path("ride_limit.csv"), &jobs, &results)?;
+    let summary = summary_json(a, &vehicle, &jobs, &results);
+    write_json(&staging.path("ride_limit.json"), &summary)?;
+    write_plot(&staging, a, &vehicle, &jobs, &results)?;
+    let out = staging.commit()?;
+    if a.out.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_human(a, &vehicle, &jobs, &results, &out);
+    }
+    Ok(())
+}
+
+fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -> Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
+    w.write_record([
+        "road",
+        "roughness_rms_m",
+        "speed_kmh",
+        "limited_by",
+        "absorbed_power_w",
+        "evaluations",
+    ])?;
+    for (job, r) in jobs.iter().zip(results) {
+        w.write_record([
+            job.spec.to_string(),
+            format!("{:?}", job.roughness),
+            format!("{:?}", r.limit.speed * 3.6),
+            r.limit.kind.as_str().to_owned(),
+            format!("{:?}", r.limit.power_at_speed),
+            r.limit.evaluations.to_string(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results: &[RoadResult]) -> Value {
+    let rows: Vec<Value> = jobs
+        .iter()
+        .zip(results)
+        .map(|(job, r)| {
+            json!({
+                "road": job.spec.to_string(),
+                "speed_kmh": r.limit.speed * 3.6,
+                "limited_by": r.limit.kind,
+                "absorbed_power_w": r.limit.power_at_speed,
+                "roughness_rms_m": job.roughness,
+                "realisations": job.profiles.len(),
+                "evaluations": r.limit.evaluations,
+                "elapsed_s": r.seconds,
+            })
+        })
+        .collect();
+    json!({
+        "vehicle": vehicle.name,
+        "vehicle_source": a.vehicle.vehicle,
+        "overrides": a.vehicle.set,
+        "power_limit_w": a.power,
+        "distance_m": a.distance,
+        "seeds": a.seeds,
+        "min_speed_kmh": a.min_speed * 3.6,
+        "max_speed_kmh": a.max_speed * 3.6,
+        "tolerance_kmh": TOLERANCE_KMH,
+        "results": rows,
+    })
+}
+
+fn write_plot(
+    staging: &Staging,
+    a: &RideLimitArgs,
+    vehicle: &Vehicle,
+    jobs: &[RoadJob],
+    results: &[RoadResult],
+) -> Result<()> {
+    let mut pts: Vec<(f64, f64)> = jobs
+        .iter()
+        .zip(results)
+        .map(|(j, r)| (j.roughness * 1e3, r.limit.speed * 3.6))
+        .collect();
+    pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+    let top = a.max_speed * 3.6;
+    let x_end = x.last().copied().unwrap_or(0.0).max(1.0) * 1.05;
+    let (top_x, top_y) = ([0.0, x_end], [top, top]);
+    let series = [
+        Series::points(format!("{} W absorbed power", a.power), &x, &y),
+        Series::line(format!("top speed {top:.0} km/h"), &top_x, &top_y),
+    ];
+    write_chart(
+        &staging.path("ride_limit.svg"),
+        &format!("{}: ride-limited speed versus terrain roughness", vehicle.name),
+        "terrain roughness, RMS height [mm]",
+        "speed [km/h]",
+        &series,
+    )
+}
+
+fn print_human(
+    a: &RideLimitArgs,
+    vehicle: &Vehicle,
+    jobs: &[RoadJob],
+    results: &[RoadResult],
+    out: &std::path::Path,
+) {
+    println!(
+        "{} ride-limited speed: absorbed power {} W at the seat, {} m per run, {} realisation(s) of random roads",
+        vehicle.name, a.power, a.distance, a.seeds
+    );
+    let width = jobs
+        .iter()
+        .map(|j| j.text.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(4);
+    println!("{:width$}  {:>9}  ride-limited speed", "road", "roughness");
+    for (job, r) in jobs.iter().zip(results) {
+        let l = &r.limit;
+        let text = match l.kind {
+            LimitKind::Power => format!(
+                "{:5.1} km/h (absorbed power {:.2} W)",
+                l.speed * 3.6,
+                l.power_at_speed
+            ),
+            LimitKind::TopSpeed => format!(
+                "above the vehicle's top speed of {:.0} km/h: limited by top speed ({:.2} W at {:.0} km/h)",
+                a.max_speed * 3.6,
+                l.power_at_speed,
+                a.max_speed * 3.6
+            ),
+            LimitKind::BelowMinimum => format!(
+                "below the minimum speed of {:.1} km/h: already {:.2} W there",
+                a.min_speed * 3.6,
+                l.power_at_speed
+            ),
+        };
+        println!("{:width$}  {:>6.1} mm  {text}", job.text, job.roughness * 1e3);
+    }
+    println!(
+        "wrote {}/ (ride_limit.csv, ride_limit.json, ride_limit.svg)",
+        out.display()
+    );
+}

@@ -1,0 +1,846 @@
+//! `trackride sweep`: every combination of speeds, roads and vehicle-key values, run in
+//! parallel, one row per case in `results.csv` written as the cases finish (so an
+//! interrupted sweep loses nothing and `--resume` carries on), then plots and a summary.
+
+use std::collections::{HashMap, HashSet};
+use std::fs::{self, File, OpenOptions};
+use std::io::{IsTerminal, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use trackride::sweep::{cases, parse_set_list, speed_key_kmh, SweepCase};
+use trackride::{RoadProfile, RoadSpec, RunConfig, RunSummary, Simulation, SolverSettings, Vehicle};
+
+use crate::common::{input_error, parse_road, road_profile, write_json};
+use crate::output::Staging;
+use crate::plot::{write_chart, Series};
+use crate::units::{parse_duration, parse_positive, parse_speed};
+
+/// Results file in the output directory, one row per case.
+const RESULTS: &str = "results.csv";
+/// Fixed inputs of the sweep that wrote `results.csv`, checked by `--resume`.
+const INPUTS: &str = "sweep_inputs.json";
+/// Largest number of cases in one sweep: a typo in a list should not start a week of work.
+const MAX_CASES: usize = 1_000_000;
+/// Figures of each case, after `case_id, speed_kmh, road` and the swept keys.
+const METRICS: [&str; 12] = [
+    "z_hull_rms",
+    "z_hull_peak",
+    "pitch_rms",
+    "pitch_peak",
+    "acc_seat_rms",
+    "a_w",
+    "vdv",
+    "absorbed_power",
+    "comfort",
+    "mean_lift_off_fraction",
+    "max_peak_travel",
+    "max_bump_stop_fraction",
+];
+
+/// Arguments of `trackride sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// `bmp1` (built in) or the path of a vehicle TOML file.
+    #[arg(long, default_value = "bmp1")]
+    vehicle: String,
+    /// Vehicle-file key, repeatable. One value (`--set shock_absorber.ratio=0.8`, or an
+    /// array `--set "road_wheels.x=[1.5,0,-1.5]"`) overrides the key in every case;
+    /// several values separated by commas outside brackets
+    /// (`--set shock_absorber.ratio=0.6,0.8,1.0`) make the key a sweep axis with a
+    /// column in results.csv.
+    #[arg(long = "set", value_name = "KEY=VALUE[,VALUE...]", allow_hyphen_values = true)]
+    set: Vec<String>,
+    /// Sweep axis, repeatable: every value is a variant and the key gets a column in
+    /// results.csv, even with a single value (`--vary shock_absorber.wheels=[1,6],[1,2,5,6]`).
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...", allow_hyphen_values = true)]
+    vary: Vec<String>,
+    /// Speeds, a unit on the last item applies to all: `10,20,30km/h` or `3,5.5m/s`
+    /// (bare numbers are refused: km/h and m/s differ by 3.6×).
+    #[arg(long, default_value = "10,20,30km/h", value_parser = parse_speed_list)]
+    speeds: SpeedList,
+    /// Road spec KIND[:key=value,...], repeatable: flat, sine, random, iso8608, step, ramp,
+    /// bump, file:PATH.csv. Each road is generated once and shared by all speeds.
+    #[arg(long = "road", default_value = "random")]
+    roads: Vec<String>,
+    /// Simulated time of each case, e.g. 30s.
+    #[arg(long, default_value = "30s", value_parser = parse_duration, allow_hyphen_values = true)]
+    duration: f64,
+    /// Output sample interval [s].
+    #[arg(long, default_value = "0.01", value_parser = parse_duration, allow_hyphen_values = true)]
+    dt_out: f64,
+    /// Relative tolerance (dopri5).
+    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
+    rtol: f64,
+    /// Absolute tolerance (dopri5) [m, rad, m/s, rad/s].
+    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
+    atol: f64,
+    /// Output directory. results.csv is written there row by row as cases finish; the
+    /// plots and summary.json are added when the sweep is done.
+    #[arg(long, default_value = "trackride-sweep")]
+    out: PathBuf,
+    /// Keep the rows of OUT/results.csv whose status is ok, and run only the missing cases.
+    #[arg(long)]
+    resume: bool,
+    /// Print the summary as JSON to stdout instead of the human summary.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Speeds [m/s] from a comma list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedList(pub Vec<f64>);
+
+/// Speeds in m/s from `10,20,30km/h` (a unit on the last item applies to the bare ones).
+pub fn parse_speed_list(text: &str) -> Result<SpeedList, String> {
+    let items: Vec<&str> = text.split(',').map(str::trim).collect();
+    let last = items.last().copied().unwrap_or("");
+    let unit =
+        last.trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
+    if unit.trim().is_empty() {
+        let bare = items.join(",");
+        return Err(format!(
+            "bare speeds are ambiguous: write {bare}km/h or {bare}m/s (a unit on the last item applies to all)"
+        ));
+    }
+    items
+        .iter()
+        .map(|item| {
+            let bare = item
+                .chars()
+                .last()
+                .is_some_and(|c| c.is_ascii_digit() || c == '.');
+            let with_unit = if bare {
+                format!("{item}{unit}")
+            } else {
+                item.to_string()
+            };
+            parse_speed(&with_unit).map_err(|e| format!("`{item}`: {e}"))
+        })
+        .collect::<Result<_, _>>()
+        .map(SpeedList)
+}
+
+/// A swept vehicle key and its values as written.
+struct Axis {
+    key: String,
+    values: Vec<String>,
+}
+
+/// Everything checked and prepared before the first case runs.
+struct Plan {
+    vehicle_name: String,
+    /// Raw vehicle file text, recorded so that `--resume` notices a changed file.
+    vehicle_text: String,
+    fixed: Vec<String>,
+    axes: Vec<Axis>,
+    speeds: Vec<f64>,
+    /// Canonical road specs and the text the user wrote (for legends).
+    roads: Vec<(RoadSpec, String)>,
+    profiles: Vec<RoadProfile>,
+    /// One vehicle per variant (combination of axis values), in [`cases`] order.
+    vehicles: Vec<Vehicle>,
+    cases: Vec<SweepCase>,
+    base: RunConfig,
+}
+
+impl Plan {
+    fn variants(&self) -> usize {
+        self.vehicles.len()
+    }
+    /// (road, variant) of case `i`, from the documented order of [`cases`].
+    fn variant_of(&self, i: usize) -> (usize, usize) {
+        let per_road = self.variants() * self.speeds.len();
+        (i / per_road, (i / self.speeds.len()) % self.variants())
+    }
+    fn config(&self, speed: f64) -> RunConfig {
+        RunConfig { speed, ..self.base }
+    }
+    fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = ["case_id", "speed_kmh", "road"].map(String::from).into();
+        h.extend(self.axes.iter().map(|a| a.key.clone()));
+        h.extend(METRICS.map(String::from));
+        h.push("status".into());
+        h
+    }
+    fn variant_label(&self, road: usize, variant: usize) -> String {
+        let case = &self.cases[(road * self.variants() + variant) * self.speeds.len()];
+        let mut label = self.roads[road].1.clone();
+        for o in &case.overrides {
+            label.push(' ');
+            label.push_str(o);
+        }
+        label
+    }
+
+    /// A short legend entry: the road only if there are several, then each swept value
+    /// under the last part of its key (`ratio=0.8`), the whole key where that is ambiguous.
+    fn legend_label(&self, road: usize, variant: usize) -> String {
+        let case = &self.cases[(road * self.variants() + variant) * self.speeds.len()];
+        let short = |key: &str| key.rsplit('.').next().unwrap_or(key).to_owned();
+        let mut parts = Vec::new();
+        if self.roads.len() > 1 || self.axes.is_empty() {
+            parts.push(self.roads[road].1.clone());
+        }
+        for (axis, o) in self.axes.iter().zip(&case.overrides) {
+            let value = o.split_once('=').map_or("", |(_, v)| v);
+            let unique = self
+                .axes
+                .iter()
+                .filter(|a| short(&a.key) == short(&axis.key))
+                .count()
+                == 1;
+            let key = if unique {
+                short(&axis.key)
+            } else {
+                axis.key.clone()
+            };
+            parts.push(format!("{key}={value}"));
+        }
+        parts.join(" ")
+    }
+}
+
+fn vehicle_text(arg: &str) -> Result<(String, String)> {
+    if arg == "bmp1" {
+        return Ok(("bmp1 (built in)".into(), trackride::vehicle::BMP1_TOML.to_owned()));
+    }
+    let text = fs::read_to_string(arg).map_err(|e| {
+        input_error(format!(
+            "{arg}: cannot read vehicle file: {e} (use bmp1 or a TOML file)"
+        ))
+    })?;
+    Ok((arg.to_owned(), text))
+}
+
+/// Checks every input (every variant's vehicle, every road, every speed) before any work.
+fn plan(a: &SweepArgs) -> Result<Plan> {
+    let mut fixed = Vec::new();
+    let mut axes: Vec<Axis> = Vec::new();
+    let mut keys: Vec<String> = Vec::new();
+    let flags = a
+        .set
+        .iter()
+        .map(|s| ("--set", s))
+        .chain(a.vary.iter().map(|s| ("--vary", s)));
+    for (flag, text) in flags {
+        let (key, values) = parse_set_list(text).map_err(|e| {
+            input_error(match e {
+                trackride::Error::InvalidValue { allowed, .. } => format!("{flag} {text}: {allowed}"),
+                other => format!("{flag} {text}: {other}"),
+            })
+        })?;
+        if keys.contains(&key) {
+            return Err(input_error(format!(
+                "{flag} {text}: `{key}` is given twice: give each key once (several values separated by commas)"
+            )));
+        }
+        keys.push(key.clone());
+        if flag == "--set" && values.len() == 1 {
+            fixed.push(format!("{key}={}", values[0]));
+        } else {
+            axes.push(Axis { key, values });
+        }
+    }
+
+    // Refuse an oversized product before building anything for it.
+    let n_variants = axes.iter().fold(1usize, |n, x| n.saturating_mul(x.values.len()));
+    let n_cases = n_variants
+        .saturating_mul(a.roads.len())
+        .saturating_mul(a.speeds.0.len());
+    if n_cases > MAX_CASES {
+        return Err(input_error(format!(
+            "{} roads × {n_variants} variants × {} speeds = {n_cases} cases: at most {MAX_CASES} per sweep",
+            a.roads.len(),
+            a.speeds.0.len()
+        )));
+    }
+    let (source, text) = vehicle_text(&a.vehicle)?;
+    // Every variant: the fixed overrides, then one value of each axis.
+    let mut combos: Vec<Vec<String>> = vec![Vec::new()];
+    for axis in &axes {
+        combos = combos
+            .iter()
+            .flat_map(|prefix| {
+                axis.values.iter().map(move |v| {
+                    let mut c = prefix.clone();
+                    c.push(format!("{}={v}", axis.key));
+                    c
+                })
+            })
+            .collect();
+    }
+    let vehicles = combos
+        .iter()
+        .map(|combo| {
+            let all: Vec<String> = fixed.iter().chain(combo).cloned().collect();
+            Vehicle::from_toml(&text, &all).map_err(|e| {
+                let via = if combo.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (variant {})", combo.join(" "))
+                };
+                input_error(format!("{source}{via}: {e}"))
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+
+    let speeds = a.speeds.0.clone();
+    let mut seen = HashSet::new();
+    for &v in &speeds {
+        if !seen.insert(speed_key_kmh(v)) {
+            return Err(input_error(format!(
+                "--speeds: {} km/h is given twice: each speed once",
+                speed_key_kmh(v)
+            )));
+        }
+    }
+    let base = RunConfig {
+        speed: speeds[0],
+        duration: a.duration,
+        dt_out: a.dt_out,
+        solver: SolverSettings::dopri5(a.rtol, a.atol),
+    };
+    for &v in &speeds {
+        RunConfig { speed: v, ..base }
+            .validate()
+            .map_err(|e| input_error(format!("command line: {e}")))?;
+    }
+
+    let mut roads = Vec::new();
+    let mut canonical = HashSet::new();
+    for text in &a.roads {
+        let spec = parse_road(text)?;
+        if !canonical.insert(spec.to_string()) {
+            return Err(input_error(format!(
+                "--road {text}: the same road ({spec}) is given twice: each road once"
+            )));
+        }
+        roads.push((spec, text.trim().to_owned()));
+    }
+    // One profile per road, long enough for the fastest case: every speed sees the same terrain.
+    let longest = speeds
+        .iter()
+        .map(|&v| RunConfig { speed: v, ..base }.road_length())
+        .fold(0.0, f64::max);
+    let profiles = roads
+        .iter()
+        .map(|(spec, _)| road_profile(spec, longest))
+        .collect::<Result<Vec<_>>>()?;
+
+    let specs: Vec<RoadSpec> = roads.iter().map(|(s, _)| s.clone()).collect();
+    let sets: Vec<(String, Vec<String>)> = axes.iter().map(|a| (a.key.clone(), a.values.clone())).collect();
+    let cases = cases(&speeds, &specs, &sets);
+    let plan = Plan {
+        vehicle_name: vehicles[0].name.clone(),
+        vehicle_text: text,
+        fixed,
+        axes,
+        speeds,
+        roads,
+        profiles,
+        vehicles,
+        cases,
+        base,
+    };
+    // The vehicles are indexed by the documented order of `cases`: check it holds.
+    let per_variant = plan.speeds.len().max(1);
+    for (i, case) in plan.cases.iter().enumerate().step_by(per_variant) {
+        if case.overrides != combos[plan.variant_of(i).1] {
+            anyhow::bail!("internal error: sweep case {} out of order", case.id);
+        }
+    }
+    Ok(plan)
+}
+
+/// The fixed inputs that must match for `--resume` to append to a results file.
+fn inputs_json(a: &SweepArgs, p: &Plan) -> Value {
+    json!({
+        "vehicle": a.vehicle,
+        "vehicle_file": p.vehicle_text,
+        "fixed_overrides": p.fixed,
+        "duration_s": p.base.duration,
+        "dt_out_s": p.base.dt_out,
+        "rtol": a.rtol,
+        "atol": a.atol,
+    })
+}
+
+fn num(v: f64) -> String {
+    // Debug is Rust's shortest text that reads back to the same f64.
+    format!("{v:?}")
+}
+
+/// The CSV row of one finished (or failed) case.
+fn row(p: &Plan, i: usize, result: &Result<RunSummary, String>) -> Vec<String> {
+    let case = &p.cases[i];
+    let mut r = vec![case.id.clone(), speed_key_kmh(case.speed), case.road.to_string()];
+    r.extend(
+        case.overrides
+            .iter()
+            .map(|o| o.split_once('=').map(|(_, v)| v).unwrap_or("").to_owned()),
+    );
+    match result {
+        Ok(s) => {
+            let c = s.comfort.as_ref().map(|c| &c.seat);
+            let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
+            let max =
+                |f: fn(&trackride::simulation::WheelStats) -> f64| s.wheels.iter().map(f).fold(0.0, f64::max);
+            r.extend([
+                num(s.z_hull.rms),
+                num(s.z_hull.peak),
+                num(s.pitch.rms),
+                num(s.pitch.peak),
+                num(s.acc_seat.rms),
+                opt(c.map(|c| c.a_w)),
+                opt(c.map(|c| c.vdv)),
+                opt(c.map(|c| c.absorbed_power)),
+                c.map(|c| c.comfort.to_owned()).unwrap_or_default(),
+                num(s.mean_lift_off_fraction),
+                num(max(|w| w.peak_travel)),
+                num(max(|w| w.bump_stop_fraction)),
+                "ok".into(),
+            ]);
+        }
+        Err(message) => {
+            r.extend(METRICS.iter().map(|_| String::new()));
+            r.push(message.replace(['\n', '\r'], " "));
+        }
+    }
+    r
+}
+
+/// Header and records of a CSV file, as text.
+type Csv = (Vec<String>, Vec<Vec<String>>);
+
+/// The rows of an existing results file: header and records. An unterminated last line
+/// (a row cut off by an interruption) is dropped from the file first.
+fn read_results(path: &Path) -> Result<Option<Csv>> {
+    let name = path.display();
+    let mut file = match OpenOptions::new().read(true).write(true).open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(input_error(format!("{name}: cannot open: {e}"))),
+    };
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {name}"))?;
+    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if complete < bytes.len() {
+        eprintln!(
+            "note: {name}: dropping an unfinished last row ({} bytes)",
+            bytes.len() - complete
+        );
+        file.set_len(complete as u64)
+            .with_context(|| format!("cannot truncate {name}"))?;
+        file.seek(SeekFrom::End(0))?;
+        bytes.truncate(complete);
+    }
+    if bytes.is_empty() {
+        return Ok(None);
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(bytes.as_slice());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| input_error(format!("{name}: {e}")))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let mut rows = Vec::new();
+    for (k, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
+        if rec.len() != header.len() {
+            return Err(input_error(format!(
+                "{name}: line {}: {} fields, the header has {}: fix or remove the line, or run without --resume",
+                k + 2,
+                rec.len(),
+                header.len()
+            )));
+        }
+        rows.push(rec.iter().map(String::from).collect());
+    }
+    Ok(Some((header, rows)))
+}
+
+/// Writes header and rows to `path` through a temporary file and a rename.
+fn rewrite_results(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+    let tmp = path.with_extension("csv.tmp");
+    {
+        let mut w =
+            csv::Writer::from_path(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        w.write_record(header)?;
+        for r in rows {
+            w.write_record(r)?;
+        }
+        w.flush()?;
+    }
+    fs::rename(&tmp, path).with_context(|| format!("cannot replace {}", path.display()))
+}
+
+/// Opens results.csv for this sweep: new (header only) or, with `--resume`, the kept
+/// rows of the old one. Returns the writer and the ids already done.
+fn open_results(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<(csv::Writer<File>, HashSet<String>)> {
+    let path = dir.join(RESULTS);
+    let header = p.header();
+    let inputs_path = dir.join(INPUTS);
+    let inputs = inputs_json(a, p);
+    let mut done = HashSet::new();
+    let existing = if a.resume { read_results(&path)? } else { None };
+    if let Some((old_header, rows)) = existing {
+        if old_header != header {
+            return Err(input_error(format!(
+                "{}: header differs from this sweep's columns (file: {}; this sweep: {}): use the same --vary/multi-value --set keys as the run that wrote it, or run without --resume to start over",
+                path.display(),
+                old_header.join(","),
+                header.join(",")
+            )));
+        }
+        if let Ok(text) = fs::read_to_string(&inputs_path) {
+            let old: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+            for (k, v) in inputs.as_object().into_iter().flatten() {
+                if old.get(k) != Some(v) {
+                    let shown = |v: Option<&Value>| match v {
+                        Some(_) if k == "vehicle_file" => "(its text)".to_owned(),
+                        Some(v) => v.to_string(),
+                        None => "nothing".to_owned(),
+                    };
+                    return Err(input_error(format!(
+                        "{}: written with {k} = {}, this sweep has {k} = {}: resume with the same settings, or run without --resume to start over",
+                        path.display(),
+                        shown(old.get(k)),
+                        shown(Some(v))
+                    )));
+                }
+            }
+        }
+        let status = header.len() - 1;
+        let mut kept = Vec::new();
+        for r in &rows {
+            if r[status] == "ok" && done.insert(r[0].clone()) {
+                kept.push(r.clone());
+            }
+        }
+        if kept.len() != rows.len() {
+            // Failed cases run again: drop their old rows so that each case appears once.
+            rewrite_results(&path, &header, &kept)?;
+        }
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("cannot append to {}", path.display()))?;
+        write_json(&inputs_path, &inputs)?;
+        return Ok((csv::Writer::from_writer(file), done));
+    }
+    write_json(&inputs_path, &inputs)?;
+    let file = File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut w = csv::Writer::from_writer(file);
+    w.write_record(&header)?;
+    w.flush()
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok((w, done))
+}
+
+fn progress_bar(len: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("sweep {bar:40} {pos}/{len} cases  eta {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn run_case(p: &Plan, i: usize) -> Result<RunSummary, String> {
+    let case = &p.cases[i];
+    let (road, variant) = p.variant_of(i);
+    let sim = Simulation::new(&p.vehicles[variant], &p.profiles[road], p.config(case.speed))
+        .map_err(|e| e.to_string())?;
+    sim.run(|_| {}).map_err(|e| e.to_string())
+}
+
+/// Counts of one sweep.
+struct Counts {
+    run: usize,
+    skipped: usize,
+    failed: Vec<(String, String)>,
+}
+
+pub fn run(a: &SweepArgs) -> Result<()> {
+    let p = plan(a)?;
+    let started = Instant::now();
+    fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    let results_path = a.out.join(RESULTS);
+    let (mut writer, done) = open_results(a, &p, &a.out)?;
+    let todo: Vec<usize> = (0..p.cases.len())
+        .filter(|&i| !done.contains(&p.cases[i].id))
+        .collect();
+    let mut counts = Counts {
+        run: 0,
+        skipped: p.cases.len() - todo.len(),
+        failed: Vec::new(),
+    };
+
+    // Workers run the cases; this thread is the single writer and flushes every row.
+    let stop = AtomicBool::new(false);
+    let bar = progress_bar(todo.len());
+    let (tx, rx) = mpsc::channel::<(usize, Result<RunSummary, String>)>();
+    let mut write_error: Option<anyhow::Error> = None;
+    std::thread::scope(|scope| {
+        let (p, todo, stop, bar) = (&p, &todo, &stop, bar.clone());
+        scope.spawn(move || {
+            todo.par_iter().progress_with(bar).for_each_with(tx, |tx, &i| {
+                if !stop.load(Ordering::Relaxed) {
+                    // The receiver lives until every sender is gone.
+                    let _ = tx.send((i, run_case(p, i)));
+                }
+            });
+        });
+        for (i, result) in rx {
+            if write_error.is_some() {
+                continue;
+            }
+            let r = row(p, i, &result);
+            if let Err(e) = writer
+                .write_record(&r)
+                .and_then(|()| writer.flush().map_err(Into::into))
+            {
+                write_error =
+                    Some(anyhow::Error::new(e).context(format!("cannot write {}", results_path.display())));
+                stop.store(true, Ordering::Relaxed);
+                continue;
+            }
+            counts.run += 1;
+            if let Err(message) = result {
+                counts.failed.push((p.cases[i].id.clone(), message));
+            }
+        }
+    });
+    bar.finish_and_clear();
+    if let Some(e) = write_error {
+        return Err(e);
+    }
+    drop(writer);
+    let elapsed = started.elapsed().as_secs_f64();
+
+    let table = read_table(&results_path, &p)?;
+    let staging = Staging::new(&a.out)?;
+    let plots = write_plots(&staging, &p, &table)?;
+    let summary = summary_json(a, &p, &counts, elapsed, &plots);
+    write_json(&staging.path("summary.json"), &summary)?;
+    let out = staging.commit()?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_human(&p, &counts, elapsed, &table, &out, &plots);
+    }
+    Ok(())
+}
+
+/// Figures of the ok cases of this sweep, from results.csv (old and new rows alike):
+/// case index → (a_w, absorbed power [W], z_hull RMS [m]).
+type Table = HashMap<usize, [f64; 3]>;
+
+fn read_table(path: &Path, p: &Plan) -> Result<Table> {
+    let (header, rows) = read_results(path)?.unwrap_or_default();
+    let col = |c: &str| header.iter().position(|h| h == c);
+    let (Some(aw), Some(pw), Some(z), Some(st)) = (
+        col("a_w"),
+        col("absorbed_power"),
+        col("z_hull_rms"),
+        col("status"),
+    ) else {
+        return Ok(Table::new());
+    };
+    let index: HashMap<&str, usize> = p
+        .cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.id.as_str(), i))
+        .collect();
+    let value = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
+    Ok(rows
+        .iter()
+        .filter(|r| r[st] == "ok")
+        .filter_map(|r| {
+            index
+                .get(r[0].as_str())
+                .map(|&i| (i, [value(&r[aw]), value(&r[pw]), value(&r[z])]))
+        })
+        .collect())
+}
+
+/// Writes the versus-speed plots; returns the file names written.
+fn write_plots(staging: &Staging, p: &Plan, table: &Table) -> Result<Vec<String>> {
+    let charts = [
+        (
+            "sweep_a_w.svg",
+            "seat vibration a_w (ISO 2631-1 W_k) versus speed",
+            "a_w [m/s²]",
+            1.0,
+        ),
+        (
+            "sweep_absorbed_power.svg",
+            "absorbed power at the seat versus speed",
+            "absorbed power [W]",
+            1.0,
+        ),
+        (
+            "sweep_z_hull_rms.svg",
+            "hull bounce RMS versus speed",
+            "z hull RMS [mm]",
+            1e3,
+        ),
+    ];
+    let ns = p.speeds.len();
+    let mut written = Vec::new();
+    for (k, (file, title, y_label, scale)) in charts.into_iter().enumerate() {
+        // Per variant: (speed km/h, value), sorted by speed, finite only.
+        let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+        for road in 0..p.roads.len() {
+            for variant in 0..p.variants() {
+                let first = (road * p.variants() + variant) * ns;
+                let mut pts: Vec<(f64, f64)> = (first..first + ns)
+                    .filter_map(|i| table.get(&i).map(|v| (p.cases[i].speed * 3.6, v[k] * scale)))
+                    .filter(|(_, y)| y.is_finite())
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let (x, y) = pts.into_iter().unzip();
+                lines.push((p.legend_label(road, variant), x, y));
+            }
+        }
+        if lines.is_empty() {
+            continue;
+        }
+        let title = if lines.len() == 1 {
+            format!("{}: {title} ({})", p.vehicle_name, lines[0].0)
+        } else if p.roads.len() == 1 && !p.axes.is_empty() {
+            format!("{}: {title} on {}", p.vehicle_name, p.roads[0].1)
+        } else {
+            format!("{}: {title}", p.vehicle_name)
+        };
+        let series: Vec<Series> = lines
+            .iter()
+            .map(|(label, x, y)| Series::points(label.as_str(), x, y))
+            .collect();
+        write_chart(&staging.path(file), &title, "speed [km/h]", y_label, &series)?;
+        written.push(file.to_owned());
+    }
+    Ok(written)
+}
+
+fn summary_json(a: &SweepArgs, p: &Plan, c: &Counts, elapsed: f64, plots: &[String]) -> Value {
+    json!({
+        "vehicle": p.vehicle_name,
+        "vehicle_source": a.vehicle,
+        "fixed_overrides": p.fixed,
+        "axes": p.axes.iter().map(|x| json!({"key": x.key, "values": x.values})).collect::<Vec<_>>(),
+        "speeds_kmh": p
+            .speeds
+            .iter()
+            .map(|&v| speed_key_kmh(v).parse::<f64>().unwrap_or(v * 3.6))
+            .collect::<Vec<_>>(),
+        "roads": p.roads.iter().map(|(s, _)| s.to_string()).collect::<Vec<_>>(),
+        "duration_s": p.base.duration,
+        "dt_out_s": p.base.dt_out,
+        "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
+        "cases": p.cases.len(),
+        "run": c.run,
+        "skipped": c.skipped,
+        "failed": c.failed.len(),
+        "failures": c.failed.iter().map(|(id, m)| json!({"case_id": id, "status": m})).collect::<Vec<_>>(),
+        "results": RESULTS,
+        "plots": plots,
+        "threads": rayon::current_num_threads(),
+        "elapsed_s": elapsed,
+    })
+}
+
+fn print_human(p: &Plan, c: &Counts, elapsed: f64, table: &Table, out: &Path, plots: &[String]) {
+    println!(
+        "{} sweep: {} cases ({} run, {} skipped as already done, {} failed) in {:.1} s on {} threads",
+        p.vehicle_name,
+        p.cases.len(),
+        c.run,
+        c.skipped,
+        c.failed.len(),
+        elapsed,
+        rayon::current_num_threads()
+    );
+    let ns = p.speeds.len();
+    let labels: Vec<String> = (0..p.roads.len())
+        .flat_map(|r| (0..p.variants()).map(move |v| (r, v)))
+        .map(|(r, v)| p.variant_label(r, v))
+        .collect();
+    let width = labels
+        .iter()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0)
+        .clamp(7, 60);
+    let heading: String = p
+        .speeds
+        .iter()
+        .map(|&v| format!("{:>10}", format!("{}km/h", speed_key_kmh(v))))
+        .collect();
+    println!("absorbed power at the seat [W]");
+    println!("{:width$}{heading}", "variant");
+    for (k, label) in labels.iter().enumerate() {
+        let cells: String = (k * ns..(k + 1) * ns)
+            .map(|i| match table.get(&i) {
+                Some(v) if v[1].is_finite() && v[1].abs() < 1e5 => format!("{:>10.3}", v[1]),
+                Some(v) if v[1].is_finite() => format!("{:>10.3e}", v[1]),
+                Some(_) => format!("{:>10}", "-"),
+                None => format!("{:>10}", "failed"),
+            })
+            .collect();
+        let shown: String = if label.chars().count() > width {
+            label.chars().take(width - 1).chain(['…']).collect()
+        } else {
+            label.clone()
+        };
+        println!("{shown:width$}{cells}");
+    }
+    for (id, message) in c.failed.iter().take(5) {
+        println!("failed: {id}: {message}");
+    }
+    if c.failed.len() > 5 {
+        println!(
+            "failed: … and {} more (status column of {RESULTS})",
+            c.failed.len() - 5
+        );
+    }
+    let mut files = vec![RESULTS.to_owned(), "summary.json".into()];
+    files.extend(plots.iter().cloned());
+    println!("wrote {}/ ({})", out.display(), files.join(", "));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speed_lists_share_the_last_unit() {
+        let v = parse_speed_list("10,20,30km/h").unwrap().0;
+        assert_eq!(v.len(), 3);
+        assert!((v[0] - 10.0 / 3.6).abs() < 1e-12 && (v[2] - 30.0 / 3.6).abs() < 1e-12);
+        assert_eq!(parse_speed_list("3, 5.5m/s").unwrap().0, vec![3.0, 5.5]);
+        assert_eq!(parse_speed_list("36kph,10m/s").unwrap().0, vec![10.0, 10.0]);
+        assert!(parse_speed_list("10,20").unwrap_err().contains("10,20km/h"));
+        assert!(parse_speed_list("10,x,20km/h").is_err());
+        assert!(parse_speed_list("10,0km/h").is_err());
+        assert!(parse_speed_list("10,20furlongs").is_err());
+    }
+}

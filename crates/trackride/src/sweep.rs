@@ -1,0 +1,552 @@
+//! Parameter sweeps and the ride-limited speed.
+//!
+//! A sweep is the cartesian product of speeds, roads and vehicle-key variants
+//! ([`cases`]); each [`SweepCase`] carries a stable, human-readable [`SweepCase::id`]
+//! so that a front end can record finished cases and resume an interrupted sweep.
+//! The ride-limited speed ([`speed_at_limit`]) is the speed at which a ride measure
+//! (usually the NRMM absorbed power at the seat, limit 6 W) reaches its limit.
+//!
+//! Physics and numerics only: this module runs nothing in parallel and touches no
+//! files; the front end decides how to run the cases.
+//!
+//! ```
+//! use trackride::sweep::{cases, speed_at_limit, LimitKind};
+//! use trackride::RoadSpec;
+//! let roads: Vec<RoadSpec> = vec!["flat".parse().unwrap()];
+//! let sets = vec![("shock_absorber.ratio".to_string(), vec!["0.8".into(), "1.0".into()])];
+//! let all = cases(&[10.0 / 3.6, 20.0 / 3.6], &roads, &sets);
+//! assert_eq!(all.len(), 4);
+//! assert_eq!(all[0].id, "v=10km/h|road=flat|shock_absorber.ratio=0.8");
+//!
+//! // Absorbed power growing as 0.01·v² [W] reaches 6 W at v = sqrt(600) m/s.
+//! let limit = speed_at_limit(|v| Ok(0.01 * v * v), 6.0, 0.5, 30.0, 1e-3).unwrap();
+//! assert_eq!(limit.kind, LimitKind::Power);
+//! assert!((limit.speed - 600f64.sqrt()).abs() <= 1e-3);
+//! ```
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::road::RoadSpec;
+
+/// Growth factor of the speed between bracketing evaluations of [`speed_at_limit`].
+pub const BRACKET_FACTOR: f64 = 1.25;
+
+/// One run of a sweep: a speed, a road and the vehicle overrides of one variant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepCase {
+    /// Stable key built from the inputs, e.g.
+    /// `v=20km/h|road=sine:amplitude=0.1,wavelength=6|shock_absorber.ratio=0.8`
+    /// (speed in km/h rounded to 1e-6, the road's canonical spec, then each swept
+    /// `key=value` in the order the keys were given).
+    pub id: String,
+    /// Forward speed [m/s].
+    pub speed: f64,
+    /// Road of this case.
+    pub road: RoadSpec,
+    /// Vehicle overrides `section.key=value` of this case, one per swept key, in the
+    /// order the keys were given (applied on top of any fixed overrides).
+    pub overrides: Vec<String>,
+}
+
+/// Speed [m/s] as km/h text for ids and tables: rounded to 1e-6 km/h, shortest form
+/// (`20`, `12.5`), so that `20km/h` and `5.555…m/s` give the same key.
+pub fn speed_key_kmh(speed: f64) -> String {
+    let kmh = (speed * 3.6 * 1e6).round() / 1e6;
+    // -0.0 and 0.0 print differently; speeds are > 0 anyway.
+    format!("{}", kmh + 0.0)
+}
+
+/// Every combination of `speeds` [m/s], `roads` and the values of each swept key in
+/// `sets` (`(key, values)`): the cartesian product, roads outermost, then the keys in
+/// the order given (the first key varies slowest), speeds innermost, each in the order
+/// given. So the cases of one variant (road × key values) are adjacent and in speed
+/// order. A key with no values contributes nothing (it is skipped, not an empty product).
+///
+/// Ids are unique as long as the inputs hold no duplicates (two equal speeds, roads
+/// or values of one key give equal ids: a front end should refuse those).
+pub fn cases(speeds: &[f64], roads: &[RoadSpec], sets: &[(String, Vec<String>)]) -> Vec<SweepCase> {
+    let sets: Vec<&(String, Vec<String>)> = sets.iter().filter(|(_, v)| !v.is_empty()).collect();
+    // Every combination of the swept values, first key slowest.
+    let mut variants: Vec<Vec<String>> = vec![Vec::new()];
+    for (key, values) in &sets {
+        variants = variants
+            .iter()
+            .flat_map(|prefix| {
+                values.iter().map(move |v| {
+                    let mut o = prefix.clone();
+                    o.push(format!("{}={}", key.trim(), v.trim()));
+                    o
+                })
+            })
+            .collect();
+    }
+    let mut out = Vec::with_capacity(roads.len() * variants.len() * speeds.len());
+    for road in roads {
+        let road_text = road.to_string();
+        for overrides in &variants {
+            for &speed in speeds {
+                let mut id = format!("v={}km/h|road={road_text}", speed_key_kmh(speed));
+                for o in overrides {
+                    id.push('|');
+                    id.push_str(o);
+                }
+                out.push(SweepCase {
+                    id,
+                    speed,
+                    road: road.clone(),
+                    overrides: overrides.clone(),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Splits `text` on the commas that are outside brackets `[..]`, braces `{..}` and
+/// quotes, so that TOML arrays and strings stay whole. Items are trimmed.
+fn split_top_level(text: &str) -> std::result::Result<Vec<String>, &'static str> {
+    let mut items = Vec::new();
+    let mut depth = 0i32;
+    let mut quote: Option<char> = None;
+    let mut current = String::new();
+    for c in text.chars() {
+        match quote {
+            Some(q) => {
+                if c == q {
+                    quote = None;
+                }
+                current.push(c);
+            }
+            None => match c {
+                '"' | '\'' => {
+                    quote = Some(c);
+                    current.push(c);
+                }
+                '[' | '{' => {
+                    depth += 1;
+                    current.push(c);
+                }
+                ']' | '}' => {
+                    depth -= 1;
+                    if depth < 0 {
+                        return Err("a closing bracket without an opening one");
+                    }
+                    current.push(c);
+                }
+                ',' if depth == 0 => items.push(std::mem::take(&mut current).trim().to_owned()),
+                _ => current.push(c),
+            },
+        }
+    }
+    if quote.is_some() {
+        return Err("an unclosed quote");
+    }
+    if depth != 0 {
+        return Err("an unclosed bracket");
+    }
+    items.push(current.trim().to_owned());
+    Ok(items)
+}
+
+/// Parses `section.key=v1,v2,...` into the key and its values. Values are split on
+/// commas outside brackets and quotes, so TOML arrays stay whole:
+/// `shock_absorber.wheels=[1,6],[1,2,5,6]` gives two values. A single value (no comma
+/// at the top level) gives a list of one.
+///
+/// The values are not checked against the vehicle schema here (that needs the vehicle);
+/// only the form is.
+///
+/// # Errors
+/// [`Error::InvalidValue`] with key `--set` for a missing `=`, an empty key, an empty
+/// value (`k=`, `k=1,,2`), an unbalanced bracket or quote, or a value given twice.
+pub fn parse_set_list(text: &str) -> Result<(String, Vec<String>)> {
+    let form = "section.key=value or section.key=v1,v2,... (TOML arrays in brackets, e.g. [1,6])";
+    let Some((key, values)) = text.split_once('=') else {
+        return Err(Error::invalid("--set", text, format!("expected {form}")));
+    };
+    let key = key.trim();
+    if key.is_empty() || key.contains(char::is_whitespace) {
+        return Err(Error::invalid(
+            "--set",
+            text,
+            format!("expected a key before `=`: {form}"),
+        ));
+    }
+    let items = split_top_level(values)
+        .map_err(|what| Error::invalid("--set", text, format!("{what} in the values: {form}")))?;
+    if items.iter().any(String::is_empty) {
+        return Err(Error::invalid(
+            "--set",
+            text,
+            format!("an empty value for `{key}`: {form}"),
+        ));
+    }
+    for (i, v) in items.iter().enumerate() {
+        if items[..i].contains(v) {
+            return Err(Error::invalid(
+                "--set",
+                text,
+                format!("`{key}` = {v} is given twice: each value once"),
+            ));
+        }
+    }
+    Ok((key.to_owned(), items))
+}
+
+/// What set the ride-limited speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitKind {
+    /// The ride measure reached its limit between the minimum and the top speed.
+    Power,
+    /// The measure stays below the limit up to the top speed: the vehicle's top speed
+    /// limits, not the ride.
+    TopSpeed,
+    /// The measure is at or above the limit already at the minimum speed.
+    BelowMinimum,
+}
+
+impl LimitKind {
+    /// The name used in files: `power`, `top-speed` or `below-minimum`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LimitKind::Power => "power",
+            LimitKind::TopSpeed => "top-speed",
+            LimitKind::BelowMinimum => "below-minimum",
+        }
+    }
+}
+
+/// Result of [`speed_at_limit`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpeedLimit {
+    /// Ride-limited speed [m/s]: for [`LimitKind::Power`] the fastest evaluated speed
+    /// below the limit, within `tol` under the first crossing; `v_max` for
+    /// [`LimitKind::TopSpeed`]; `v_min` for [`LimitKind::BelowMinimum`].
+    pub speed: f64,
+    /// What limits.
+    pub kind: LimitKind,
+    /// The measure evaluated at `speed` [W for absorbed power].
+    pub power_at_speed: f64,
+    /// Number of calls of the measure.
+    pub evaluations: usize,
+}
+
+/// Speed at which `power_at(v)` (for instance the mean absorbed power at the seat, in W,
+/// at speed v [m/s]) first reaches `limit`, searched between `v_min` and `v_max` [m/s].
+///
+/// The speed is stepped up geometrically from `v_min` (×[`BRACKET_FACTOR`], the last
+/// step clipped to `v_max`) until the power is ≥ `limit` or `v_max` has been evaluated,
+/// then the crossing is bisected until the bracket is at most `tol` [m/s] wide.
+///
+/// Absorbed power is not strictly monotone in speed: resonances (the wheel spacing or
+/// a road wavelength in tune with a body mode) can make it rise and fall again. This
+/// finds the *first* crossing above `v_min` seen on the geometric grid; a dip back
+/// below the limit at higher speed is not reported, and a narrow peak that lies between
+/// two grid speeds can be missed. For a monotone measure the result is the crossing.
+///
+/// # Errors
+/// [`Error::InvalidValue`] for a limit that is not finite and > 0, speeds not finite
+/// with 0 < v_min < v_max, or a tolerance not finite and > 0; [`Error::Numerics`] for a
+/// non-finite power; and any error of `power_at`, returned unchanged.
+pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
+    mut power_at: F,
+    limit: f64,
+    v_min: f64,
+    v_max: f64,
+    tol: f64,
+) -> Result<SpeedLimit> {
+    if !(limit.is_finite() && limit > 0.0) {
+        return Err(Error::invalid("power limit", limit, "a finite limit > 0 (W)"));
+    }
+    if !(v_min.is_finite() && v_min > 0.0) {
+        return Err(Error::invalid("min speed", v_min, "a finite speed > 0 (m/s)"));
+    }
+    if !(v_max.is_finite() && v_max > v_min) {
+        return Err(Error::invalid(
+            "max speed",
+            v_max,
+            format!("a finite speed above the minimum of {v_min} m/s"),
+        ));
+    }
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(Error::invalid(
+            "speed tolerance",
+            tol,
+            "a finite tolerance > 0 (m/s)",
+        ));
+    }
+    let mut evaluations = 0usize;
+    let mut eval = |v: f64| -> Result<f64> {
+        evaluations += 1;
+        let p = power_at(v)?;
+        if p.is_finite() {
+            Ok(p)
+        } else {
+            Err(Error::Numerics {
+                what: format!("ride measure at {v} m/s is {p}"),
+            })
+        }
+    };
+    let p_min = eval(v_min)?;
+    if p_min >= limit {
+        return Ok(SpeedLimit {
+            speed: v_min,
+            kind: LimitKind::BelowMinimum,
+            power_at_speed: p_min,
+            evaluations,
+        });
+    }
+    let (mut lo, mut p_lo) = (v_min, p_min);
+    let mut hi = loop {
+        let v = (lo * BRACKET_FACTOR).min(v_max);
+        let p = eval(v)?;
+        if p >= limit {
+            break v;
+        }
+        if v >= v_max {
+            return Ok(SpeedLimit {
+                speed: v_max,
+                kind: LimitKind::TopSpeed,
+                power_at_speed: p,
+                evaluations,
+            });
+        }
+        (lo, p_lo) = (v, p);
+    };
+    while hi - lo > tol {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break; // the bracket cannot be halved further in f64
+        }
+        let p = eval(mid)?;
+        if p >= limit {
+            hi = mid;
+        } else {
+            (lo, p_lo) = (mid, p);
+        }
+    }
+    Ok(SpeedLimit {
+        speed: lo,
+        kind: LimitKind::Power,
+        power_at_speed: p_lo,
+        evaluations,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn roads() -> Vec<RoadSpec> {
+        vec![
+            "sine:amplitude=0.05,wavelength=6".parse().unwrap(),
+            "random".parse().unwrap(),
+        ]
+    }
+
+    #[test]
+    fn cases_are_the_cartesian_product_in_order() {
+        let speeds = [10.0 / 3.6, 20.0 / 3.6, 30.0 / 3.6];
+        let sets = vec![
+            (
+                "shock_absorber.ratio".to_string(),
+                vec!["0.8".into(), "1.2".into()],
+            ),
+            (
+                "hull.mass".to_string(),
+                vec!["5000".into(), "5500".into(), "6000".into()],
+            ),
+        ];
+        let all = cases(&speeds, &roads(), &sets);
+        assert_eq!(all.len(), 3 * 2 * 2 * 3);
+        // Speeds innermost, then the last key, then the first key, roads outermost.
+        assert_eq!(
+            all[0].id,
+            "v=10km/h|road=sine:amplitude=0.05,wavelength=6|shock_absorber.ratio=0.8|hull.mass=5000"
+        );
+        assert_eq!(all[1].speed, speeds[1]);
+        assert_eq!(
+            all[3].overrides,
+            vec!["shock_absorber.ratio=0.8", "hull.mass=5500"]
+        );
+        assert_eq!(
+            all[9].overrides,
+            vec!["shock_absorber.ratio=1.2", "hull.mass=5000"]
+        );
+        assert_eq!(all[18].road, roads()[1]);
+        assert!(all[18]
+            .id
+            .starts_with("v=10km/h|road=random:rho=0.45,sigma=0.01732,seed=1,dx=0.02|"));
+        let mut ids: Vec<&str> = all.iter().map(|c| c.id.as_str()).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), all.len(), "ids are unique");
+        // Deterministic: the same inputs give the same cases.
+        assert_eq!(all, cases(&speeds, &roads(), &sets));
+    }
+
+    #[test]
+    fn cases_without_sets_and_speed_keys() {
+        let all = cases(&[5.5, 12.5 / 3.6], &roads()[..1], &[]);
+        assert_eq!(all.len(), 2);
+        assert_eq!(all[0].id, "v=19.8km/h|road=sine:amplitude=0.05,wavelength=6");
+        assert_eq!(all[1].id, "v=12.5km/h|road=sine:amplitude=0.05,wavelength=6");
+        assert!(all[0].overrides.is_empty());
+        assert_eq!(speed_key_kmh(20.0 / 3.6), "20");
+        assert!(cases(&[], &roads(), &[]).is_empty());
+    }
+
+    #[test]
+    fn set_lists_keep_arrays_whole() {
+        assert_eq!(
+            parse_set_list("shock_absorber.ratio=0.8, 1.0 ,1.2").unwrap(),
+            (
+                "shock_absorber.ratio".to_string(),
+                vec!["0.8".to_string(), "1.0".into(), "1.2".into()]
+            )
+        );
+        let (k, v) = parse_set_list("shock_absorber.wheels=[1,6],[1, 2,5,6],[]").unwrap();
+        assert_eq!(k, "shock_absorber.wheels");
+        assert_eq!(v, vec!["[1,6]", "[1, 2,5,6]", "[]"]);
+        assert_eq!(
+            parse_set_list("road_wheels.x=[1.5,0,-1.5]").unwrap().1,
+            vec!["[1.5,0,-1.5]"]
+        );
+        assert_eq!(
+            parse_set_list("name=\"a,b\",'c'").unwrap().1,
+            vec!["\"a,b\"", "'c'"]
+        );
+        assert_eq!(
+            parse_set_list("road_wheels.contact=envelope").unwrap().1,
+            vec!["envelope"]
+        );
+        for bad in [
+            "ratio", "=1", "k=", "k=1,,2", "k=[1,2", "k=1]", "k=\"a", "k=1,1", "a b=1",
+        ] {
+            let e = parse_set_list(bad).unwrap_err();
+            assert!(
+                matches!(&e, Error::InvalidValue { key, .. } if key == "--set"),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    const TOL: f64 = 1e-4;
+
+    #[test]
+    fn quadratic_power_crosses_at_the_closed_form() {
+        for (c, limit) in [(0.01_f64, 6.0), (0.2, 6.0), (1.0, 0.5)] {
+            let exact = (limit / c).sqrt();
+            let r = speed_at_limit(|v| Ok(c * v * v), limit, 0.5, 40.0, TOL).unwrap();
+            assert_eq!(r.kind, LimitKind::Power);
+            assert!(
+                r.speed <= exact && exact - r.speed <= TOL,
+                "{} vs {exact}",
+                r.speed
+            );
+            assert!(r.power_at_speed < limit);
+            assert_eq!(r.power_at_speed, c * r.speed * r.speed);
+            assert!(r.evaluations < 40, "{}", r.evaluations);
+        }
+    }
+
+    #[test]
+    fn crossing_in_the_last_clipped_step() {
+        // 0.5·1.25^17 ≈ 22.2 > 20: the last bracket step is clipped to v_max = 20.
+        let r = speed_at_limit(Ok, 19.5, 0.5, 20.0, TOL).unwrap();
+        assert_eq!(r.kind, LimitKind::Power);
+        assert!((r.speed - 19.5).abs() <= TOL);
+    }
+
+    #[test]
+    fn never_reaching_the_limit_is_top_speed() {
+        let mut calls = Vec::new();
+        let r = speed_at_limit(
+            |v| {
+                calls.push(v);
+                Ok(1.0 - 1.0 / (1.0 + v))
+            },
+            6.0,
+            0.5,
+            18.0,
+            TOL,
+        )
+        .unwrap();
+        assert_eq!(r.kind, LimitKind::TopSpeed);
+        assert_eq!(r.speed, 18.0);
+        assert_eq!(*calls.last().unwrap(), 18.0, "v_max itself is evaluated");
+        assert_eq!(r.evaluations, calls.len());
+        assert!(calls.windows(2).all(|w| w[1] > w[0]));
+        assert!(
+            (r.power_at_speed - (1.0 - 1.0 / 19.0)).abs() < 1e-15,
+            "{}",
+            r.power_at_speed
+        );
+    }
+
+    #[test]
+    fn above_the_limit_at_the_minimum() {
+        let r = speed_at_limit(|v| Ok(10.0 + v), 6.0, 0.5, 18.0, TOL).unwrap();
+        assert_eq!(r.kind, LimitKind::BelowMinimum);
+        assert_eq!((r.speed, r.power_at_speed, r.evaluations), (0.5, 10.5, 1));
+        // Exactly at the limit counts as reached.
+        let r = speed_at_limit(|_| Ok(6.0), 6.0, 0.5, 18.0, TOL).unwrap();
+        assert_eq!(r.kind, LimitKind::BelowMinimum);
+    }
+
+    #[test]
+    fn first_crossing_of_a_non_monotone_measure() {
+        // A resonance peak near 5 m/s above the limit, then below again, then rising.
+        let p = |v: f64| Ok(8.0 * (-(v - 5.0) * (v - 5.0)).exp() + 0.01 * v * v);
+        let r = speed_at_limit(p, 6.0, 1.0, 40.0, TOL).unwrap();
+        assert_eq!(r.kind, LimitKind::Power);
+        assert!(r.speed < 5.0, "{}", r.speed);
+    }
+
+    #[test]
+    fn bad_arguments_and_errors_are_reported() {
+        let ok = |v: f64| Ok(v);
+        assert!(speed_at_limit(ok, 0.0, 1.0, 2.0, 0.1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 0.0, 2.0, 0.1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 2.0, 2.0, 0.1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 1.0, 2.0, 0.0).is_err());
+        assert!(matches!(
+            speed_at_limit(|_| Ok(f64::NAN), 6.0, 1.0, 2.0, 0.1),
+            Err(Error::Numerics { .. })
+        ));
+        let failing = |v: f64| {
+            if v > 3.0 {
+                Err(Error::TooManySteps {
+                    time: 1.0,
+                    max_steps: 5,
+                })
+            } else {
+                Ok(0.0)
+            }
+        };
+        assert!(matches!(
+            speed_at_limit(failing, 6.0, 1.0, 10.0, 0.1),
+            Err(Error::TooManySteps { .. })
+        ));
+        assert_eq!(LimitKind::TopSpeed.as_str(), "top-speed");
+        assert_eq!(
+            serde_json_like(LimitKind::BelowMinimum),
+            LimitKind::BelowMinimum.as_str()
+        );
+    }
+
+    /// The serde name of a kind, via the TOML serializer the crate already has.
+    fn serde_json_like(kind: LimitKind) -> String {
+        #[derive(Serialize)]
+        struct W {
+            k: LimitKind,
+        }
+        let text = toml::to_string(&W { k: kind }).unwrap();
+        text.trim()
+            .trim_start_matches("k = ")
+            .trim_matches('"')
+            .to_owned()
+    }
+}
