@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use serde_json::json;
 use trackride::comfort::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
 
-use crate::common::input_error;
+use crate::common::{input_error, read_numeric_csv};
 
 /// Frequency weighting on the command line.
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -40,38 +40,25 @@ pub struct ComfortArgs {
 
 pub fn run(a: &ComfortArgs) -> Result<()> {
     let name = a.input.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(&a.input)
-        .map_err(|e| input_error(format!("{name}: cannot read: {e}")))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| input_error(format!("{name}: {e}")))?
-        .clone();
-    let find = |c: &str| {
-        headers.iter().position(|h| h == c).ok_or_else(|| {
-            input_error(format!(
-                "{name}: no column `{c}` (columns: {})",
-                headers.iter().take(12).collect::<Vec<_>>().join(", ")
-            ))
-        })
-    };
-    let (it, ia) = (find("t")?, find(&a.column)?);
-    let (mut t, mut acc) = (Vec::new(), Vec::new());
-    for (row, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
-        let line = row + 2;
-        let get = |i: usize, c: &str| -> Result<f64> {
-            let s = rec.get(i).unwrap_or("");
-            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                input_error(format!(
-                    "{name}: line {line}: {c} = `{s}`: expected a finite number"
-                ))
+    let mut cols = read_numeric_csv(&a.input, |headers| {
+        ["t", a.column.as_str()]
+            .iter()
+            .map(|c| {
+                headers
+                    .iter()
+                    .position(|h| h == *c)
+                    .map(|i| (i, c.to_string()))
+                    .ok_or_else(|| {
+                        input_error(format!(
+                            "{name}: no column `{c}` (columns: {})",
+                            headers.iter().take(12).collect::<Vec<_>>().join(", ")
+                        ))
+                    })
             })
-        };
-        t.push(get(it, "t")?);
-        acc.push(get(ia, &a.column)?);
-    }
+            .collect()
+    })?;
+    let acc = cols.pop().unwrap_or_default();
+    let t = cols.pop().unwrap_or_default();
     if t.len() < 2 {
         return Err(input_error(format!(
             "{name}: {} samples: at least 2 are needed",

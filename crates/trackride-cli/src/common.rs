@@ -68,39 +68,62 @@ pub fn road_profile(spec: &RoadSpec, length: f64) -> Result<RoadProfile> {
 
 /// Reads a CSV with header columns `x` and `z` (metres).
 fn read_xz(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let name = path.display().to_string();
+    let mut cols = read_numeric_csv(path, |headers| {
+        ["x", "z"]
+            .iter()
+            .map(|c| {
+                headers
+                    .iter()
+                    .position(|h| h == *c)
+                    .map(|i| (i, c.to_string()))
+                    .ok_or_else(|| {
+                        input_error(format!(
+                            "{name}: missing column `{c}` (header must contain x,z in metres)"
+                        ))
+                    })
+            })
+            .collect()
+    })?;
+    let z = cols.pop().unwrap_or_default();
+    let x = cols.pop().unwrap_or_default();
+    Ok((x, z))
+}
+
+/// Reads the columns of a numeric CSV that `pick` chooses from the header (index and
+/// display name each), refusing any cell that is not a finite number with one line
+/// naming the file, line and column.
+pub fn read_numeric_csv(
+    path: &Path,
+    pick: impl FnOnce(&csv::StringRecord) -> Result<Vec<(usize, String)>>,
+) -> Result<Vec<Vec<f64>>> {
     let name = path.display();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
-        .map_err(|e| input_error(format!("{name}: cannot read road file: {e}")))?;
+        .map_err(|e| input_error(format!("{name}: cannot read: {e}")))?;
     let headers = reader
         .headers()
         .map_err(|e| input_error(format!("{name}: {e}")))?
         .clone();
-    let col = |c: &str| {
-        headers.iter().position(|h| h == c).ok_or_else(|| {
-            input_error(format!(
-                "{name}: missing column `{c}` (header must contain x,z in metres)"
-            ))
-        })
-    };
-    let (ix, iz) = (col("x")?, col("z")?);
-    let (mut x, mut z) = (Vec::new(), Vec::new());
+    let columns = pick(&headers)?;
+    let mut values = vec![Vec::new(); columns.len()];
     for (row, rec) in reader.records().enumerate() {
         let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
-        let line = row + 2;
-        let get = |i: usize, c: &str| -> Result<f64> {
-            let s = rec.get(i).unwrap_or("");
-            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                input_error(format!(
-                    "{name}: line {line}: {c} = `{s}`: expected a finite number (m)"
-                ))
-            })
-        };
-        x.push(get(ix, "x")?);
-        z.push(get(iz, "z")?);
+        for ((index, column), out) in columns.iter().zip(values.iter_mut()) {
+            let s = rec.get(*index).unwrap_or("");
+            match s.parse::<f64>() {
+                Ok(v) if v.is_finite() => out.push(v),
+                _ => {
+                    return Err(input_error(format!(
+                        "{name}: line {}: {column} = `{s}`: expected a finite number",
+                        row + 2
+                    )))
+                }
+            }
+        }
     }
-    Ok((x, z))
+    Ok(values)
 }
 
 /// Writes pretty JSON to a file.

@@ -10,7 +10,7 @@ use trackride::identify::{
 };
 use trackride::{ShockAbsorber, Vehicle};
 
-use crate::common::{input_error, load_vehicle, write_json};
+use crate::common::{input_error, load_vehicle, read_numeric_csv, write_json};
 use crate::damper_cmd::FitArgs;
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
@@ -69,58 +69,46 @@ fn find_column(
 /// Reads one record; returns it with a note of the columns and units used.
 fn read_record(path: &Path) -> Result<(MeasuredRecord, String)> {
     let name = path.display().to_string();
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| input_error(format!("{name}: cannot read rig record: {e}")))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| input_error(format!("{name}: {e}")))?
-        .clone();
-    let t = find_column(&headers, &name, "t", &[("", 1.0), ("s", 1.0), ("ms", 1e-3)])
-        .or_else(|_| find_column(&headers, &name, "time", &[("", 1.0), ("s", 1.0), ("ms", 1e-3)]))?;
-    let x = find_column(
-        &headers,
-        &name,
-        "displacement",
-        &[("", 1.0), ("m", 1.0), ("cm", 1e-2), ("mm", 1e-3)],
-    )?;
-    let f = find_column(&headers, &name, "force", &[("", 1.0), ("n", 1.0), ("kn", 1e3)])?;
-    let (mut tv, mut xv, mut fv) = (Vec::new(), Vec::new(), Vec::new());
-    for (row, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
-        let line = row + 2;
-        let get = |c: &Column| -> Result<f64> {
-            let s = rec.get(c.index).unwrap_or("");
-            s.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .map(|v| v * c.scale)
-                .ok_or_else(|| {
-                    input_error(format!(
-                        "{name}: line {line}: {} = `{s}`: expected a finite number",
-                        c.name
-                    ))
-                })
-        };
-        tv.push(get(&t)?);
-        xv.push(get(&x)?);
-        fv.push(get(&f)?);
-    }
-    let note = format!(
-        "{} [×{}], {} [×{}], {} [×{}]",
-        t.name, t.scale, x.name, x.scale, f.name, f.scale
-    );
+    let mut found: Vec<Column> = Vec::new();
+    let cols = read_numeric_csv(path, |headers| {
+        let t = find_column(headers, &name, "t", &[("", 1.0), ("s", 1.0), ("ms", 1e-3)])
+            .or_else(|_| find_column(headers, &name, "time", &[("", 1.0), ("s", 1.0), ("ms", 1e-3)]))?;
+        let x = find_column(
+            headers,
+            &name,
+            "displacement",
+            &[("", 1.0), ("m", 1.0), ("cm", 1e-2), ("mm", 1e-3)],
+        )?;
+        let f = find_column(headers, &name, "force", &[("", 1.0), ("n", 1.0), ("kn", 1e3)])?;
+        found = vec![t, x, f];
+        Ok(found.iter().map(|c| (c.index, c.name.clone())).collect())
+    })?;
+    let scaled: Vec<Vec<f64>> = cols
+        .into_iter()
+        .zip(&found)
+        .map(|(v, c)| v.into_iter().map(|x| x * c.scale).collect())
+        .collect();
+    let note = found
+        .iter()
+        .map(|c| format!("{} [×{}]", c.name, c.scale))
+        .collect::<Vec<_>>()
+        .join(", ");
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or(name);
+    let mut it = scaled.into_iter();
+    let (t, displacement, force) = (
+        it.next().unwrap_or_default(),
+        it.next().unwrap_or_default(),
+        it.next().unwrap_or_default(),
+    );
     Ok((
         MeasuredRecord {
             name: stem,
-            t: tv,
-            displacement: xv,
-            force: fv,
+            t,
+            displacement,
+            force,
         },
         note,
     ))
