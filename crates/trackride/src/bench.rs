@@ -13,9 +13,9 @@ use crate::solver::{Integrator, OdeSystem, SolverSettings};
 /// One sinusoidal rig test.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigTest {
-    /// Stroke frequency [Hz].
+    /// Stroke frequency \[Hz\].
     pub frequency: f64,
-    /// Stroke amplitude [m].
+    /// Stroke amplitude \[m\].
     pub amplitude: f64,
     /// Cycles recorded after the settling cycles.
     pub cycles: usize,
@@ -60,47 +60,47 @@ impl RigTest {
     }
 }
 
-/// Gas force of a gas-filled absorber as the load cell sees it [N], rebound positive
+/// Gas force of a gas-filled absorber as the load cell sees it \[N\], rebound positive
 /// (a gas spring pushing the rod out reads negative): `preload + rate·displacement`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct GasForce {
-    /// Force at mid-stroke [N].
+    /// Force at mid-stroke \[N\].
     pub preload: f64,
     /// Change per metre of extension [N/m].
     pub rate: f64,
 }
 
-/// A recorded test: time [s], displacement [m], velocity [m/s], force [N], extension +.
+/// A recorded test: time \[s\], displacement \[m\], velocity [m/s], force \[N\], extension +.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RigRecord {
-    /// Stroke frequency [Hz].
+    /// Stroke frequency \[Hz\].
     pub frequency: f64,
-    /// Stroke amplitude [m].
+    /// Stroke amplitude \[m\].
     pub amplitude: f64,
-    /// Sample times [s], starting at 0 for the first recorded cycle.
+    /// Sample times \[s\], starting at 0 for the first recorded cycle.
     pub t: Vec<f64>,
-    /// Piston displacement from mid-stroke [m], extension positive.
+    /// Piston displacement from mid-stroke \[m\], extension positive.
     pub displacement: Vec<f64>,
     /// Piston velocity [m/s], rebound positive.
     pub velocity: Vec<f64>,
-    /// Force [N], rebound (tension) positive, gas force included if one was given.
+    /// Force \[N\], rebound (tension) positive, gas force included if one was given.
     pub force: Vec<f64>,
 }
 
 /// Peak figures of one test (the seed's figures 10–12), compression values negative.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RigPeaks {
-    /// Stroke frequency [Hz].
+    /// Stroke frequency \[Hz\].
     pub frequency: f64,
-    /// Stroke amplitude [m].
+    /// Stroke amplitude \[m\].
     pub amplitude: f64,
     /// Largest rebound velocity [m/s].
     pub peak_velocity_rebound: f64,
-    /// Largest rebound force [N].
+    /// Largest rebound force \[N\].
     pub peak_force_rebound: f64,
     /// Largest compression velocity [m/s] (negative).
     pub peak_velocity_compression: f64,
-    /// Largest compression force [N] (negative).
+    /// Largest compression force \[N\] (negative).
     pub peak_force_compression: f64,
 }
 
@@ -119,7 +119,7 @@ impl RigRecord {
         }
     }
 
-    /// Dissipated energy per cycle [J]: the force–displacement loop area ∮F·dx over the
+    /// Dissipated energy per cycle \[J\]: the force–displacement loop area ∮F·dx over the
     /// recorded cycles divided by their number (trapezoidal rule).
     pub fn loop_energy(&self) -> f64 {
         let mut w = 0.0;

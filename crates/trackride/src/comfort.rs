@@ -27,10 +27,10 @@
 use crate::error::{Error, Result};
 use std::f64::consts::{PI, SQRT_2};
 
-/// Absorbed-power ride limit usually applied with the NRMM [W].
+/// Absorbed-power ride limit usually applied with the NRMM \[W\].
 pub const ABSORBED_POWER_LIMIT_W: f64 = 6.0;
 
-/// Integration time of the running RMS behind the MTVV (ISO 2631-1 6.3.1) [s].
+/// Integration time of the running RMS behind the MTVV (ISO 2631-1 6.3.1) \[s\].
 pub const MTVV_WINDOW: f64 = 1.0;
 
 /// Lower a_w bounds [m/s²] of [`COMFORT_LABELS`] 1.. (boundary values belong to the upper class).
@@ -57,7 +57,7 @@ const FOOT: f64 = 0.3048;
 const POLE_LIMIT: f64 = 0.4;
 /// Top of the zero fit as a fraction of fs: above it a biquad cannot follow 1/f slopes.
 const FIT_FRACTION: f64 = 0.3;
-/// Top of the zero fit [Hz]: the ISO band ends here, and fitting further at high rates
+/// Top of the zero fit \[Hz\]: the ISO band ends here, and fitting further at high rates
 /// would trade accuracy in the band for accuracy where the weighting is negligible.
 const FIT_LIMIT_HZ: f64 = 100.0;
 /// Points of the zero fit, enough to make the fit independent of the grid.
@@ -111,13 +111,13 @@ impl Weighting {
         }
     }
 
-    /// Analog gain |H(j2πf)| of the weighting at frequency `f_hz` [Hz] [-].
+    /// Analog gain |H(j2πf)| of the weighting at frequency `f_hz` \[Hz\] [-].
     pub fn gain(self, f_hz: f64) -> f64 {
         let w = 2.0 * PI * f_hz.abs();
         self.sections().iter().map(|s| s.gain2(w)).product::<f64>().sqrt()
     }
 
-    /// Weighted signal a_w(t) of `a` [m/s² or rad/s²] sampled every `dt` [s], in the units of `a`.
+    /// Weighted signal a_w(t) of `a` [m/s² or rad/s²] sampled every `dt` \[s\], in the units of `a`.
     pub fn filter(self, a: &[f64], dt: f64) -> Result<Vec<f64>> {
         weighted(a, dt, self)
     }
@@ -182,7 +182,7 @@ struct Biquad {
 }
 
 impl Biquad {
-    /// Discretises `s` for sample rate `fs` [Hz] (see the module documentation).
+    /// Discretises `s` for sample rate `fs` \[Hz\] (see the module documentation).
     fn design(s: &Analog, fs: f64) -> Biquad {
         let dt = 1.0 / fs;
         let w_max = 2.0 * PI * POLE_LIMIT * fs;
@@ -336,7 +336,7 @@ impl Cascade {
     }
 }
 
-/// Rejects what no metric can be computed from, and returns the sample rate [Hz].
+/// Rejects what no metric can be computed from, and returns the sample rate \[Hz\].
 fn validate(a: &[f64], dt: f64) -> Result<f64> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(Error::invalid(
@@ -370,7 +370,7 @@ fn validate(a: &[f64], dt: f64) -> Result<f64> {
     Ok(fs)
 }
 
-/// Frequency-weighted signal a_w(t) [units of `a`] of `a` [m/s² or rad/s²] sampled every `dt` [s].
+/// Frequency-weighted signal a_w(t) [units of `a`] of `a` [m/s² or rad/s²] sampled every `dt` \[s\].
 ///
 /// The filter starts from rest, so the first second or so carries the start-up transient
 /// of the 0.4 Hz band limit.
@@ -379,7 +379,7 @@ pub fn weighted(a: &[f64], dt: f64, weighting: Weighting) -> Result<Vec<f64>> {
     Ok(Cascade::new(&weighting.sections(), fs).run(a))
 }
 
-/// NRMM absorbed power [W] of the vertical seat acceleration `a` [m/s²] sampled every `dt` [s].
+/// NRMM absorbed power \[W\] of the vertical seat acceleration `a` [m/s²] sampled every `dt` \[s\].
 ///
 /// The mean of the squared output of the NRMM filter driven by the acceleration in ft/s²,
 /// so a sinusoid of RMS A [ft/s²] at f gives |H(j2πf)|²·A², e.g. 0.196 W at 4 Hz for A = 1.
@@ -414,13 +414,13 @@ pub struct ComfortMetrics {
     pub mtvv: f64,
     /// Vibration dose value (∫a_w⁴ dt)^{1/4} [m/s^1.75].
     pub vdv: f64,
-    /// NATO Reference Mobility Model absorbed power (vertical) [W].
+    /// NATO Reference Mobility Model absorbed power (vertical) \[W\].
     pub absorbed_power: f64,
     /// ISO 2631-1 Annex C comfort label for a_w.
     pub comfort: &'static str,
 }
 
-/// Ride-comfort metrics of `a` [m/s² or rad/s²] sampled every `dt` [s] under `weighting`.
+/// Ride-comfort metrics of `a` [m/s² or rad/s²] sampled every `dt` \[s\] under `weighting`.
 ///
 /// The absorbed power is always computed from the unweighted `a` taken as a vertical seat
 /// acceleration in m/s²; it means nothing for a horizontal or rotational record. The
@@ -595,7 +595,7 @@ mod tests {
         assert_eq!(Weighting::Wk.gain(0.0), 0.0);
     }
 
-    /// Complex response of the digital cascade at f [Hz] for sample rate fs [Hz].
+    /// Complex response of the digital cascade at f \[Hz\] for sample rate fs \[Hz\].
     fn digital_response(c: &Cascade, f: f64, fs: f64) -> (f64, f64) {
         let w = 2.0 * PI * f / fs;
         let eval = |p: [f64; 3]| {

@@ -1,4 +1,4 @@
-//! Hydraulic shock absorbers. Piston velocity v [m/s] and force [N] are both rebound
+//! Hydraulic shock absorbers. Piston velocity v [m/s] and force \[N\] are both rebound
 //! (extension) positive.
 //!
 //! A [`Damper`] is a static characteristic D(v), passive (F·v ≥ 0, D(0) = 0). It cannot
@@ -29,7 +29,7 @@ pub enum Damper {
     Table {
         /// Piston velocities [m/s], strictly increasing.
         velocity: Vec<f64>,
-        /// Forces [N] at those velocities.
+        /// Forces \[N\] at those velocities.
         force: Vec<f64>,
     },
 }
@@ -133,7 +133,7 @@ impl Damper {
         Ok(d)
     }
 
-    /// Damper force [N] at piston velocity v [m/s], both rebound positive.
+    /// Damper force \[N\] at piston velocity v [m/s], both rebound positive.
     #[inline]
     pub fn force(&self, v: f64) -> f64 {
         match self {
@@ -163,7 +163,7 @@ impl Damper {
         }
     }
 
-    /// Valve velocity [m/s] at which the characteristic gives `force` [N]: D⁻¹(F).
+    /// Valve velocity [m/s] at which the characteristic gives `force` \[N\]: D⁻¹(F).
     /// Needs a strictly increasing characteristic (checked by [`SeriesDamper::try_new`]).
     #[inline]
     pub fn inverse(&self, force: f64) -> f64 {
@@ -221,7 +221,7 @@ fn model_name(m: DamperModel) -> &'static str {
 }
 
 /// A valve characteristic in series with a stiffness (Maxwell element). The internal
-/// state is the series spring's deflection s [m], extension positive; the force is
+/// state is the series spring's deflection s \[m\], extension positive; the force is
 /// F = k·s with k = `stiffness_rebound` for s ≥ 0 and `stiffness_compression` for s < 0,
 /// and ds/dt = v − D⁻¹(F). At low frequency the force tends to D(v); at high frequency
 /// the compliance makes it lag and caps it, more on the softer side. The state is a
@@ -264,7 +264,7 @@ impl SeriesDamper {
         })
     }
 
-    /// Force [N], rebound positive, at series deflection s [m].
+    /// Force \[N\], rebound positive, at series deflection s \[m\].
     #[inline]
     pub fn force(&self, deflection: f64) -> f64 {
         if deflection >= 0.0 {
@@ -274,7 +274,7 @@ impl SeriesDamper {
         }
     }
 
-    /// Series deflection [m] that carries force F [N].
+    /// Series deflection \[m\] that carries force F \[N\].
     pub fn deflection(&self, force: f64) -> f64 {
         if force >= 0.0 {
             force / self.stiffness_rebound
@@ -283,13 +283,13 @@ impl SeriesDamper {
         }
     }
 
-    /// ds/dt [m/s] at series deflection s [m] and piston velocity v [m/s].
+    /// ds/dt [m/s] at series deflection s \[m\] and piston velocity v [m/s].
     #[inline]
     pub fn deflection_rate(&self, deflection: f64, piston_velocity: f64) -> f64 {
         piston_velocity - self.valve.inverse(self.force(deflection))
     }
 
-    /// Energy stored in the series stiffness at deflection s [J]: k·s²/2.
+    /// Energy stored in the series stiffness at deflection s \[J\]: k·s²/2.
     pub fn stored_energy(&self, deflection: f64) -> f64 {
         0.5 * self.force(deflection) * deflection
     }

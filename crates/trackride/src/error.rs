@@ -41,7 +41,7 @@ pub enum Error {
     /// A state variable became NaN or infinite during integration.
     #[error("state `{state}` became non-finite at t = {time} s")]
     NonFiniteState {
-        /// Simulated time of the first non-finite state [s].
+        /// Simulated time of the first non-finite state \[s\].
         time: f64,
         /// Name of the state variable, e.g. `z_wheel_3`.
         state: String,
@@ -49,9 +49,9 @@ pub enum Error {
     /// The adaptive integrator could not meet its tolerance.
     #[error("step size fell below {min_step:e} s at t = {time} s: tolerance cannot be met (state `{state}` limits the step)")]
     StepSizeTooSmall {
-        /// Simulated time where the step collapsed [s].
+        /// Simulated time where the step collapsed \[s\].
         time: f64,
-        /// Smallest step allowed [s].
+        /// Smallest step allowed \[s\].
         min_step: f64,
         /// State with the largest scaled error in the last rejected step.
         state: String,
@@ -59,7 +59,7 @@ pub enum Error {
     /// The integrator exceeded its step budget.
     #[error("more than {max_steps} steps before t = {time} s")]
     TooManySteps {
-        /// Simulated time reached [s].
+        /// Simulated time reached \[s\].
         time: f64,
         /// The step budget.
         max_steps: u64,
@@ -77,7 +77,7 @@ pub enum Error {
     EquilibriumNotConverged {
         /// Iterations performed.
         iterations: usize,
-        /// Largest force residual at the end [N].
+        /// Largest force residual at the end \[N\].
         residual: f64,
         /// Likely cause.
         hint: String,

@@ -115,7 +115,7 @@ const MIN_SAMPLES: usize = 64;
 /// Fewest samples per stroke cycle: the 5th harmonic needs more than 10, and the
 /// peak fits need several points within ±3 % of a period.
 const MIN_SAMPLES_PER_CYCLE: f64 = 16.0;
-/// Smallest displacement range [m] that counts as a stroke.
+/// Smallest displacement range \[m\] that counts as a stroke.
 const MIN_RANGE: f64 = 1e-6;
 /// Harmonics of the displacement fit that gives the velocity.
 const VELOCITY_HARMONICS: usize = 5;
@@ -145,17 +145,17 @@ const STIFFNESS_HIGH: f64 = 100.0;
 const STIFFNESS_MIN: f64 = 1e4;
 const STIFFNESS_MAX: f64 = 1e9;
 
-/// One measured rig record: sample times t [s], piston displacement [m] and load-cell
-/// force [N], rebound (extension) positive, gas force included as the rig measured it.
+/// One measured rig record: sample times t \[s\], piston displacement \[m\] and load-cell
+/// force \[N\], rebound (extension) positive, gas force included as the rig measured it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MeasuredRecord {
     /// Name used in messages and results, e.g. the file stem `rig_3hz_30mm`.
     pub name: String,
-    /// Sample times [s], strictly increasing (any origin).
+    /// Sample times \[s\], strictly increasing (any origin).
     pub t: Vec<f64>,
-    /// Piston displacement [m], extension positive (any mid-stroke offset).
+    /// Piston displacement \[m\], extension positive (any mid-stroke offset).
     pub displacement: Vec<f64>,
-    /// Force [N], rebound (tension) positive; a gas spring pushing out reads negative.
+    /// Force \[N\], rebound (tension) positive; a gas spring pushing out reads negative.
     pub force: Vec<f64>,
 }
 
@@ -165,7 +165,7 @@ pub enum GasForceOption {
     /// Estimate it as the mean force at the stroke's turning points (velocity zero).
     /// Unbiased for static dampers, biased for frequency-dependent ones (see module doc).
     Auto,
-    /// Remove this gas force [N], rebound positive (measured statically, for example).
+    /// Remove this gas force \[N\], rebound positive (measured statically, for example).
     Known(f64),
 }
 
@@ -174,24 +174,24 @@ pub enum GasForceOption {
 pub struct RecordAnalysis {
     /// The record's name.
     pub name: String,
-    /// Detected stroke frequency [Hz].
+    /// Detected stroke frequency \[Hz\].
     pub frequency: f64,
-    /// Detected stroke amplitude [m] (of the fundamental).
+    /// Detected stroke amplitude \[m\] (of the fundamental).
     pub amplitude: f64,
-    /// Mean displacement [m], extension positive.
+    /// Mean displacement \[m\], extension positive.
     pub offset: f64,
-    /// Phase [rad] of the fundamental: displacement ≈ offset + amplitude·sin(2πf·t + phase),
+    /// Phase \[rad\] of the fundamental: displacement ≈ offset + amplitude·sin(2πf·t + phase),
     /// t on the record's own time axis.
     pub phase: f64,
-    /// Gas force removed [N], rebound positive (estimated or given).
+    /// Gas force removed \[N\], rebound positive (estimated or given).
     pub gas_force: f64,
-    /// Sample times used (the whole cycles) [s].
+    /// Sample times used (the whole cycles) \[s\].
     pub t: Vec<f64>,
-    /// Measured displacement at those times [m].
+    /// Measured displacement at those times \[m\].
     pub displacement: Vec<f64>,
     /// Piston velocity [m/s], rebound positive: derivative of the harmonic fit.
     pub velocity: Vec<f64>,
-    /// Hydraulic force [N], rebound positive: measured force − gas force.
+    /// Hydraulic force \[N\], rebound positive: measured force − gas force.
     pub hydraulic_force: Vec<f64>,
     /// Peak velocities and forces per side from the analysed signals (compression negative).
     pub peaks: RigPeaks,
@@ -204,23 +204,23 @@ pub struct RecordAnalysis {
 pub struct RecordResidual {
     /// The record's name.
     pub name: String,
-    /// Detected stroke frequency [Hz].
+    /// Detected stroke frequency \[Hz\].
     pub frequency: f64,
-    /// Detected stroke amplitude [m].
+    /// Detected stroke amplitude \[m\].
     pub amplitude: f64,
-    /// RMS of the measured hydraulic force [N] (the scale of the relative errors).
+    /// RMS of the measured hydraulic force \[N\] (the scale of the relative errors).
     pub rms_force: f64,
-    /// RMS error [N] of the table model (table force at the measured velocity), after
+    /// RMS error \[N\] of the table model (table force at the measured velocity), after
     /// removing the fitted gas rate (`DamperFit::gas_rate`).
     pub rms_table: f64,
-    /// RMS error [N] of the series model (rig simulation aligned in phase), after
+    /// RMS error \[N\] of the series model (rig simulation aligned in phase), after
     /// removing the fitted gas rate and this record's `series_offset`.
     pub rms_series: f64,
     /// `rms_table / rms_force` [-].
     pub relative_table: f64,
     /// `rms_series / rms_force` [-].
     pub relative_series: f64,
-    /// Constant force [N] fitted with the series model on top of the removed gas force.
+    /// Constant force \[N\] fitted with the series model on top of the removed gas force.
     /// A few newtons for a good gas force; hundreds, growing with frequency, flag a
     /// biased turning-point estimate ([`GasForceOption::Auto`] on a frequency-dependent
     /// damper): give [`GasForceOption::Known`] then.
@@ -230,9 +230,9 @@ pub struct RecordResidual {
 /// Result of fitting across records.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DamperFit {
-    /// Mean gas force over the records [N], rebound positive.
+    /// Mean gas force over the records \[N\], rebound positive.
     pub gas_force: f64,
-    /// Fitted table characteristic, velocity [m/s] → force [N]: strictly increasing
+    /// Fitted table characteristic, velocity [m/s] → force \[N\]: strictly increasing
     /// velocity and force, 0 N at 0 m/s.
     #[serde(serialize_with = "serialize_damper")]
     pub table: Damper,
@@ -241,7 +241,7 @@ pub struct DamperFit {
     /// Slope of the trend line of |peak force| against |peak velocity| at
     /// `trend_frequency`, both sides together [N·s/m].
     pub average_coefficient: f64,
-    /// The tested frequency actually used for `average_coefficient` (nearest) [Hz].
+    /// The tested frequency actually used for `average_coefficient` (nearest) \[Hz\].
     pub trend_frequency: f64,
     /// Records used for `average_coefficient`.
     pub trend_records: Vec<String>,
@@ -251,7 +251,7 @@ pub struct DamperFit {
     /// Gas-spring rate [N/m] fitted with the series model (force per metre of extension,
     /// in parallel with the damper; the gas force's displacement-dependent part).
     pub gas_rate: f64,
-    /// Gas force [N] as the series model sees it: `gas_force` plus the mean of the
+    /// Gas force \[N\] as the series model sees it: `gas_force` plus the mean of the
     /// residuals' `series_offset`. Close to `gas_force` when that is right; see the module
     /// doc's limits for why it does not repair a biased turning-point estimate.
     pub series_gas_force: f64,
@@ -468,7 +468,7 @@ fn validate(r: &MeasuredRecord) -> Result<()> {
     Ok(())
 }
 
-/// Stroke frequency [Hz] of a validated record (tau from 0).
+/// Stroke frequency \[Hz\] of a validated record (tau from 0).
 fn detect_frequency(tau: &[f64], x: &[f64]) -> f64 {
     let n = tau.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
@@ -667,7 +667,7 @@ fn folded_peak(phase: &[f64], y: &[f64], sign: f64, samples_per_cycle: f64) -> f
 // ---------------------------------------------------------------------------------
 
 /// Fits the table, bilinear, average-coefficient and series models to analysed records.
-/// `trend_frequency` [Hz] selects the records of the average coefficient (nearest tested).
+/// `trend_frequency` \[Hz\] selects the records of the average coefficient (nearest tested).
 pub fn fit(analyses: &[RecordAnalysis], trend_frequency: f64) -> Result<DamperFit> {
     if analyses.is_empty() {
         return Err(Error::invalid("records", 0, "at least one analysed record"));
@@ -803,7 +803,7 @@ pub fn fit(analyses: &[RecordAnalysis], trend_frequency: f64) -> Result<DamperFi
 }
 
 /// Least-squares piecewise-linear characteristic through (0, 0) of weighted points
-/// (velocity [m/s], force [N], weight), made strictly increasing (see module doc).
+/// (velocity [m/s], force \[N\], weight), made strictly increasing (see module doc).
 fn fit_table(points: &[(f64, f64, f64)]) -> Result<Damper> {
     let knots = knots_for(points.iter().map(|p| p.0), &KNOT_FRACTIONS, "velocities", "m/s")?;
     let mut lsq = PiecewiseLsq::new(knots);
@@ -1013,9 +1013,9 @@ struct SeriesData<'a> {
     theta: Vec<f64>,
     /// Samples per interval of the valve equation (about 1 % of a period, at least 1).
     interval: usize,
-    /// Displacement from the mean [m].
+    /// Displacement from the mean \[m\].
     stroke: Vec<f64>,
-    /// Hydraulic force less the current gas corrections (rate·stroke + offset) [N].
+    /// Hydraulic force less the current gas corrections (rate·stroke + offset) \[N\].
     force: Vec<f64>,
 }
 
@@ -1041,7 +1041,7 @@ impl<'a> SeriesData<'a> {
 }
 
 /// The rig record of the series element for one analysed record: one cycle of
-/// [`SIM_SAMPLES`] forces [N] at displacement phases k/SIM_SAMPLES.
+/// [`SIM_SAMPLES`] forces \[N\] at displacement phases k/SIM_SAMPLES.
 fn simulate(sd: &SeriesDamper, a: &RecordAnalysis) -> Result<Vec<f64>> {
     let test = RigTest {
         frequency: a.frequency,
@@ -1113,9 +1113,9 @@ struct SeriesFit {
     sims: Vec<Vec<f64>>,
     /// Gas-spring rate [N/m].
     rate: f64,
-    /// Constant force per record [N] on top of the removed gas force.
+    /// Constant force per record \[N\] on top of the removed gas force.
     offsets: Vec<f64>,
-    /// Errors of all samples [N], each scaled by √(1/record length) so that records
+    /// Errors of all samples \[N\], each scaled by √(1/record length) so that records
     /// weigh equally in their sum of squares.
     residuals: Vec<f64>,
     /// Sums of squared `residuals` of the samples with rebound / compression force [N²].
@@ -1320,7 +1320,7 @@ fn levenberg_marquardt(
 
 /// Least-squares gas corrections of the series model's residuals e = F_h − sim: one
 /// rate [N/m] shared by all records (the gas spring) times the stroke, plus a constant
-/// per record [N]. Records are weighted equally. Returns (rate, offsets).
+/// per record \[N\]. Records are weighted equally. Returns (rate, offsets).
 fn gas_corrections(data: &[SeriesData], sims: &[Vec<f64>]) -> (f64, Vec<f64>) {
     let mut means = Vec::with_capacity(data.len());
     let (mut sxe, mut sxx) = (0.0, 0.0);
@@ -1607,7 +1607,7 @@ mod tests {
         Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap()
     }
 
-    /// Rig records of `absorber` at 1–5 Hz × 10–50 mm with Gaussian noise (σ_x [m], σ_F [N]).
+    /// Rig records of `absorber` at 1–5 Hz × 10–50 mm with Gaussian noise (σ_x \[m\], σ_F \[N\]).
     fn rig_records(
         absorber: &ShockAbsorber,
         gas: GasForce,

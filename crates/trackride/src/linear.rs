@@ -17,7 +17,7 @@ use crate::linalg::{eigenvalues, eigenvector, solve_complex, symmetric_eigen, Co
 use crate::model::{HalfVehicleModel, StaticEquilibrium};
 use crate::solver::OdeSystem;
 
-/// x' = A·x + B·u about the equilibrium, x the state deviation, u the road inputs [m].
+/// x' = A·x + B·u about the equilibrium, x the state deviation, u the road inputs \[m\].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LinearModel {
     /// State dimension.
@@ -32,22 +32,22 @@ pub struct LinearModel {
     pub b: Vec<f64>,
     /// Mass-matrix diagonal of the positions [kg, kg·m², kg...].
     pub mass: Vec<f64>,
-    /// Seat position forward of the CG [m].
+    /// Seat position forward of the CG \[m\].
     pub seat_x: f64,
-    /// Wheel positions forward of the CG [m].
+    /// Wheel positions forward of the CG \[m\].
     pub wheel_x: Vec<f64>,
 }
 
 /// One vibration mode of the linearised vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
-    /// Natural frequency |λ|/2π of the damped mode [Hz].
+    /// Natural frequency |λ|/2π of the damped mode \[Hz\].
     pub natural_frequency_hz: f64,
-    /// Damped frequency Im(λ)/2π [Hz].
+    /// Damped frequency Im(λ)/2π \[Hz\].
     pub damped_frequency_hz: f64,
     /// Damping ratio −Re(λ)/|λ| [-].
     pub damping_ratio: f64,
-    /// Frequency of the matching mode with all damping removed [Hz].
+    /// Frequency of the matching mode with all damping removed \[Hz\].
     pub undamped_frequency_hz: f64,
     /// `hull pitch`, `hull bounce` or `wheel hop`, from where the kinetic energy is.
     pub label: String,
@@ -62,7 +62,7 @@ pub struct Mode {
 pub struct ModalAnalysis {
     /// Oscillatory modes.
     pub modes: Vec<Mode>,
-    /// Time constants of the non-oscillatory (real) eigenvalues [s], e.g. series dampers.
+    /// Time constants of the non-oscillatory (real) eigenvalues \[s\], e.g. series dampers.
     pub relaxation_time_constants_s: Vec<f64>,
 }
 
@@ -70,7 +70,7 @@ pub struct ModalAnalysis {
 /// (x_1 − x_i)/v. Complex amplitudes per metre of road amplitude.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyResponse {
-    /// Frequencies [Hz].
+    /// Frequencies \[Hz\].
     pub frequency_hz: Vec<f64>,
     /// Hull bounce [m/m].
     pub bounce: Vec<Complex64>,

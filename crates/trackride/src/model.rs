@@ -26,9 +26,9 @@ pub struct StateLayout {
 }
 
 impl StateLayout {
-    /// Index of the hull vertical position z_b [m].
+    /// Index of the hull vertical position z_b \[m\].
     pub const HULL: usize = 0;
-    /// Index of the pitch angle phi [rad].
+    /// Index of the pitch angle phi \[rad\].
     pub const PITCH: usize = 1;
     /// Number of position coordinates (n + 2).
     pub fn positions(&self) -> usize {
@@ -68,30 +68,30 @@ impl StateLayout {
 /// Forces and inputs at one wheel station at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StationState {
-    /// Road input under the wheel after the contact filter [m].
+    /// Road input under the wheel after the contact filter \[m\].
     pub road: f64,
-    /// Suspension deflection from the free state, compression positive [m].
+    /// Suspension deflection from the free state, compression positive \[m\].
     pub deflection: f64,
-    /// Spring force, compression positive [N].
+    /// Spring force, compression positive \[N\].
     pub spring_force: f64,
-    /// Damper force, rebound positive [N] (0 without a damper).
+    /// Damper force, rebound positive \[N\] (0 without a damper).
     pub damper_force: f64,
-    /// Tyre force, compression positive, ≥ 0 [N].
+    /// Tyre force, compression positive, ≥ 0 \[N\].
     pub tire_force: f64,
 }
 
 /// The static equilibrium on flat ground, measured from the free state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StaticEquilibrium {
-    /// Hull CG height [m] (negative: sinkage).
+    /// Hull CG height \[m\] (negative: sinkage).
     pub z_hull: f64,
-    /// Pitch [rad], nose-up positive.
+    /// Pitch \[rad\], nose-up positive.
     pub pitch: f64,
-    /// Wheel heights [m].
+    /// Wheel heights \[m\].
     pub z_wheel: Vec<f64>,
-    /// Suspension deflections, compression positive [m].
+    /// Suspension deflections, compression positive \[m\].
     pub susp_defl: Vec<f64>,
-    /// Tyre (wheel) loads [N].
+    /// Tyre (wheel) loads \[N\].
     pub tire_force: Vec<f64>,
     /// Newton iterations used.
     pub iterations: usize,
@@ -119,7 +119,7 @@ pub struct HalfVehicleModel {
     inv_wheel_mass: f64,
     seat_x: f64,
     x: Vec<f64>,
-    /// Wheel offsets on the ground behind the front wheel, x[i] − x[0] (≤ 0) [m].
+    /// Wheel offsets on the ground behind the front wheel, x[i] − x[0] (≤ 0) \[m\].
     ground_offset: Vec<f64>,
     wheel_mass: f64,
     tire_stiffness: f64,
@@ -192,11 +192,11 @@ impl HalfVehicleModel {
     pub fn speed(&self) -> f64 {
         self.speed
     }
-    /// Wheel positions forward of the CG [m].
+    /// Wheel positions forward of the CG \[m\].
     pub fn wheel_x(&self) -> &[f64] {
         &self.x
     }
-    /// Seat position forward of the CG [m].
+    /// Seat position forward of the CG \[m\].
     pub fn seat_x(&self) -> f64 {
         self.seat_x
     }
@@ -204,12 +204,12 @@ impl HalfVehicleModel {
     pub fn spring(&self) -> &Spring {
         &self.spring
     }
-    /// Ground coordinate of wheel i at time t [m]; the front wheel is at 0 at t = 0.
+    /// Ground coordinate of wheel i at time t \[m\]; the front wheel is at 0 at t = 0.
     #[inline]
     pub fn ground_position(&self, i: usize, t: f64) -> f64 {
         self.speed * t + self.ground_offset[i]
     }
-    /// Road input (after contact filter) at ground coordinate X [m].
+    /// Road input (after contact filter) at ground coordinate X \[m\].
     pub fn input(&self) -> &RoadProfile {
         &self.input
     }
@@ -283,13 +283,13 @@ impl HalfVehicleModel {
         self.evaluate(y, dydt, |i| self.road_under(i, t), |i, s| stations[i] = *s);
     }
 
-    /// Right-hand side with the road inputs under the wheels given directly [m]
+    /// Right-hand side with the road inputs under the wheels given directly \[m\]
     /// (`road.len()` = wheels), for linearisation and frequency response.
     pub fn rhs_with_road(&self, y: &[f64], road: &[f64], dydt: &mut [f64]) {
         self.evaluate(y, dydt, |i| road[i], |_, _| {});
     }
 
-    /// Road input under wheel i at time t [m] (after the contact filter).
+    /// Road input under wheel i at time t \[m\] (after the contact filter).
     #[inline]
     pub fn road_under(&self, i: usize, t: f64) -> f64 {
         self.input.height(self.speed * t + self.ground_offset[i])
@@ -301,7 +301,7 @@ impl HalfVehicleModel {
         dydt[p] + self.seat_x * dydt[p + 1]
     }
 
-    /// Total mechanical energy [J]: kinetic + spring + tyre + gravitational (zero datum:
+    /// Total mechanical energy \[J\]: kinetic + spring + tyre + gravitational (zero datum:
     /// free state). Dampers only remove it, so on a flat road it never rises.
     pub fn mechanical_energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.layout.wheels;

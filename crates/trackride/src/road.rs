@@ -1,7 +1,7 @@
 //! Road height profiles z(X) under the tracks, and the rigid-disc contact filter.
 //!
-//! Conventions used throughout: ground coordinate X [m] is positive forward and the
-//! front road wheel stands at X = 0 at t = 0; heights z [m] are positive up. Every
+//! Conventions used throughout: ground coordinate X \[m\] is positive forward and the
+//! front road wheel stands at X = 0 at t = 0; heights z \[m\] are positive up. Every
 //! built-in profile is flat (z = 0) for X < 0, so the vehicle can settle on its static
 //! equilibrium before anything reaches it.
 //!
@@ -30,16 +30,16 @@ const ISO_N_MIN: f64 = 0.01;
 /// Highest spatial frequency of the synthesised ISO 8608 band [cycle/m]; shorter waves are
 /// filtered out by the road wheels' contact length anyway.
 const ISO_N_MAX: f64 = 10.0;
-/// Shortest FFT period [m], so that the frequency resolution 1/L is at least `ISO_N_MIN`.
+/// Shortest FFT period \[m\], so that the frequency resolution 1/L is at least `ISO_N_MIN`.
 const ISO_MIN_PERIOD: f64 = 100.0;
-/// Extra FFT period beyond the longest X queried [m], so the profile never repeats
+/// Extra FFT period beyond the longest X queried \[m\], so the profile never repeats
 /// within a run.
 const ISO_PERIOD_MARGIN: f64 = 10.0;
-/// Length of the raised-cosine fade-in of the ISO road [m]: no wheel meets a jump at X = 0.
+/// Length of the raised-cosine fade-in of the ISO road \[m\]: no wheel meets a jump at X = 0.
 const ISO_FADE_LENGTH: f64 = 5.0;
-/// Largest ISO grid spacing [m]: the grid must resolve `ISO_N_MAX` (Nyquist 1/(2 dx)).
+/// Largest ISO grid spacing \[m\]: the grid must resolve `ISO_N_MAX` (Nyquist 1/(2 dx)).
 const ISO_MAX_DX: f64 = 0.5 / ISO_N_MAX;
-/// Largest grid spacing of any gridded road [m].
+/// Largest grid spacing of any gridded road \[m\].
 const MAX_DX: f64 = 1.0;
 /// Largest number of grid points a road may allocate (about 512 MiB of f64), so that a
 /// typo in the length or dx is refused instead of exhausting memory.
@@ -61,9 +61,9 @@ pub enum RoadSpec {
     /// Sinusoid z = amplitude·sin(2πX/wavelength) for X ≥ 0.
     /// Spec: `sine:amplitude=0.1,wavelength=6`.
     Sine {
-        /// Amplitude [m]; negative flips the phase (the road first dips). Finite.
+        /// Amplitude \[m\]; negative flips the phase (the road first dips). Finite.
         amplitude: f64,
-        /// Wavelength [m], > 0.
+        /// Wavelength \[m\], > 0.
         wavelength: f64,
     },
     /// Ornstein–Uhlenbeck random road with variance sigma² and autocorrelation
@@ -72,11 +72,11 @@ pub enum RoadSpec {
     Random {
         /// Inverse correlation length [1/m], > 0.
         rho: f64,
-        /// Standard deviation of the height [m], ≥ 0.
+        /// Standard deviation of the height \[m\], ≥ 0.
         sigma: f64,
         /// Seed of the `Pcg64Mcg` generator; the same seed gives the same road bits.
         seed: u64,
-        /// Grid spacing [m], 0 < dx ≤ 1; heights are interpolated linearly between nodes.
+        /// Grid spacing \[m\], 0 < dx ≤ 1; heights are interpolated linearly between nodes.
         dx: f64,
     },
     /// ISO 8608 road of the given class, harmonic superposition over 0.01–10 cycle/m with
@@ -87,34 +87,34 @@ pub enum RoadSpec {
         class: IsoClass,
         /// Seed of the `Pcg64Mcg` generator of the phases.
         seed: u64,
-        /// Grid spacing [m], 0 < dx ≤ 0.05 so that the grid resolves 10 cycle/m.
+        /// Grid spacing \[m\], 0 < dx ≤ 0.05 so that the grid resolves 10 cycle/m.
         dx: f64,
     },
     /// Step z = height for X ≥ at, 0 before. Spec: `step:height=0.1,at=1`.
     Step {
-        /// Step height [m]; negative for a step down. Finite.
+        /// Step height \[m\]; negative for a step down. Finite.
         height: f64,
-        /// Position of the edge [m], ≥ 0.
+        /// Position of the edge \[m\], ≥ 0.
         at: f64,
     },
     /// Linear ramp from 0 at X = at to height at X = at + length, height after.
     /// Spec: `ramp:height=0.1,length=1,at=1`.
     Ramp {
-        /// Height reached at the top [m]; negative for a descent. Finite.
+        /// Height reached at the top \[m\]; negative for a descent. Finite.
         height: f64,
-        /// Horizontal length of the incline [m], > 0.
+        /// Horizontal length of the incline \[m\], > 0.
         length: f64,
-        /// Position of the foot of the ramp [m], ≥ 0.
+        /// Position of the foot of the ramp \[m\], ≥ 0.
         at: f64,
     },
     /// Half-sine bump z = height·sin(π(X − at)/length) on [at, at + length], 0 elsewhere.
     /// Spec: `bump:height=0.1,length=1,at=1`.
     Bump {
-        /// Peak height [m]; negative for a pothole-like dip. Finite.
+        /// Peak height \[m\]; negative for a pothole-like dip. Finite.
         height: f64,
-        /// Horizontal length of the bump [m], > 0.
+        /// Horizontal length of the bump \[m\], > 0.
         length: f64,
-        /// Position where the bump starts [m], ≥ 0.
+        /// Position where the bump starts \[m\], ≥ 0.
         at: f64,
     },
     /// Measured profile in a CSV file. The library does no I/O: the front end reads the
@@ -148,7 +148,7 @@ pub enum IsoClass {
 }
 
 impl IsoClass {
-    /// One-sided displacement PSD G_d(n0) of the class at n0 = 0.1 cycle/m [m³]
+    /// One-sided displacement PSD G_d(n0) of the class at n0 = 0.1 cycle/m \[m³\]
     /// (the geometric mean of the ISO 8608 class band).
     pub fn reference_psd(self) -> f64 {
         match self {
@@ -501,7 +501,7 @@ impl RoadSpec {
 
 /// A road height profile z(X) ready for O(1) evaluation.
 ///
-/// X [m] forward, z [m] up. Built once per run by [`RoadProfile::from_spec`],
+/// X \[m\] forward, z \[m\] up. Built once per run by [`RoadProfile::from_spec`],
 /// [`RoadProfile::from_points`] or [`RoadProfile::envelope`], then queried with
 /// [`RoadProfile::height`].
 #[derive(Debug, Clone)]
@@ -552,7 +552,7 @@ enum Shape {
 impl RoadProfile {
     /// Builds the profile of `spec`.
     ///
-    /// `length_m` [m] is the largest X the run will query (front wheel travel + margin);
+    /// `length_m` \[m\] is the largest X the run will query (front wheel travel + margin);
     /// grid roads (`random`, `iso8608`) are generated over [0, length_m] and hold their
     /// last value beyond it. It must be finite and ≥ 0; analytic kinds do not use it.
     ///
@@ -599,7 +599,7 @@ impl RoadProfile {
         Ok(RoadProfile { shape })
     }
 
-    /// Builds a profile from measured points (X [m], z [m]): linear interpolation in
+    /// Builds a profile from measured points (X \[m\], z \[m\]): linear interpolation in
     /// between, the first z before the first point and the last z after the last one.
     ///
     /// If the x are uniformly spaced (each within 1e-9 of the spacing from its ideal
@@ -760,7 +760,7 @@ impl RoadProfile {
         }
     }
 
-    /// X positions [m] where the height or its slope jumps, in increasing order, so an
+    /// X positions \[m\] where the height or its slope jumps, in increasing order, so an
     /// integrator can stop there instead of stepping over them: sine `[0]`, step `[at]`,
     /// ramp and bump `[at, at + length]`, flat and grid or file roads none (their kinks are
     /// at every node and too dense to stop at).
@@ -775,7 +775,7 @@ impl RoadProfile {
         }
     }
 
-    /// Origin and spacing (x0, dx) [m] of a uniform-grid profile, whose slope changes at
+    /// Origin and spacing (x0, dx) \[m\] of a uniform-grid profile, whose slope changes at
     /// every node X = x0 + k·dx; `None` for analytic and non-uniform profiles.
     pub fn grid(&self) -> Option<(f64, f64)> {
         match self.shape {
@@ -784,7 +784,7 @@ impl RoadProfile {
         }
     }
 
-    /// Rigid-disc contact filter: centre height of a disc of radius `radius` [m] rolling on
+    /// Rigid-disc contact filter: centre height of a disc of radius `radius` \[m\] rolling on
     /// this profile, minus the radius,
     /// e(X) = max over |u| ≤ R of z(X + u) + sqrt(R² − u²) − R  [m, up],
     /// sampled at X_j = x_start + j·dx for j = 0.. until X_j ≥ x_end (at least 2 points),
@@ -909,7 +909,7 @@ fn ou_grid(rho: f64, sigma: f64, seed: u64, dx: f64, n: usize) -> Vec<f64> {
     z
 }
 
-/// One harmonic of the ISO road: FFT bin k (frequency k/L), amplitude [m], phase [rad].
+/// One harmonic of the ISO road: FFT bin k (frequency k/L), amplitude \[m\], phase \[rad\].
 #[derive(Debug, Clone, Copy)]
 struct Harmonic {
     bin: usize,
@@ -917,7 +917,7 @@ struct Harmonic {
     phase: f64,
 }
 
-/// Harmonics of an ISO 8608 road of FFT period `period` [m] with bins below `nyquist_bin`.
+/// Harmonics of an ISO 8608 road of FFT period `period` \[m\] with bins below `nyquist_bin`.
 ///
 /// Bin k stands for the band [(k − ½)/L, (k + ½)/L]; its variance a²/2 is the class PSD
 /// integrated over that band clipped to [n_min, n_max]. This tends to the textbook
@@ -947,7 +947,7 @@ fn iso8608_harmonics(class: IsoClass, seed: u64, period: f64, nyquist_bin: usize
     out
 }
 
-/// Period [m] and FFT size of the ISO road: N = 2^p nodes of exactly dx, period N·dx ≥
+/// Period \[m\] and FFT size of the ISO road: N = 2^p nodes of exactly dx, period N·dx ≥
 /// max(length + margin, 100 m).
 fn iso8608_period(dx: f64, length: f64) -> Result<(f64, usize)> {
     let required = (length + ISO_PERIOD_MARGIN).max(ISO_MIN_PERIOD);

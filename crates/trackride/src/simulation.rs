@@ -20,9 +20,9 @@ use crate::vehicle::{Contact, Vehicle};
 pub struct RunConfig {
     /// Forward speed [m/s], > 0.
     pub speed: f64,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
-    /// Output sample interval [s].
+    /// Output sample interval \[s\].
     pub dt_out: f64,
     /// Integrator settings.
     pub solver: SolverSettings,
@@ -74,7 +74,7 @@ impl RunConfig {
         self.solver.validate()
     }
 
-    /// Road length a run needs ahead of the front wheel's start [m] (with margin).
+    /// Road length a run needs ahead of the front wheel's start \[m\] (with margin).
     pub fn road_length(&self) -> f64 {
         self.speed * self.duration + 2.0
     }
@@ -83,30 +83,30 @@ impl RunConfig {
 /// Per-wheel quantities of one output sample.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct WheelSample {
-    /// Road input under the wheel after the contact filter [m].
+    /// Road input under the wheel after the contact filter \[m\].
     pub road: f64,
-    /// Wheel height from static equilibrium [m], up positive.
+    /// Wheel height from static equilibrium \[m\], up positive.
     pub z_wheel: f64,
-    /// Suspension deflection from static equilibrium [m], compression positive.
+    /// Suspension deflection from static equilibrium \[m\], compression positive.
     pub susp_defl: f64,
-    /// Spring force [N], compression positive (includes the static load).
+    /// Spring force \[N\], compression positive (includes the static load).
     pub spring_force: f64,
-    /// Damper force [N], rebound positive (0 where no damper).
+    /// Damper force \[N\], rebound positive (0 where no damper).
     pub damper_force: f64,
-    /// Tyre force [N], compression positive (0 when lifted off).
+    /// Tyre force \[N\], compression positive (0 when lifted off).
     pub tire_force: f64,
 }
 
 /// One output sample (DESIGN §3 columns). Displacements from static equilibrium.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Sample {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Distance travelled v·t [m].
+    /// Distance travelled v·t \[m\].
     pub x: f64,
-    /// Hull CG vertical displacement [m], up positive.
+    /// Hull CG vertical displacement \[m\], up positive.
     pub z_hull: f64,
-    /// Hull pitch [rad], nose-up positive.
+    /// Hull pitch \[rad\], nose-up positive.
     pub pitch: f64,
     /// Hull CG vertical velocity [m/s].
     pub vz_hull: f64,
@@ -193,11 +193,11 @@ pub struct SignalStats {
 /// Per-wheel figures of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct WheelStats {
-    /// Largest compression beyond static [m] (≥ 0).
+    /// Largest compression beyond static \[m\] (≥ 0).
     pub peak_compression: f64,
-    /// Largest extension beyond static [m] (≥ 0).
+    /// Largest extension beyond static \[m\] (≥ 0).
     pub peak_rebound: f64,
-    /// Largest |deflection − static| [m].
+    /// Largest |deflection − static| \[m\].
     pub peak_travel: f64,
     /// Fraction of output samples on the bump stop (beyond full bump).
     pub bump_stop_fraction: f64,
@@ -205,7 +205,7 @@ pub struct WheelStats {
     pub rebound_stop_fraction: f64,
     /// Fraction of output samples with the tyre off the ground.
     pub lift_off_fraction: f64,
-    /// Largest tyre force [N].
+    /// Largest tyre force \[N\].
     pub peak_tire_force: f64,
 }
 
@@ -213,7 +213,7 @@ pub struct WheelStats {
 /// the NRMM absorbed-power filter, and the pitch acceleration through W_e.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RideComfort {
-    /// Seat vertical (W_k): a_w [m/s²], crest factor, MTVV, VDV, absorbed power [W], label.
+    /// Seat vertical (W_k): a_w [m/s²], crest factor, MTVV, VDV, absorbed power \[W\], label.
     #[serde(flatten)]
     pub seat: ComfortMetrics,
     /// Hull pitch acceleration (W_e): a_w [rad/s²], crest factor, MTVV, VDV.
@@ -238,9 +238,9 @@ pub struct PitchComfort {
 pub struct RunSummary {
     /// Output samples taken.
     pub samples: u64,
-    /// Hull bounce z_hull [m].
+    /// Hull bounce z_hull \[m\].
     pub z_hull: SignalStats,
-    /// Hull pitch [rad].
+    /// Hull pitch \[rad\].
     pub pitch: SignalStats,
     /// Seat vertical acceleration [m/s²] (unweighted).
     pub acc_seat: SignalStats,
@@ -333,14 +333,14 @@ impl Accumulator {
     }
 }
 
-/// Times [s] at which some wheel crosses a node of a grid road: the input's slope
+/// Times \[s\] at which some wheel crosses a node of a grid road: the input's slope
 /// jumps there, and stopping on them spares the error control from rejecting the steps
 /// that straddle them. Wheels a whole number of nodes apart cross together, so only the
 /// distinct phases are kept and the times are generated on demand: memory does not
 /// grow with the run's length.
 #[derive(Debug, Clone, PartialEq)]
 struct GridCrossings {
-    /// Time between two nodes under one wheel, dx/v [s].
+    /// Time between two nodes under one wheel, dx/v \[s\].
     period: f64,
     /// Distinct crossing phases in [0, 1) of a period.
     phases: Vec<f64>,

@@ -49,9 +49,9 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Writes f(t, y) into dydt (len = dim). Must not allocate.
     ///
-    /// `t` [s]; `dydt` in state units per second.
+    /// `t` \[s\]; `dydt` in state units per second.
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]);
-    /// Name of state i for error messages (default "y[i]").
+    /// Name of state i for error messages (default `y[i]`).
     fn state_name(&self, i: usize) -> String {
         format!("y[{i}]")
     }
@@ -68,9 +68,9 @@ pub enum Method {
         /// Absolute tolerance, in state units, > 0.
         atol: f64,
     },
-    /// Classical fixed-step Runge–Kutta 4 with step dt [s].
+    /// Classical fixed-step Runge–Kutta 4 with step dt \[s\].
     Rk4 {
-        /// Step [s], > 0.
+        /// Step \[s\], > 0.
         dt: f64,
     },
 }
@@ -80,9 +80,9 @@ pub enum Method {
 pub struct SolverSettings {
     /// Method and its tolerances or step.
     pub method: Method,
-    /// Largest step [s] (Dopri5); f64::INFINITY for none.
+    /// Largest step \[s\] (Dopri5); f64::INFINITY for none.
     pub max_step: f64,
-    /// Initial step [s], 0 = automatic (Hairer's hinit).
+    /// Initial step \[s\], 0 = automatic (Hairer's hinit).
     pub initial_step: f64,
     /// Step budget: attempted steps (accepted + rejected) per integration.
     pub max_steps: u64,
@@ -98,7 +98,7 @@ impl SolverSettings {
         }
     }
 
-    /// Classical Runge–Kutta 4 with fixed step `dt` [s]; other fields as in [`Default`].
+    /// Classical Runge–Kutta 4 with fixed step `dt` \[s\]; other fields as in [`Default`].
     pub fn rk4(dt: f64) -> Self {
         SolverSettings {
             method: Method::Rk4 { dt },
@@ -174,7 +174,7 @@ impl Default for SolverSettings {
     }
 }
 
-/// Times [s] where the right-hand side is discontinuous, asked for one at a time so
+/// Times \[s\] where the right-hand side is discontinuous, asked for one at a time so
 /// that a long run's breakpoints (a grid road's node crossings) need not be stored.
 pub trait Breakpoints {
     /// The first breakpoint strictly after `t`, if any.
@@ -473,7 +473,7 @@ impl Integrator {
         &self.y
     }
 
-    /// Time [s] of [`Integrator::state`].
+    /// Time \[s\] of [`Integrator::state`].
     pub fn time(&self) -> f64 {
         self.t
     }

@@ -1,8 +1,8 @@
 //! Wheel-station springs: the torsion-bar characteristic of DESIGN §1.1 with its
 //! bump and rebound stops, and a linear spring for closed-form checks.
 //!
-//! Deflection `delta` is compression positive [m], zero in the free (unloaded) state;
-//! force is the vertical force at the wheel, compression positive [N].
+//! Deflection `delta` is compression positive \[m\], zero in the free (unloaded) state;
+//! force is the vertical force at the wheel, compression positive \[N\].
 
 use std::f64::consts::PI;
 
@@ -19,15 +19,15 @@ const TABLE_INTERVALS: usize = 256;
 pub struct TorsionBar {
     /// Torsional rate k_theta = π·d⁴·G/(32·L) [N·m/rad].
     pub torsional_rate: f64,
-    /// Arm length a [m].
+    /// Arm length a \[m\].
     pub arm_length: f64,
-    /// Assembly angle beta0 [rad].
+    /// Assembly angle beta0 \[rad\].
     pub assembly_angle: f64,
-    /// Twist at full bump beta_max [rad].
+    /// Twist at full bump beta_max \[rad\].
     pub max_twist: f64,
-    /// Wheel travel at full bump f(beta_max) [m].
+    /// Wheel travel at full bump f(beta_max) \[m\].
     pub full_travel: f64,
-    /// Force at full bump P(beta_max) [N].
+    /// Force at full bump P(beta_max) \[N\].
     pub full_travel_force: f64,
     /// Wheel rate dP/df at the free position [N/m].
     pub free_rate: f64,
@@ -126,20 +126,20 @@ impl TorsionBar {
         })
     }
 
-    /// Twist beta [rad] for a wheel travel within [0, full_travel].
+    /// Twist beta \[rad\] for a wheel travel within [0, full_travel].
     #[inline]
     pub fn twist(&self, delta: f64) -> f64 {
         let s = (self.sin_assembly - delta / self.arm_length).clamp(-1.0, 1.0);
         self.assembly_angle - s.asin()
     }
 
-    /// Wheel travel f(beta) [m] for a twist beta [rad], compression positive.
+    /// Wheel travel f(beta) \[m\] for a twist beta \[rad\], compression positive.
     #[inline]
     pub fn travel(&self, beta: f64) -> f64 {
         self.arm_length * (self.sin_assembly - (self.assembly_angle - beta).sin())
     }
 
-    /// Vertical wheel force S(delta) [N], compression positive, continuous in delta.
+    /// Vertical wheel force S(delta) \[N\], compression positive, continuous in delta.
     /// In the bar's range it is the cubic Hermite interpolant of the exact P(beta(delta))
     /// (values and slopes exact at the nodes, relative error below 1e-9).
     #[inline]
@@ -165,7 +165,7 @@ impl TorsionBar {
         }
     }
 
-    /// The seed's formula P(beta(delta)) evaluated directly [N], for 0 ≤ delta ≤ f_max.
+    /// The seed's formula P(beta(delta)) evaluated directly \[N\], for 0 ≤ delta ≤ f_max.
     pub fn exact_force(&self, delta: f64) -> f64 {
         // With s = sin(beta0 − beta): cos(beta0 − beta) = sqrt(1 − s²).
         let s = self.sin_assembly - delta / self.arm_length;
@@ -188,7 +188,7 @@ impl TorsionBar {
         }
     }
 
-    /// Strain energy stored at deflection delta [J]: ½·k_theta·beta² in the bar's range
+    /// Strain energy stored at deflection delta \[J\]: ½·k_theta·beta² in the bar's range
     /// (P·df = k_theta·beta·dbeta), plus the stops' quadratic terms outside it.
     pub fn potential_energy(&self, delta: f64) -> f64 {
         if delta < 0.0 {
@@ -238,7 +238,7 @@ impl Spring {
         }
     }
 
-    /// Force [N], compression positive.
+    /// Force \[N\], compression positive.
     #[inline]
     pub fn force(&self, delta: f64) -> f64 {
         match self {
@@ -256,7 +256,7 @@ impl Spring {
         }
     }
 
-    /// Stored energy [J], zero in the free state.
+    /// Stored energy \[J\], zero in the free state.
     pub fn potential_energy(&self, delta: f64) -> f64 {
         match self {
             Spring::TorsionBar(b) => b.potential_energy(delta),
@@ -264,7 +264,7 @@ impl Spring {
         }
     }
 
-    /// Deflection beyond which the bump stop acts [m] (infinite for a linear spring).
+    /// Deflection beyond which the bump stop acts \[m\] (infinite for a linear spring).
     pub fn bump_stop_deflection(&self) -> f64 {
         match self {
             Spring::TorsionBar(b) => b.full_travel,
@@ -272,7 +272,7 @@ impl Spring {
         }
     }
 
-    /// Deflection below which the rebound stop acts [m] (−∞ for a linear spring).
+    /// Deflection below which the rebound stop acts \[m\] (−∞ for a linear spring).
     pub fn rebound_stop_deflection(&self) -> f64 {
         match self {
             Spring::TorsionBar(_) => 0.0,

@@ -18,7 +18,7 @@
 //! assert_eq!(all.len(), 4);
 //! assert_eq!(all[0].id, "v=10km/h|road=flat|shock_absorber.ratio=0.8");
 //!
-//! // Absorbed power growing as 0.01·v² [W] reaches 6 W at v = sqrt(600) m/s.
+//! // Absorbed power growing as 0.01·v² \[W\] reaches 6 W at v = sqrt(600) m/s.
 //! let limit = speed_at_limit(|v| Ok(0.01 * v * v), 6.0, 0.5, 30.0, 1e-3).unwrap();
 //! assert_eq!(limit.kind, LimitKind::Power);
 //! assert!((limit.speed - 600f64.sqrt()).abs() <= 1e-3);

@@ -34,11 +34,11 @@ pub struct Vehicle {
 /// Sprung mass of one side.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Hull {
-    /// Sprung mass carried by this side [kg].
+    /// Sprung mass carried by this side \[kg\].
     pub mass: f64,
     /// Pitch moment of inertia about the lateral axis through the CG [kg·m²].
     pub pitch_inertia: f64,
-    /// Seat position forward of the CG [m], for seat acceleration and comfort.
+    /// Seat position forward of the CG \[m\], for seat acceleration and comfort.
     pub seat_x: f64,
 }
 
@@ -56,13 +56,13 @@ pub enum Contact {
 /// Road-wheel stations and tyres.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RoadWheels {
-    /// Wheel positions forward of the hull CG [m], front first, strictly decreasing.
+    /// Wheel positions forward of the hull CG \[m\], front first, strictly decreasing.
     pub x: Vec<f64>,
-    /// Unsprung mass per wheel station (wheel, arm share, hub) [kg].
+    /// Unsprung mass per wheel station (wheel, arm share, hub) \[kg\].
     pub mass: f64,
     /// Radial stiffness of the rubber tyre [N/m]; the tyre carries no tension.
     pub tire_stiffness: f64,
-    /// Wheel radius [m], used by envelope contact.
+    /// Wheel radius \[m\], used by envelope contact.
     pub radius: f64,
     /// Contact model, `point` (default) or `envelope`.
     #[serde(default)]
@@ -83,17 +83,17 @@ pub enum SpringCharacteristic {
 /// Torsion bar and trailing arm of one station (all stations identical).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TorsionBarSpec {
-    /// Bar diameter d [m].
+    /// Bar diameter d \[m\].
     pub diameter: f64,
-    /// Active bar length L [m].
+    /// Active bar length L \[m\].
     pub length: f64,
-    /// Shear modulus G [Pa].
+    /// Shear modulus G \[Pa\].
     pub shear_modulus: f64,
-    /// Arm length a [m].
+    /// Arm length a \[m\].
     pub arm_length: f64,
-    /// Assembly angle beta0 of the arm below horizontal in the free state [deg].
+    /// Assembly angle beta0 of the arm below horizontal in the free state \[deg\].
     pub assembly_angle: f64,
-    /// Twist at full bump beta_max [deg].
+    /// Twist at full bump beta_max \[deg\].
     pub max_twist: f64,
     /// Extra stiffness of the bump stop (buffer) beyond full bump [N/m].
     pub bump_stop_stiffness: f64,
@@ -115,7 +115,7 @@ pub enum DamperModel {
     Linear,
     /// F = `rebound`·v for v > 0, `compression`·v for v < 0 [N·s/m].
     Bilinear,
-    /// Measured `velocity` [m/s] → `force` [N] table, linear interpolation.
+    /// Measured `velocity` [m/s] → `force` \[N\] table, linear interpolation.
     Table,
     /// Valve table (`velocity`, `force`) in series with the oil and mount compliance
     /// (`stiffness_rebound`, `stiffness_compression` [N/m]): force depends on frequency.
@@ -144,7 +144,7 @@ pub struct ShockAbsorberSpec {
     /// Table piston velocities [m/s], rebound positive, strictly increasing.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<Vec<f64>>,
-    /// Table forces [N], rebound positive, same length as `velocity`.
+    /// Table forces \[N\], rebound positive, same length as `velocity`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<Vec<f64>>,
     /// Series stiffness while the force is rebound (tension) [N/m] (`model = "series"`).
