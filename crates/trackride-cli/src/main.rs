@@ -28,7 +28,7 @@ use common::InputError;
 /// Ride dynamics of tracked vehicles: hull bounce and pitch of a half-vehicle model
 /// with torsion-bar suspension and hydraulic shock absorbers (built-in: BMP-1).
 #[derive(Parser, Debug)]
-#[command(name = "trackride", version, about, propagate_version = true)]
+#[command(name = "trackride", version, propagate_version = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
