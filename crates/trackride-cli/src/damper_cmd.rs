@@ -122,7 +122,7 @@ fn bench(a: &BenchArgs) -> Result<()> {
             records.push(rec);
         }
     }
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir("damper-bench"))?;
     std::fs::create_dir_all(staging.path("records"))?;
     for rec in &records {
         let path = staging.path("records").join(record_name(rec));

@@ -160,7 +160,7 @@ pub fn fit(a: &FitArgs) -> Result<()> {
     let section = to_shock_absorber_toml(&fitted, &a.model).map_err(anyhow::Error::new)?;
     let fitted_vehicle = vehicle_with_section(&vehicle, &section)?;
 
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir("damper-fit"))?;
     std::fs::write(staging.path("damper.toml"), &section).context("cannot write damper.toml")?;
     for m in ["table", "bilinear", "series", "linear"] {
         let text = to_shock_absorber_toml(&fitted, m).map_err(anyhow::Error::new)?;

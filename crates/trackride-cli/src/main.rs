@@ -90,11 +90,23 @@ pub enum SolverName {
 #[derive(Args, Debug, Clone)]
 pub struct OutArgs {
     /// Output directory (created; results appear only when the command succeeded).
-    #[arg(long, default_value = "trackride-out")]
-    pub out: PathBuf,
+    /// Default: `trackride-out` for simulate, `trackride-out/<command>` for the others,
+    /// so that one command's summary.json never replaces another's.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Print the summary as JSON to stdout instead of the human summary.
     #[arg(long)]
     pub json: bool,
+}
+
+impl OutArgs {
+    /// The directory given, or `trackride-out/<sub>` (`trackride-out` for an empty `sub`).
+    pub fn dir(&self, sub: &str) -> PathBuf {
+        let base = PathBuf::from("trackride-out");
+        self.out
+            .clone()
+            .unwrap_or_else(|| if sub.is_empty() { base } else { base.join(sub) })
+    }
 }
 
 /// Parses the command line; usage errors become one line and exit status 2.

@@ -113,7 +113,7 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     let r = lin
         .frequency_response(a.speed, &freqs)
         .map_err(anyhow::Error::new)?;
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir("frf"))?;
     {
         let mut w = std::io::BufWriter::new(std::fs::File::create(staging.path("frf.csv"))?);
         writeln!(w, "frequency_hz,bounce_m_per_m,bounce_phase_deg,pitch_rad_per_m,pitch_phase_deg,seat_acc_per_m,seat_acc_phase_deg")?;

@@ -220,7 +220,7 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
     bar.finish_and_clear();
     let results = results.into_iter().collect::<Result<Vec<_>>>()?;
 
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir("ride-limit"))?;
     write_csv(&staging.path("ride_limit.csv"), &jobs, &results)?;
     let summary = summary_json(a, &vehicle, &jobs, &results);
     write_json(&staging.path("ride_limit.json"), &summary)?;

@@ -117,7 +117,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         false => anyhow::Error::new(e),
     })?;
 
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir(""))?;
     let columns = Sample::column_names(vehicle.wheel_count());
     let csv_path = staging.path("timeseries.csv");
     let file = File::create(&csv_path).with_context(|| format!("cannot create {}", csv_path.display()))?;

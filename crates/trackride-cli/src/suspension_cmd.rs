@@ -31,7 +31,7 @@ pub fn run(a: &SuspensionArgs) -> Result<()> {
             a.vehicle.vehicle
         )));
     };
-    let staging = Staging::new(&a.out.out)?;
+    let staging = Staging::new(&a.out.dir("suspension"))?;
     // Sample the bar's own range densely and a short way into both stops.
     let n = 400;
     let lo = -0.05 * bar.full_travel;

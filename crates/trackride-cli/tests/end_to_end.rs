@@ -221,9 +221,9 @@ fn suspension_prints_seed_figures() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert!((v["torsional_rate_n_m_per_rad"].as_f64().unwrap() - 8027.7).abs() < 0.1);
     assert!((v["mean_stiffness_n_per_m"].as_f64().unwrap() / 100.0 - 711.0).abs() < 1.0);
-    let csv = std::fs::read_to_string(dir.join("trackride-out/suspension.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.join("trackride-out/suspension/suspension.csv")).unwrap();
     assert!(csv.starts_with("deflection,force,stiffness\n"));
-    assert!(dir.join("trackride-out/suspension.svg").exists());
+    assert!(dir.join("trackride-out/suspension/suspension.svg").exists());
 }
 
 #[test]
@@ -251,7 +251,7 @@ fn damper_bench_writes_records_peaks_and_plots() {
     assert!((t["peak_velocity_rebound"].as_f64().unwrap() - v_peak).abs() < 1e-9);
     let expected = 4200.0 + (v_peak - 0.5) / 0.5 * 1600.0;
     assert!((t["peak_force_rebound"].as_f64().unwrap() - expected).abs() < 1e-6 * expected);
-    let out = dir.join("trackride-out");
+    let out = dir.join("trackride-out/damper-bench");
     let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
     assert!(peaks.starts_with(
         "frequency,amplitude,peak_velocity_rebound,peak_force_rebound,peak_velocity_compression,peak_force_compression"
@@ -377,7 +377,7 @@ fn damper_fit_recovers_the_sample_damper_and_the_vehicle_runs_with_it() {
         .as_str()
         .unwrap()
         .contains("displacement_mm"));
-    let out = dir.join("trackride-out");
+    let out = dir.join("trackride-out/damper-fit");
     let section = std::fs::read_to_string(out.join("damper.toml")).unwrap();
     assert!(section.starts_with("[shock_absorber]") && section.contains("model = \"series\""));
     for f in [
@@ -393,7 +393,7 @@ fn damper_fit_recovers_the_sample_damper_and_the_vehicle_runs_with_it() {
         &[
             "simulate",
             "--vehicle",
-            "trackride-out/vehicle_fitted.toml",
+            "trackride-out/damper-fit/vehicle_fitted.toml",
             "--road",
             "sine:amplitude=0.03",
             "--duration",
