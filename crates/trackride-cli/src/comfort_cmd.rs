@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use serde_json::json;
 use trackride::comfort::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
 
-use crate::common::{input_error, read_numeric_csv};
+use crate::common::{input_error, named_columns, read_numeric_csv};
 
 /// Frequency weighting on the command line.
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,21 +41,12 @@ pub struct ComfortArgs {
 pub fn run(a: &ComfortArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let mut cols = read_numeric_csv(&a.input, |headers| {
-        ["t", a.column.as_str()]
-            .iter()
-            .map(|c| {
-                headers
-                    .iter()
-                    .position(|h| h == *c)
-                    .map(|i| (i, c.to_string()))
-                    .ok_or_else(|| {
-                        input_error(format!(
-                            "{name}: no column `{c}` (columns: {})",
-                            headers.iter().take(12).collect::<Vec<_>>().join(", ")
-                        ))
-                    })
-            })
-            .collect()
+        named_columns(headers, &["t", a.column.as_str()], |c| {
+            format!(
+                "{name}: no column `{c}` (columns: {})",
+                headers.iter().take(12).collect::<Vec<_>>().join(", ")
+            )
+        })
     })?;
     let acc = cols.pop().unwrap_or_default();
     let t = cols.pop().unwrap_or_default();

@@ -70,24 +70,32 @@ pub fn road_profile(spec: &RoadSpec, length: f64) -> Result<RoadProfile> {
 fn read_xz(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
     let name = path.display().to_string();
     let mut cols = read_numeric_csv(path, |headers| {
-        ["x", "z"]
-            .iter()
-            .map(|c| {
-                headers
-                    .iter()
-                    .position(|h| h == *c)
-                    .map(|i| (i, c.to_string()))
-                    .ok_or_else(|| {
-                        input_error(format!(
-                            "{name}: missing column `{c}` (header must contain x,z in metres)"
-                        ))
-                    })
-            })
-            .collect()
+        named_columns(headers, &["x", "z"], |c| {
+            format!("{name}: missing column `{c}` (header must contain x,z in metres)")
+        })
     })?;
     let z = cols.pop().unwrap_or_default();
     let x = cols.pop().unwrap_or_default();
     Ok((x, z))
+}
+
+/// Index and name of each column called exactly as in `names`; `missing(name)` words
+/// the refusal of an absent one.
+pub fn named_columns(
+    headers: &csv::StringRecord,
+    names: &[&str],
+    missing: impl Fn(&str) -> String,
+) -> Result<Vec<(usize, String)>> {
+    names
+        .iter()
+        .map(|c| {
+            headers
+                .iter()
+                .position(|h| h == *c)
+                .map(|i| (i, c.to_string()))
+                .ok_or_else(|| input_error(missing(c)))
+        })
+        .collect()
 }
 
 /// Reads the columns of a numeric CSV that `pick` chooses from the header (index and
