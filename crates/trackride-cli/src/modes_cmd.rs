@@ -83,6 +83,11 @@ pub fn modes(a: &ModesArgs) -> Result<()> {
             m.energy_share[2] * 100.0
         );
     }
+    println!("mode shapes (largest component 1): z_hull [m], pitch [rad], z_wheel 1..n [m]");
+    for (i, m) in analysis.modes.iter().enumerate() {
+        let shape: Vec<String> = m.shape.iter().map(|v| format!("{v:6.3}")).collect();
+        println!("{:3}  {}", i + 1, shape.join(" "));
+    }
     if !analysis.relaxation_time_constants_s.is_empty() {
         let t: Vec<String> = analysis
             .relaxation_time_constants_s
