@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigRecord, RigTest};
+use trackride::bench::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
 use trackride::ShockAbsorber;
 
 use crate::common::{input_error, load_vehicle, write_json};
@@ -288,23 +288,8 @@ fn write_bench_plots(staging: &Staging, records: &[RigRecord], freqs: &[f64], na
         )?;
     }
     // Figures 10–12: peak force against peak velocity, one line per frequency.
-    let pts: Vec<(String, Vec<f64>, Vec<f64>)> = freqs
-        .iter()
-        .map(|&f| {
-            let mut p: Vec<(f64, f64)> = Vec::new();
-            for r in at(f) {
-                let k = r.peaks();
-                p.push((k.peak_velocity_compression, k.peak_force_compression * 1e-3));
-                p.push((k.peak_velocity_rebound, k.peak_force_rebound * 1e-3));
-            }
-            p.sort_by(|a, b| a.0.total_cmp(&b.0));
-            (
-                format!("{f} Hz"),
-                p.iter().map(|x| x.0).collect(),
-                p.iter().map(|x| x.1).collect(),
-            )
-        })
-        .collect();
+    let peaks: Vec<RigPeaks> = records.iter().map(|r| r.peaks()).collect();
+    let pts = peak_lines(freqs, &peaks, "");
     let series: Vec<Series> = pts
         .iter()
         .map(|(l, v, f)| Series::points(l.as_str(), v, f))
@@ -317,4 +302,27 @@ fn write_bench_plots(staging: &Staging, records: &[RigRecord], freqs: &[f64], na
         &series,
     )?;
     Ok(())
+}
+
+/// Peak force [kN] against peak velocity [m/s] per test frequency (the seed's figures
+/// 10–12): one line per frequency through its compression and rebound peaks in order
+/// of velocity, labelled `<f> Hz<suffix>`. Frequencies match to 0.01 Hz.
+pub fn peak_lines(freqs: &[f64], peaks: &[RigPeaks], suffix: &str) -> Vec<(String, Vec<f64>, Vec<f64>)> {
+    let same = |a: f64, b: f64| (a - b).abs() < 0.005;
+    freqs
+        .iter()
+        .map(|&f| {
+            let mut p: Vec<(f64, f64)> = Vec::new();
+            for k in peaks.iter().filter(|k| same(k.frequency, f)) {
+                p.push((k.peak_velocity_compression, k.peak_force_compression * 1e-3));
+                p.push((k.peak_velocity_rebound, k.peak_force_rebound * 1e-3));
+            }
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (
+                format!("{f} Hz{suffix}"),
+                p.iter().map(|q| q.0).collect(),
+                p.iter().map(|q| q.1).collect(),
+            )
+        })
+        .collect()
 }

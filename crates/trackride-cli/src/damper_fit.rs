@@ -11,7 +11,7 @@ use trackride::identify::{
 use trackride::{ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, read_numeric_csv, write_json};
-use crate::damper_cmd::FitArgs;
+use crate::damper_cmd::{peak_lines, FitArgs};
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
 use crate::VehicleArgs;
@@ -329,28 +329,8 @@ fn write_fit_plots(
         )?;
     }
     // Peak force against peak velocity per frequency, with the fitted table.
-    let pts: Vec<(String, Vec<f64>, Vec<f64>)> = freqs
-        .iter()
-        .map(|&f| {
-            let mut p: Vec<(f64, f64)> = Vec::new();
-            for an in analyses
-                .iter()
-                .filter(|a| ((a.frequency * 100.0).round() / 100.0) == f)
-            {
-                p.push((
-                    an.peaks.peak_velocity_compression,
-                    an.peaks.peak_force_compression * 1e-3,
-                ));
-                p.push((an.peaks.peak_velocity_rebound, an.peaks.peak_force_rebound * 1e-3));
-            }
-            p.sort_by(|a, b| a.0.total_cmp(&b.0));
-            (
-                format!("{f} Hz measured"),
-                p.iter().map(|q| q.0).collect(),
-                p.iter().map(|q| q.1).collect(),
-            )
-        })
-        .collect();
+    let peaks: Vec<_> = analyses.iter().map(|a| a.peaks).collect();
+    let pts = peak_lines(&freqs, &peaks, " measured");
     let vmax = analyses
         .iter()
         .map(|a| {
