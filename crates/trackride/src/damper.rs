@@ -4,8 +4,9 @@
 //! A [`Damper`] is a static characteristic D(v), passive (F·v ≥ 0, D(0) = 0). It cannot
 //! show what rig tests at several frequencies do (force depending on frequency as well
 //! as velocity), so a [`SeriesDamper`] puts a valve characteristic in series with a
-//! stiffness for oil compressibility and mount compliance; its force is a state that
-//! follows `dF/dt = k(F)·(v − D⁻¹(F))`. [`ShockAbsorber`] is either.
+//! stiffness for oil compressibility and mount compliance; its series deflection s is a
+//! state, F = k·s, so that `dF/dt = k(F)·(v − D⁻¹(F))` on either side. [`ShockAbsorber`]
+//! is either.
 
 use crate::error::{Error, Result};
 use crate::vehicle::{non_negative, positive, DamperModel, ShockAbsorberSpec};
