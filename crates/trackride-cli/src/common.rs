@@ -25,22 +25,25 @@ pub fn input_error(message: impl Into<String>) -> anyhow::Error {
     InputError(message.into()).into()
 }
 
-/// The vehicle named by `--vehicle` with `--set` overrides applied and validated.
-pub fn load_vehicle(args: &VehicleArgs) -> Result<Vehicle> {
-    let (source, text) = if args.vehicle == "bmp1" {
-        (
+/// The name to report and the TOML text of `--vehicle`: `bmp1` (built in) or a file.
+pub fn vehicle_source(arg: &str) -> Result<(String, String)> {
+    if arg == "bmp1" {
+        return Ok((
             "bmp1 (built in)".to_owned(),
             trackride::vehicle::BMP1_TOML.to_owned(),
-        )
-    } else {
-        let text = std::fs::read_to_string(&args.vehicle).map_err(|e| {
-            input_error(format!(
-                "{}: cannot read vehicle file: {e} (use bmp1 or a TOML file)",
-                args.vehicle
-            ))
-        })?;
-        (args.vehicle.clone(), text)
-    };
+        ));
+    }
+    let text = std::fs::read_to_string(arg).map_err(|e| {
+        input_error(format!(
+            "{arg}: cannot read vehicle file: {e} (use bmp1 or a TOML file)"
+        ))
+    })?;
+    Ok((arg.to_owned(), text))
+}
+
+/// The vehicle named by `--vehicle` with `--set` overrides applied and validated.
+pub fn load_vehicle(args: &VehicleArgs) -> Result<Vehicle> {
+    let (source, text) = vehicle_source(&args.vehicle)?;
     Vehicle::from_toml(&text, &args.set).map_err(|e| {
         let via = if args.set.is_empty() { "" } else { " (after --set)" };
         input_error(format!("{source}{via}: {e}"))

@@ -18,10 +18,10 @@ use serde_json::{json, Value};
 use trackride::sweep::{cases, parse_set_list, speed_key_kmh, SweepCase};
 use trackride::{RoadProfile, RoadSpec, RunConfig, RunSummary, Simulation, SolverSettings, Vehicle};
 
-use crate::common::{input_error, parse_road, road_profile, write_json};
+use crate::common::{input_error, parse_road, road_profile, vehicle_source, write_json};
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
-use crate::units::{parse_duration, parse_positive, parse_speed};
+use crate::units::{parse_duration, parse_positive, parse_speed_list, QuantityList};
 
 /// Results file in the output directory, one row per case.
 const RESULTS: &str = "results.csv";
@@ -65,7 +65,7 @@ pub struct SweepArgs {
     /// Speeds, a unit on the last item applies to all: `10,20,30km/h` or `3,5.5m/s`
     /// (bare numbers are refused: km/h and m/s differ by 3.6×).
     #[arg(long, default_value = "10,20,30km/h", value_parser = parse_speed_list)]
-    speeds: SpeedList,
+    speeds: QuantityList,
     /// Road spec KIND[:key=value,...], repeatable: flat, sine, random, iso8608, step, ramp,
     /// bump, file:PATH.csv. Each road is generated once and shared by all speeds.
     #[arg(long = "road", default_value = "random")]
@@ -92,40 +92,6 @@ pub struct SweepArgs {
     /// Print the summary as JSON to stdout instead of the human summary.
     #[arg(long)]
     json: bool,
-}
-
-/// Speeds [m/s] from a comma list.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpeedList(pub Vec<f64>);
-
-/// Speeds in m/s from `10,20,30km/h` (a unit on the last item applies to the bare ones).
-pub fn parse_speed_list(text: &str) -> Result<SpeedList, String> {
-    let items: Vec<&str> = text.split(',').map(str::trim).collect();
-    let last = items.last().copied().unwrap_or("");
-    let unit =
-        last.trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
-    if unit.trim().is_empty() {
-        let bare = items.join(",");
-        return Err(format!(
-            "bare speeds are ambiguous: write {bare}km/h or {bare}m/s (a unit on the last item applies to all)"
-        ));
-    }
-    items
-        .iter()
-        .map(|item| {
-            let bare = item
-                .chars()
-                .last()
-                .is_some_and(|c| c.is_ascii_digit() || c == '.');
-            let with_unit = if bare {
-                format!("{item}{unit}")
-            } else {
-                item.to_string()
-            };
-            parse_speed(&with_unit).map_err(|e| format!("`{item}`: {e}"))
-        })
-        .collect::<Result<_, _>>()
-        .map(SpeedList)
 }
 
 /// A swept vehicle key and its values as written.
@@ -208,18 +174,6 @@ impl Plan {
     }
 }
 
-fn vehicle_text(arg: &str) -> Result<(String, String)> {
-    if arg == "bmp1" {
-        return Ok(("bmp1 (built in)".into(), trackride::vehicle::BMP1_TOML.to_owned()));
-    }
-    let text = fs::read_to_string(arg).map_err(|e| {
-        input_error(format!(
-            "{arg}: cannot read vehicle file: {e} (use bmp1 or a TOML file)"
-        ))
-    })?;
-    Ok((arg.to_owned(), text))
-}
-
 /// Checks every input (every variant's vehicle, every road, every speed) before any work.
 fn plan(a: &SweepArgs) -> Result<Plan> {
     let mut fixed = Vec::new();
@@ -262,7 +216,7 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
             a.speeds.0.len()
         )));
     }
-    let (source, text) = vehicle_text(&a.vehicle)?;
+    let (source, text) = vehicle_source(&a.vehicle)?;
     // Every variant: the fixed overrides, then one value of each axis.
     let mut combos: Vec<Vec<String>> = vec![Vec::new()];
     for axis in &axes {

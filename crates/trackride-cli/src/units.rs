@@ -168,6 +168,25 @@ pub fn parse_length_list(text: &str) -> Result<QuantityList, String> {
         .map(QuantityList)
 }
 
+/// Speeds in m/s from `10,20,30km/h` (a unit on the last item applies to all); bare
+/// speeds are refused as for a single speed.
+pub fn parse_speed_list(text: &str) -> Result<QuantityList, String> {
+    let items = list_with_unit(text, "");
+    if items
+        .iter()
+        .all(|i| i.chars().last().is_some_and(|c| c.is_ascii_digit() || c == '.'))
+    {
+        return Err(format!(
+            "bare speeds are ambiguous: write {text}km/h or {text}m/s (a unit on the last item applies to all)"
+        ));
+    }
+    items
+        .iter()
+        .map(|i| parse_speed(i).map_err(|e| format!("`{i}`: {e}")))
+        .collect::<Result<_, _>>()
+        .map(QuantityList)
+}
+
 /// Frequencies in Hz from `1,2,3` or `1,2,3Hz`.
 pub fn parse_frequency_list(text: &str) -> Result<QuantityList, String> {
     list_with_unit(text, "hz")
