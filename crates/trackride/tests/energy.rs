@@ -33,15 +33,11 @@ fn energy_history(overrides: &[&str], lift: f64) -> Vec<f64> {
     energy
 }
 
-#[test]
-fn energy_never_rises_with_dampers() {
-    let e = energy_history(&[], 0.08);
+/// Asserts that the energy never rises by more than 1e-6 of what the dampers took out,
+/// and that they took out nearly all of it by the end; returns that amount [J].
+fn assert_dissipates(e: &[f64]) -> f64 {
     let lowest = e.iter().cloned().fold(f64::INFINITY, f64::min);
     let scale = e[0] - lowest;
-    assert!(
-        scale > 100.0,
-        "the disturbance should put hundreds of joules in play: {scale}"
-    );
     let largest_rise = e
         .windows(2)
         .map(|w| w[1] - w[0])
@@ -50,8 +46,20 @@ fn energy_never_rises_with_dampers() {
         largest_rise < 1e-6 * scale,
         "energy rose by {largest_rise} J (scale {scale} J)"
     );
-    // The dampers really dissipate: nearly all of it is gone after 8 s.
-    assert!(e[e.len() - 1] - lowest < 0.05 * scale);
+    assert!(
+        e[e.len() - 1] - lowest < 0.05 * scale,
+        "the dampers left energy in play"
+    );
+    scale
+}
+
+#[test]
+fn energy_never_rises_with_dampers() {
+    let scale = assert_dissipates(&energy_history(&[], 0.08));
+    assert!(
+        scale > 100.0,
+        "the disturbance should put hundreds of joules in play: {scale}"
+    );
 }
 
 #[test]
@@ -73,15 +81,5 @@ fn energy_never_rises_with_series_dampers() {
         ],
         0.08,
     );
-    let lowest = e.iter().cloned().fold(f64::INFINITY, f64::min);
-    let scale = e[0] - lowest;
-    let largest_rise = e
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(
-        largest_rise < 1e-6 * scale,
-        "energy rose by {largest_rise} J (scale {scale} J)"
-    );
-    assert!(e[e.len() - 1] - lowest < 0.05 * scale);
+    assert_dissipates(&e);
 }
