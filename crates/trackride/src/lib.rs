@@ -40,7 +40,7 @@ pub mod vehicle;
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
 pub use model::{HalfVehicleModel, StateLayout, StaticEquilibrium, GRAVITY};
-pub use road::{IsoClass, RoadProfile, RoadSpec};
+pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
 pub use simulation::{RideComfort, RunConfig, RunSummary, Sample, Simulation, WheelSample};
 pub use solver::{Method, SolverSettings, SolverStats};
 pub use suspension::{Spring, TorsionBar};

@@ -8,7 +8,7 @@
 
 use crate::damper::ShockAbsorber;
 use crate::error::{Error, Result};
-use crate::road::RoadProfile;
+use crate::road::{RoadProfile, WheelTrack};
 use crate::solver::OdeSystem;
 use crate::suspension::Spring;
 use crate::vehicle::Vehicle;
@@ -119,8 +119,6 @@ pub struct HalfVehicleModel {
     inv_wheel_mass: f64,
     seat_x: f64,
     x: Vec<f64>,
-    /// Wheel offsets on the ground behind the front wheel, x[i] − x[0] (≤ 0) \[m\].
-    ground_offset: Vec<f64>,
     wheel_mass: f64,
     tire_stiffness: f64,
     spring: Spring,
@@ -128,8 +126,9 @@ pub struct HalfVehicleModel {
     /// Per station: no damper, a static one, or a series one with its internal state index.
     station_damper: Vec<StationDamper>,
     ratio: f64,
-    /// Road input seen by the wheels (already contact-filtered).
-    input: RoadProfile,
+    /// Road input seen by the wheels (already contact-filtered), at the wheels' ground
+    /// offsets behind the front wheel, x[i] − x[0] (≤ 0).
+    track: WheelTrack,
     speed: f64,
 }
 
@@ -140,6 +139,7 @@ impl HalfVehicleModel {
         vehicle.validate()?;
         let x = vehicle.road_wheels.x.clone();
         let n = x.len();
+        let ground_offset = x.iter().map(|xi| xi - x[0]).collect();
         let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
         let mut station_damper = vec![StationDamper::None; n];
         let mut internal = 0;
@@ -167,7 +167,6 @@ impl HalfVehicleModel {
             inv_pitch_inertia: 1.0 / vehicle.hull.pitch_inertia,
             inv_wheel_mass: 1.0 / vehicle.road_wheels.mass,
             seat_x: vehicle.hull.seat_x,
-            ground_offset: x.iter().map(|xi| xi - x[0]).collect(),
             x,
             wheel_mass: vehicle.road_wheels.mass,
             tire_stiffness: vehicle.road_wheels.tire_stiffness,
@@ -175,7 +174,7 @@ impl HalfVehicleModel {
             absorber,
             station_damper,
             ratio: vehicle.shock_absorber.ratio,
-            input,
+            track: WheelTrack::new(input, ground_offset),
             speed,
         })
     }
@@ -207,11 +206,11 @@ impl HalfVehicleModel {
     /// Ground coordinate of wheel i at time t \[m\]; the front wheel is at 0 at t = 0.
     #[inline]
     pub fn ground_position(&self, i: usize, t: f64) -> f64 {
-        self.speed * t + self.ground_offset[i]
+        self.speed * t + self.track.offsets()[i]
     }
     /// Road input (after contact filter) at ground coordinate X \[m\].
     pub fn input(&self) -> &RoadProfile {
-        &self.input
+        self.track.profile()
     }
 
     /// Evaluates the equations of motion with the road input under wheel i given by
@@ -228,17 +227,20 @@ impl HalfVehicleModel {
         let n = self.layout.wheels;
         let p = n + 2;
         let (zb, phi, vb, vphi) = (y[0], y[1], y[p], y[p + 1]);
+        // Slices of exactly n let the compiler drop the per-wheel bounds checks.
+        let (x, dampers) = (&self.x[..n], &self.station_damper[..n]);
+        let (z_wheel, v_wheel) = (&y[2..2 + n], &y[p + 2..p + 2 + n]);
         let mut sum_u = 0.0;
         let mut sum_xu = 0.0;
         for i in 0..n {
-            let xi = self.x[i];
-            let zw = y[2 + i];
-            let vw = y[p + 2 + i];
+            let xi = x[i];
+            let zw = z_wheel[i];
+            let vw = v_wheel[i];
             let delta = zw - zb - xi * phi;
             let spring_force = self.spring.force(delta);
             let mut u = spring_force;
             let mut damper_force = 0.0;
-            match self.station_damper[i] {
+            match dampers[i] {
                 StationDamper::None => {}
                 StationDamper::Static => {
                     let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
@@ -280,7 +282,8 @@ impl HalfVehicleModel {
 
     /// Right-hand side plus the per-station forces (for output).
     pub fn rhs_with_stations(&self, t: f64, y: &[f64], dydt: &mut [f64], stations: &mut [StationState]) {
-        self.evaluate(y, dydt, |i| self.road_under(i, t), |i, s| stations[i] = *s);
+        let track = self.track.at(self.speed * t);
+        self.evaluate(y, dydt, |i| track.height(i), |i, s| stations[i] = *s);
     }
 
     /// Right-hand side with the road inputs under the wheels given directly \[m\]
@@ -292,7 +295,7 @@ impl HalfVehicleModel {
     /// Road input under wheel i at time t \[m\] (after the contact filter).
     #[inline]
     pub fn road_under(&self, i: usize, t: f64) -> f64 {
-        self.input.height(self.speed * t + self.ground_offset[i])
+        self.track.at(self.speed * t).height(i)
     }
 
     /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²] from a state derivative.
@@ -313,7 +316,7 @@ impl HalfVehicleModel {
             let zw = y[2 + i];
             let vw = y[p + 2 + i];
             let delta = zw - y[0] - self.x[i] * y[1];
-            let pen = (self.input.height(self.ground_position(i, t)) - zw).max(0.0);
+            let pen = (self.input().height(self.ground_position(i, t)) - zw).max(0.0);
             e += 0.5 * self.wheel_mass * vw * vw
                 + self.wheel_mass * GRAVITY * zw
                 + self.spring.potential_energy(delta)
@@ -439,7 +442,8 @@ impl OdeSystem for HalfVehicleModel {
     }
     #[inline]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
-        self.evaluate(y, dydt, |i| self.road_under(i, t), |_, _| {});
+        let track = self.track.at(self.speed * t);
+        self.evaluate(y, dydt, |i| track.height(i), |_, _| {});
     }
     fn state_name(&self, i: usize) -> String {
         match self

@@ -864,6 +864,105 @@ impl RoadProfile {
     }
 }
 
+/// One profile under several points that travel together at fixed ground offsets (the
+/// road wheels of one track): z(X + offset_i) for every i at once.
+///
+/// X \[m\] is the position of the point with offset 0, forward; offsets \[m\] are added to
+/// it (negative behind); heights \[m\] are up. Evaluating all points together lets a sine
+/// road share one sin/cos pair per evaluation: sin(k(X + d)) = sin kX·cos kd + cos kX·sin kd
+/// with cos kd, sin kd precomputed, instead of one sine per wheel (a quarter of a sine-road
+/// run's time went to `sin`). Other profiles are looked up point by point.
+#[derive(Debug, Clone)]
+pub struct WheelTrack {
+    profile: RoadProfile,
+    offsets: Vec<f64>,
+    /// Sine roads only: (cos k·d_i, sin k·d_i) per offset d_i; empty otherwise.
+    rotations: Vec<(f64, f64)>,
+}
+
+impl WheelTrack {
+    /// Track of `profile` under points at ground offsets `offsets` \[m\] from the reference.
+    pub fn new(profile: RoadProfile, offsets: Vec<f64>) -> WheelTrack {
+        let rotations = match profile.shape {
+            Shape::Sine { wavenumber, .. } => offsets
+                .iter()
+                .map(|d| {
+                    let (s, c) = (wavenumber * d).sin_cos();
+                    (c, s)
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        WheelTrack {
+            profile,
+            offsets,
+            rotations,
+        }
+    }
+
+    /// The profile itself.
+    pub fn profile(&self) -> &RoadProfile {
+        &self.profile
+    }
+
+    /// Ground offsets of the points \[m\], forward positive.
+    pub fn offsets(&self) -> &[f64] {
+        &self.offsets
+    }
+
+    /// The track with its reference point at ground coordinate `x` \[m\]: the shared part
+    /// of the height evaluation, done once for all points.
+    #[inline]
+    pub fn at(&self, x: f64) -> TrackPosition<'_> {
+        let phase = match self.profile.shape {
+            Shape::Sine { wavenumber, .. } if !self.rotations.is_empty() => {
+                let p = wavenumber * x;
+                // Far beyond any road length the product overflows; fall back to the
+                // per-point lookup, which handles it.
+                p.is_finite().then(|| p.sin_cos())
+            }
+            _ => None,
+        };
+        TrackPosition {
+            track: self,
+            x,
+            phase,
+        }
+    }
+}
+
+/// A [`WheelTrack`] placed at one ground coordinate; cheap to build and to query.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackPosition<'a> {
+    track: &'a WheelTrack,
+    x: f64,
+    /// (sin kX, cos kX) of a sine road at the reference point.
+    phase: Option<(f64, f64)>,
+}
+
+impl TrackPosition<'_> {
+    /// Height z(X + offset_i) \[m\, up\] under point `i`; equals
+    /// [`RoadProfile::height`] there (to rounding for a sine road).
+    ///
+    /// # Panics
+    /// If `i` is not below the number of offsets.
+    #[inline]
+    pub fn height(&self, i: usize) -> f64 {
+        let xi = self.x + self.track.offsets[i];
+        match (self.phase, &self.track.profile.shape) {
+            (Some((s, c)), Shape::Sine { amplitude, .. }) => {
+                if xi >= 0.0 {
+                    let (cd, sd) = self.track.rotations[i];
+                    amplitude * (s * cd + c * sd)
+                } else {
+                    0.0
+                }
+            }
+            _ => self.track.profile.height(xi),
+        }
+    }
+}
+
 /// Grid profile holding its end values outside (continuous at both ends).
 fn grid_shape(x0: f64, dx: f64, z: Vec<f64>) -> Shape {
     let before = z[0];
@@ -1317,6 +1416,47 @@ mod tests {
         assert!((s.height(x) - 0.1 * (TAU * x / 6.0).sin()).abs() < 1e-16);
         assert!((s.height(6.0 + x) - s.height(x)).abs() < 1e-15, "periodic");
         assert_eq!(s.breakpoints(), vec![0.0]);
+    }
+
+    #[test]
+    fn wheel_track_matches_the_profile_under_every_wheel() {
+        // BMP-1-like offsets behind the front wheel, and one ahead of it.
+        let offsets = vec![0.0, -0.61, -1.35, -2.09, -2.83, -3.57, 0.4];
+        for text in [
+            "sine:amplitude=0.02,wavelength=6",
+            "sine:amplitude=-0.1,wavelength=0.37",
+            "flat",
+            "bump:height=0.1,length=1,at=1",
+            "random",
+            "iso8608:class=C",
+        ] {
+            let p = profile(text);
+            let track = WheelTrack::new(p.clone(), offsets.clone());
+            for j in 0..4000 {
+                // From behind the start of the road to well past it, with -0 and 0 hit.
+                let x = -8.0 + j as f64 * 0.0271;
+                let at = track.at(x);
+                for (i, d) in offsets.iter().enumerate() {
+                    let (got, want) = (at.height(i), p.height(x + d));
+                    // Both forms carry the rounding of a phase of size k·|X|.
+                    let tol = 1e-15 * (1.0 + 20.0 * (x + d).abs());
+                    assert!(
+                        (got - want).abs() <= tol,
+                        "{text}: wheel {i} at X = {x}: {got} vs {want}"
+                    );
+                    if x + d < 0.0 {
+                        assert_eq!(got, 0.0, "{text}: flat before the start");
+                    }
+                }
+            }
+            // Non-finite and huge positions fall back to the profile's own handling.
+            for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX] {
+                assert_eq!(
+                    track.at(x).height(1).to_bits(),
+                    p.height(x + offsets[1]).to_bits()
+                );
+            }
+        }
     }
 
     #[test]

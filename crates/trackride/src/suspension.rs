@@ -39,8 +39,10 @@ pub struct TorsionBar {
     pub rebound_stop_stiffness: f64,
     /// sin(beta0), cached because every exact evaluation needs it.
     sin_assembly: f64,
-    /// Exact force and rate at TABLE_INTERVALS + 1 equally spaced deflections in [0, f_max].
-    table: Vec<(f64, f64)>,
+    /// Per interval k of [0, f_max], the Hermite cubic through the exact force and rate at
+    /// its ends as power-series coefficients in t ∈ [0, 1]: S = c0 + t(c1 + t(c2 + t·c3)),
+    /// so a lookup is three multiply-adds.
+    table: Vec<[f64; 4]>,
     /// TABLE_INTERVALS / f_max [1/m].
     table_scale: f64,
 }
@@ -113,10 +115,19 @@ impl TorsionBar {
             table_scale: 0.0,
         };
         let f = bar.full_travel;
-        let table = (0..=TABLE_INTERVALS)
+        let h = f / TABLE_INTERVALS as f64;
+        let nodes: Vec<(f64, f64)> = (0..=TABLE_INTERVALS)
             .map(|k| {
                 let d = f * k as f64 / TABLE_INTERVALS as f64;
                 (bar.exact_force(d), bar.stiffness(d))
+            })
+            .collect();
+        let table = nodes
+            .windows(2)
+            .map(|w| {
+                let ((p0, m0), (p1, m1)) = (w[0], w[1]);
+                let (d0, d1) = (h * m0, h * m1);
+                [p0, d0, 3.0 * (p1 - p0) - 2.0 * d0 - d1, 2.0 * (p0 - p1) + d0 + d1]
             })
             .collect();
         Ok(TorsionBar {
@@ -153,15 +164,8 @@ impl TorsionBar {
             let u = delta * self.table_scale;
             let k = (u as usize).min(TABLE_INTERVALS - 1);
             let t = u - k as f64;
-            let h = 1.0 / self.table_scale;
-            let (p0, m0) = self.table[k];
-            let (p1, m1) = self.table[k + 1];
-            let t2 = t * t;
-            let t3 = t2 * t;
-            (2.0 * t3 - 3.0 * t2 + 1.0) * p0
-                + (t3 - 2.0 * t2 + t) * h * m0
-                + (-2.0 * t3 + 3.0 * t2) * p1
-                + (t3 - t2) * h * m1
+            let [c0, c1, c2, c3] = self.table[k];
+            c0 + t * (c1 + t * (c2 + t * c3))
         }
     }
 
