@@ -230,6 +230,9 @@ impl HalfVehicleModel {
         // Slices of exactly n let the compiler drop the per-wheel bounds checks.
         let (x, dampers) = (&self.x[..n], &self.station_damper[..n]);
         let (z_wheel, v_wheel) = (&y[2..2 + n], &y[p + 2..p + 2 + n]);
+        let (d_position, rest) = dydt.split_at_mut(p);
+        let (d_velocity, d_internal) = rest.split_at_mut(p);
+        let (d_wheel, d_wheel_velocity) = (&mut d_position[2..2 + n], &mut d_velocity[2..2 + n]);
         let mut sum_u = 0.0;
         let mut sum_xu = 0.0;
         for i in 0..n {
@@ -252,7 +255,7 @@ impl HalfVehicleModel {
                     let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
                     if let ShockAbsorber::Series(sd) = &self.absorber {
                         damper_force = sd.force(y[k]);
-                        dydt[k] = sd.deflection_rate(y[k], piston_velocity);
+                        d_internal[k - 2 * p] = sd.deflection_rate(y[k], piston_velocity);
                     }
                 }
             }
@@ -261,8 +264,8 @@ impl HalfVehicleModel {
             let tire_force = self.tire_stiffness * (road - zw).max(0.0);
             sum_u += u;
             sum_xu += xi * u;
-            dydt[2 + i] = vw;
-            dydt[p + 2 + i] = (tire_force - u) * self.inv_wheel_mass - GRAVITY;
+            d_wheel[i] = vw;
+            d_wheel_velocity[i] = (tire_force - u) * self.inv_wheel_mass - GRAVITY;
             station(
                 i,
                 &StationState {
@@ -274,10 +277,10 @@ impl HalfVehicleModel {
                 },
             );
         }
-        dydt[0] = vb;
-        dydt[1] = vphi;
-        dydt[p] = sum_u * self.inv_hull_mass - GRAVITY;
-        dydt[p + 1] = sum_xu * self.inv_pitch_inertia;
+        d_position[0] = vb;
+        d_position[1] = vphi;
+        d_velocity[0] = sum_u * self.inv_hull_mass - GRAVITY;
+        d_velocity[1] = sum_xu * self.inv_pitch_inertia;
     }
 
     /// Right-hand side plus the per-station forces (for output).

@@ -520,7 +520,7 @@ impl Integrator {
             stats.rhs_evaluations += 1;
             hinit(sys, *t, y, k1, k2, y1, hmax, rtol, atol)
         };
-        let mut facold = FACOLD_RESET;
+        let mut ln_facold = FACOLD_RESET.ln();
         let mut reject = false;
         let mut attempts: u64 = 0;
         let mut buffers = Buffers::Fresh;
@@ -596,12 +596,15 @@ impl Integrator {
             stats.rhs_evaluations += 6;
 
             let err = error_norm(h, y, y1, k1, k3, k4, k5, k6, k7, rtol, atol);
-            let fac11 = err.powf(EXPO1);
-            let fac = (fac11 / facold.powf(BETA) / SAFE).clamp(1.0 / FAC2, 1.0 / FAC1);
+            // err^EXPO1 / facold^BETA through one ln and one exp: cheaper than two powf,
+            // and the controller needs no more than a few digits of it.
+            let ln_err = err.ln();
+            let fac11 = (EXPO1 * ln_err).exp();
+            let fac = ((EXPO1 * ln_err - BETA * ln_facold).exp() / SAFE).clamp(1.0 / FAC2, 1.0 / FAC1);
             let mut hnew = h / fac;
 
             if err <= 1.0 {
-                facold = err.max(1e-4);
+                ln_facold = err.max(1e-4).ln();
                 stats.accepted_steps += 1;
                 let t_new = if last { target } else { *t + h };
                 if let Some(i) = y1.iter().position(|v| !v.is_finite()) {
@@ -643,7 +646,7 @@ impl Integrator {
                     next_bp = bps.next_after(*t).filter(|&b| b < t_end);
                     sys.rhs(next_up(*t), y, k1);
                     stats.rhs_evaluations += 1;
-                    facold = FACOLD_RESET;
+                    ln_facold = FACOLD_RESET.ln();
                     buffers = Buffers::Fresh;
                     if h < h_guess {
                         // The step was cut to land on the breakpoint; its error says
