@@ -66,8 +66,10 @@ class Bench:
         self.count = 0
 
     def trackride(self, road, rtol, atol, runs):
-        """Best wall time of `runs` whole `trackride simulate` processes, its series, its summary."""
-        best = float("inf")
+        """Best whole-process and best simulation-alone wall times of `runs` `trackride
+        simulate` processes, its series, its summary. Simulation alone is the summary's
+        `wall_time_s.integration`: the integration without formatting and writing output."""
+        best = best_sim = float("inf")
         for _ in range(runs):
             self.count += 1
             out = self.tmp / f"tr{self.count}"
@@ -78,8 +80,9 @@ class Bench:
                    "--out", str(out)]
             wall, stdout = run(cmd)
             best = min(best, wall)
-        summary = json.loads(stdout)
-        return best, read_series(out / "timeseries.csv"), summary
+            summary = json.loads(stdout)
+            best_sim = min(best_sim, summary["wall_time_s"]["integration"])
+        return best, best_sim, read_series(out / "timeseries.csv"), summary
 
     def peer(self, road, rtol, atol):
         """Best solve and whole-script wall times (best of peer_runs, or 1 if slow)."""
@@ -142,8 +145,8 @@ def main():
     ap.add_argument("--peer-runs", type=int, default=3)
     ap.add_argument("--peer-slow", type=float, default=10.0,
                     help="a peer solve longer than this many seconds is run only once")
-    ap.add_argument("--no-smooth", action="store_true",
-                    help="skip the supplementary smoothed random road")
+    ap.add_argument("--no-rough", action="store_true",
+                    help="skip the supplementary unsmoothed class B road")
     ap.add_argument("--out", default=str(BENCH / "results.md"))
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
     args = ap.parse_args()
@@ -153,42 +156,43 @@ def main():
     started = time.perf_counter()
     bench = Bench(args.trackride, tmp, args.trackride_runs, args.peer_runs, args.peer_slow)
 
-    # the smooth random road, written once, the same file for both tools
+    # the random road, written once, the same files for both tools
     road_b = tmp / "road_b.csv"
     run([args.trackride, "road", "--road", "iso8608:class=B,seed=1", "--length", "200",
          "--dx", "0.05", "--out", str(road_b)])
+    # The smooth random road: the class B road through a 0.5 m moving average (11
+    # samples), so that no tyre lifts off. On the raw road, point contact makes the
+    # undamped middle wheels hop and the trajectory becomes sensitive to round-off (see
+    # the README), so there no two integrations agree past a few seconds.
+    d = np.genfromtxt(road_b, delimiter=",", names=True)
+    k = 11
+    z = np.convolve(np.pad(d["z"], k // 2, mode="edge"), np.ones(k) / k, mode="valid")
+    road_s = tmp / "road_b_smooth.csv"
+    np.savetxt(road_s, np.column_stack((d["x"], z)), delimiter=",", header="x,z",
+               comments="", fmt="%.10g")
     scenarios = [
         ("sine, A = 20 mm, λ = 6 m", "sine:amplitude=0.02,wavelength=6",
          "`sine:amplitude=0.02,wavelength=6`"),
-        ("ISO 8608 class B (seed 1) from file", f"file:{road_b}",
-         "`file:road_b.csv`, written by `trackride road --road iso8608:class=B,seed=1 "
-         "--length 200 --dx 0.05`"),
+        ("smooth random road: ISO 8608 class B (seed 1), 0.5 m moving average", f"file:{road_s}",
+         "`file:road_b_smooth.csv`: `trackride road --road iso8608:class=B,seed=1 --length 200 "
+         "--dx 0.05` through an 11-sample (0.5 m) moving average, so that no tyre lifts off"),
     ]
-    if not args.no_smooth:
-        # Supplementary: the same road through a 0.5 m moving average (11 samples),
-        # so that no tyre lifts off (see README: point contact on the raw road makes
-        # the middle wheels hop, and the trajectory becomes sensitive to round-off).
-        d = np.genfromtxt(road_b, delimiter=",", names=True)
-        k = 11
-        z = np.convolve(np.pad(d["z"], k // 2, mode="edge"), np.ones(k) / k, mode="valid")
-        road_s = tmp / "road_b_smooth.csv"
-        np.savetxt(road_s, np.column_stack((d["x"], z)), delimiter=",", header="x,z",
-                   comments="", fmt="%.10g")
-        scenarios.append(("supplementary: class B road, 0.5 m moving average", f"file:{road_s}",
-                          "`file:road_b_smooth.csv`: `road_b.csv` through an 11-sample "
-                          "(0.5 m) moving average, so that no tyre lifts off"))
+    if not args.no_rough:
+        scenarios.append(("supplementary: the raw class B road (tyres lift off)", f"file:{road_b}",
+                          "`file:road_b.csv`, the class B road unsmoothed"))
 
     sections = []
     for title, road, road_md in scenarios:
         print(f"\n## {title}", flush=True)
-        ref_wall, ref, ref_sum = bench.trackride(road, *REFERENCE, runs=1)
+        ref_wall, _, ref, ref_sum = bench.trackride(road, *REFERENCE, runs=1)
         print(f"reference: trackride rtol {REFERENCE[0]:g} atol {REFERENCE[1]:g}: "
               f"{ref_wall:.2f} s, {ref_sum['solver_stats']['rhs_evaluations']} RHS evaluations",
               flush=True)
         rows = []
         for rtol, atol in TOLERANCES:
-            tr_wall, tr, tr_sum = bench.trackride(road, rtol, atol, runs=args.trackride_runs)
-            print(f"  rtol {rtol:g}: trackride {tr_wall * 1e3:.0f} ms; running the peer ...", flush=True)
+            tr_wall, tr_sim, tr, tr_sum = bench.trackride(road, rtol, atol, runs=args.trackride_runs)
+            print(f"  rtol {rtol:g}: trackride {tr_sim * 1e3:.1f} ms simulation, {tr_wall * 1e3:.0f} ms "
+                  "process; running the peer ...", flush=True)
             p_solve, p_script, p_runs, pe, p_info = bench.peer(road, rtol, atol)
             if not (np.array_equal(tr["t"].shape, pe["t"].shape) and np.allclose(tr["t"], pe["t"])):
                 sys.exit(f"{title}: the two time grids differ")
@@ -196,7 +200,7 @@ def main():
             beyond = np.nonzero(dz > AGREE)[0]
             row = {
                 "rtol": rtol, "atol": atol,
-                "tr_ms": tr_wall * 1e3, "tr_nfev": tr_sum["solver_stats"]["rhs_evaluations"],
+                "tr_ms": tr_wall * 1e3, "tr_sim_ms": tr_sim * 1e3, "tr_nfev": tr_sum["solver_stats"]["rhs_evaluations"],
                 "p_solve": p_solve, "p_script": p_script, "p_runs": p_runs, "p_nfev": p_info["nfev"],
                 "dz": rel_maxdiff(pe["z_hull"], tr["z_hull"], tr["z_hull"]),
                 "dp": rel_maxdiff(pe["pitch"], tr["pitch"], tr["pitch"]),
@@ -233,15 +237,17 @@ def render_section(title, road_md, ref_sum, rows):
              f"Road {road_md}; BMP-1 (`vehicles/bmp1.toml`), {SPEED_KMH:g} km/h, "
              f"{DURATION_S:g} s, output every 0.01 s. Mean tyre lift-off fraction "
              f"(trackride, reference run): {ref_sum.get('mean_lift_off_fraction', 0):.3f}.", "",
-             "| rtol / atol | trackride wall (best of 5) | peer solve | peer script | "
-             "peer/trackride (solve · script) | RHS evals trackride · peer | "
+             "| rtol / atol | trackride simulation · process | peer solve · script | "
+             "**peer solve / trackride simulation** | peer script / trackride process | "
+             "RHS evals trackride · peer | "
              "Δz_hull / range | Δpitch / range | trackride err z · pitch | peer err z · pitch |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         runs = f" (best of {r['p_runs']})" if r["p_runs"] > 1 else " (1 run)"
         lines.append(
-            f"| {r['rtol']:g} / {r['atol']:g} | {r['tr_ms']:.0f} ms | {r['p_solve']:.2f} s{runs} | "
-            f"{r['p_script']:.2f} s | {r['p_solve'] * 1e3 / r['tr_ms']:.0f}× · "
+            f"| {r['rtol']:g} / {r['atol']:g} | {r['tr_sim_ms']:.1f} ms · {r['tr_ms']:.0f} ms | "
+            f"{r['p_solve']:.2f} s{runs} · {r['p_script']:.2f} s | "
+            f"**{r['p_solve'] * 1e3 / r['tr_sim_ms']:.0f}×** | "
             f"{r['p_script'] * 1e3 / r['tr_ms']:.0f}× | {r['tr_nfev']} · {r['p_nfev']} | "
             f"{fmt(r['dz'])} | {fmt(r['dp'])} | {fmt(r['tr_ez'])} · {fmt(r['tr_ep'])} | "
             f"{fmt(r['p_ez'])} · {fmt(r['p_ep'])} |")
@@ -268,9 +274,12 @@ def render_doc(sections, info, load_start, load_end, total, args):
 
 Generated by `bash bench/compare.sh` on {info['date']} ({total:.0f} s in all).
 
-- **trackride**: the release binary, whole `trackride simulate ... --no-plots --json`
-  process (vehicle file, equilibrium, integration, 45-column `timeseries.csv`,
-  `summary.json`), best of {args.trackride_runs} runs; built-in Dormand–Prince 5(4).
+- **trackride**: the release binary, `trackride simulate ... --no-plots --json`, best of
+  {args.trackride_runs} runs; built-in Dormand–Prince 5(4). *Simulation* is the
+  integration alone as the run reports it in `summary.json` (`wall_time_s.integration`:
+  stepping, output interpolation and the summary statistics, without formatting and
+  writing the CSV), *process* the whole process (vehicle file, equilibrium, integration,
+  45-column `timeseries.csv`, `summary.json`).
 - **peer**: `bench/peer/trackride_peer.py`, the DESIGN.md model in numpy with
   `scipy.integrate.solve_ivp(method="RK45")` (Dormand–Prince 5(4)), `t_eval` every
   0.01 s. *Solve* is `solve_ivp` alone (timed inside the script), *script* the whole

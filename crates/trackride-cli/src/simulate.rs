@@ -3,6 +3,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -121,38 +122,60 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let columns = Sample::column_names(vehicle.wheel_count());
     let csv_path = staging.path("timeseries.csv");
     let file = File::create(&csv_path).with_context(|| format!("cannot create {}", csv_path.display()))?;
-    let mut csv = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
-    csv.write_record(&columns)?;
+    let mut csv = BufWriter::with_capacity(1 << 16, file);
+    // The column names are plain identifiers: nothing to quote.
+    writeln!(csv, "{}", columns.join(",")).with_context(|| format!("cannot write {}", csv_path.display()))?;
+    let mut number = ryu::Buffer::new();
 
     let samples = (config.duration / config.dt_out + 1e-9).floor() as u64 + 1;
     let bar = progress_bar(samples, config.duration);
     let mut plot = PlotData::new(samples, vehicle.wheel_count());
     let mut row = Vec::with_capacity(columns.len());
-    let mut write_error: Option<csv::Error> = None;
+    let mut write_error: Option<std::io::Error> = None;
     let bar_every = (samples / 200).max(1);
     let mut done = 0u64;
+    let mut output_time = Duration::ZERO;
+    let run_started = Instant::now();
+    // Rows wait in a bounded batch and are formatted together: formatting a row between
+    // every few steps evicted the integrator's code and branch history and slowed the
+    // integration itself by half as much again as the formatting cost.
+    let batch_rows = 256;
+    let mut batch: Vec<f64> = Vec::with_capacity(batch_rows * columns.len());
     let summary = sim.run(|s| {
+        let started = Instant::now();
         s.values_into(&mut row);
-        // serde's float path writes the shortest text that reads back to the same f64.
-        if write_error.is_none() {
-            if let Err(e) = csv.serialize(&row) {
+        batch.extend_from_slice(&row);
+        if batch.len() >= batch_rows * row.len() && write_error.is_none() {
+            if let Err(e) = write_rows(&mut csv, &mut number, &batch, row.len()) {
                 write_error = Some(e);
             }
+            batch.clear();
         }
         plot.push(s);
         done += 1;
         if done % bar_every == 0 {
             bar.set_position(done);
         }
+        output_time += started.elapsed();
     });
+    let run_time = run_started.elapsed();
     bar.finish_and_clear();
     let summary = summary?;
+    let started = Instant::now();
+    if write_error.is_none() {
+        write_error = write_rows(&mut csv, &mut number, &batch, columns.len()).err();
+    }
+    output_time += started.elapsed();
     if let Some(e) = write_error {
         return Err(anyhow::Error::new(e).context("cannot write timeseries.csv"));
     }
     csv.into_inner()
         .map_err(|e| anyhow::anyhow!("cannot write timeseries.csv: {e}"))?
         .flush()?;
+    let timing = Timing {
+        integration: run_time.saturating_sub(output_time),
+        output: output_time,
+    };
 
     let json = summary_json(
         &vehicle,
@@ -163,6 +186,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         &sim,
         &summary,
     );
+    let json = with_timing(json, &timing, config.duration);
     write_json(&staging.path("summary.json"), &json)?;
     if !a.no_plots {
         write_plots(&staging, &plot, &vehicle)?;
@@ -172,7 +196,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     if a.out.json {
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print_human(&vehicle, &spec, &config, &sim, &summary, &out);
+        print_human(&vehicle, &spec, &config, &sim, &summary, &timing, &out);
     }
     Ok(())
 }
@@ -237,6 +261,49 @@ fn summary_json(
         "wheels": s.wheels,
         "solver_stats": s.solver,
     })
+}
+
+/// Adds the run's wall times to its summary, and the integration's speed in simulated
+/// seconds per wall second.
+fn with_timing(mut json: Value, timing: &Timing, duration: f64) -> Value {
+    let integration = timing.integration.as_secs_f64();
+    json["wall_time_s"] = json!({
+        "integration": integration,
+        "output": timing.output.as_secs_f64(),
+    });
+    json["simulated_s_per_wall_s"] = json!(duration / integration.max(1e-9));
+    json
+}
+
+/// Wall time of a run, split so that the integrator's speed is visible apart from the
+/// cost of formatting and writing its output.
+struct Timing {
+    /// In `Simulation::run` outside the sample callback: integration, output
+    /// interpolation and the summary statistics.
+    integration: Duration,
+    /// In the sample callback: CSV formatting and writing, plot decimation.
+    output: Duration,
+}
+
+/// Writes rows of `width` numbers as CSV, each number as the shortest text that reads
+/// back to the same f64 (ryu, as csv's serde path does). Written directly because numbers
+/// never need quoting, and csv's per-field quoting scan cost as much as the formatting.
+fn write_rows(
+    w: &mut impl Write,
+    number: &mut ryu::Buffer,
+    values: &[f64],
+    width: usize,
+) -> std::io::Result<()> {
+    for row in values.chunks(width.max(1)) {
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                w.write_all(b",")?;
+            }
+            w.write_all(number.format(*v).as_bytes())?;
+        }
+        w.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()> {
@@ -372,6 +439,7 @@ fn print_human(
     config: &RunConfig,
     sim: &Simulation,
     s: &RunSummary,
+    timing: &Timing,
     out: &std::path::Path,
 ) {
     let eq = sim.equilibrium();
@@ -439,8 +507,13 @@ fn print_human(
         );
     }
     println!(
-        "solver: {} steps ({} rejected), {} rhs evaluations",
-        s.solver.accepted_steps, s.solver.rejected_steps, s.solver.rhs_evaluations
+        "solver: {} steps ({} rejected), {} rhs evaluations in {:.1} ms ({:.0}× real time; output {:.1} ms)",
+        s.solver.accepted_steps,
+        s.solver.rejected_steps,
+        s.solver.rhs_evaluations,
+        timing.integration.as_secs_f64() * 1e3,
+        config.duration / timing.integration.as_secs_f64().max(1e-9),
+        timing.output.as_secs_f64() * 1e3
     );
     println!(
         "wrote {}/ (timeseries.csv, summary.json, *.svg, report.html)",

@@ -1,5 +1,6 @@
 //! Speed of the core: one right-hand-side evaluation and whole 30 s BMP-1 runs
-//! (no file output). Run with `cargo bench -p trackride`.
+//! (no file output) on the seed's random road, with point and envelope contact, and on
+//! the two roads of `bench/compare.sh`. Run with `cargo bench -p trackride`.
 
 use std::hint::black_box;
 
@@ -11,9 +12,27 @@ fn setup(road: &str, overrides: &[&str]) -> Simulation {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let vehicle = Vehicle::bmp1().with_overrides(&o).unwrap();
     let config = RunConfig::default();
-    let spec: RoadSpec = road.parse().unwrap();
-    let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+    let road = if road == "smooth" {
+        smooth_class_b()
+    } else {
+        let spec: RoadSpec = road.parse().unwrap();
+        RoadProfile::from_spec(&spec, config.road_length()).unwrap()
+    };
     Simulation::new(&vehicle, &road, config).unwrap()
+}
+
+/// The smooth random road of `bench/compare.sh`: ISO 8608 class B (seed 1) sampled every
+/// 0.05 m over 200 m, as `trackride road --length 200 --dx 0.05` writes it, through an 11-node (0.5 m) moving average, so no tyre lifts off.
+fn smooth_class_b() -> RoadProfile {
+    let spec: RoadSpec = "iso8608:class=B,seed=1".parse().unwrap();
+    let raw = RoadProfile::from_spec(&spec, 200.05).unwrap();
+    let n = 4001;
+    let x: Vec<f64> = (0..n).map(|k| k as f64 * 0.05).collect();
+    let z_raw: Vec<f64> = x.iter().map(|&xi| raw.height(xi)).collect();
+    let z: Vec<f64> = (0..n)
+        .map(|j| (0..11).map(|m| z_raw[(j + m).clamp(5, n + 4) - 5]).sum::<f64>() / 11.0)
+        .collect();
+    RoadProfile::from_points(&x, &z).unwrap()
 }
 
 fn rhs(c: &mut Criterion) {
@@ -42,6 +61,7 @@ fn runs(c: &mut Criterion) {
         ("random_point_default", "random", &[][..]),
         ("random_envelope", "random", &["road_wheels.contact=envelope"][..]),
         ("sine_small", "sine:amplitude=0.02,wavelength=6", &[][..]),
+        ("smooth_random_class_b", "smooth", &[][..]),
     ] {
         let sim = setup(road, o);
         g.bench_function(name, |b| {

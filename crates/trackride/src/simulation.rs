@@ -395,6 +395,12 @@ impl Breakpoints for RunBreakpoints {
             (a, b) => a.or(b),
         }
     }
+
+    /// Grid-node crossings are kinks: the interpolated height is continuous there, so f
+    /// is too. Listed edges may be steps, where the height jumps.
+    fn jumps_at(&self, t: f64) -> bool {
+        self.listed.binary_search_by(|b| b.total_cmp(&t)).is_ok()
+    }
 }
 
 /// A prepared run: model, equilibrium and settings.

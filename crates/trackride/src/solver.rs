@@ -179,6 +179,16 @@ impl Default for SolverSettings {
 pub trait Breakpoints {
     /// The first breakpoint strictly after `t`, if any.
     fn next_after(&self, t: f64) -> Option<f64>;
+
+    /// Whether the right-hand side itself jumps at the breakpoint `t` (a step edge),
+    /// rather than only its time derivative (a kink in the road, where the road height is
+    /// continuous). After a jump Dormand–Prince evaluates f again on the right and
+    /// restarts its step-size controller; after a kink it keeps the last stage (FSAL) and
+    /// the controller, which saves an evaluation at every grid-node crossing. The default,
+    /// true, is always safe.
+    fn jumps_at(&self, _t: f64) -> bool {
+        true
+    }
 }
 
 impl Breakpoints for [f64] {
@@ -642,12 +652,14 @@ impl Integrator {
                 }
                 reject = false;
                 if last {
-                    // Restart on the right of the breakpoint with a fresh controller.
+                    if bps.jumps_at(*t) {
+                        // Restart on the right of the breakpoint with a fresh controller.
+                        sys.rhs(next_up(*t), y, k1);
+                        stats.rhs_evaluations += 1;
+                        ln_facold = FACOLD_RESET.ln();
+                        buffers = Buffers::Fresh;
+                    }
                     next_bp = bps.next_after(*t).filter(|&b| b < t_end);
-                    sys.rhs(next_up(*t), y, k1);
-                    stats.rhs_evaluations += 1;
-                    ln_facold = FACOLD_RESET.ln();
-                    buffers = Buffers::Fresh;
                     if h < h_guess {
                         // The step was cut to land on the breakpoint; its error says
                         // little about the step the solution allows.
@@ -1497,6 +1509,70 @@ mod tests {
             d.rhs_evaluations,
             2 + 6 * (d.accepted_steps + d.rejected_steps) + 1
         );
+    }
+
+    /// y' = max(0, t − tb): f is continuous, its slope jumps at tb.
+    struct Kink {
+        tb: f64,
+    }
+    impl OdeSystem for Kink {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, t: f64, _y: &[f64], d: &mut [f64]) {
+            d[0] = (t - self.tb).max(0.0);
+        }
+    }
+
+    /// A sorted list of breakpoints that all say whether f jumps there.
+    struct Marked {
+        times: Vec<f64>,
+        jumps: bool,
+    }
+    impl Breakpoints for Marked {
+        fn next_after(&self, t: f64) -> Option<f64> {
+            self.times.next_after(t)
+        }
+        fn jumps_at(&self, _t: f64) -> bool {
+            self.jumps
+        }
+    }
+
+    #[test]
+    fn a_kink_keeps_the_last_stage_and_a_jump_evaluates_again() {
+        let tbs = vec![0.21, 0.37, 0.64];
+        let mut counts = Vec::new();
+        for jumps in [true, false] {
+            let bps = Marked {
+                times: tbs.clone(),
+                jumps,
+            };
+            // Linear pieces between kinks: Dormand–Prince integrates them exactly.
+            let sys = Kink { tb: 0.37 };
+            let mut it = Integrator::new(SolverSettings::dopri5(1e-6, 1e-8), 1);
+            let mut trace = Vec::new();
+            let stats = it
+                .integrate_with(&sys, 0.0, &[0.0], 1.0, 0.01, &bps, |t, y| {
+                    trace.push((t, y[0]));
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+            for (t, y) in &trace {
+                let exact = 0.5 * (t - 0.37_f64).max(0.0).powi(2);
+                assert!((y - exact).abs() < 1e-13, "jumps {jumps}, t {t}: {y} vs {exact}");
+            }
+            assert_eq!(trace.len(), 101);
+            // Two calls to start (f and the initial-step guess), six per attempt, and one
+            // more per breakpoint only where f may jump.
+            let restarts = if jumps { tbs.len() as u64 } else { 0 };
+            assert_eq!(
+                stats.rhs_evaluations,
+                2 + 6 * (stats.accepted_steps + stats.rejected_steps) + restarts,
+                "jumps {jumps}"
+            );
+            counts.push(stats.rhs_evaluations);
+        }
+        assert!(counts[1] < counts[0], "{counts:?}");
     }
 
     #[test]

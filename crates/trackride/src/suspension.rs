@@ -42,7 +42,7 @@ pub struct TorsionBar {
     /// Per interval k of [0, f_max], the Hermite cubic through the exact force and rate at
     /// its ends as power-series coefficients in t ∈ [0, 1]: S = c0 + t(c1 + t(c2 + t·c3)),
     /// so a lookup is three multiply-adds.
-    table: Vec<[f64; 4]>,
+    table: Box<[[f64; 4]; TABLE_INTERVALS]>,
     /// TABLE_INTERVALS / f_max [1/m].
     table_scale: f64,
 }
@@ -111,7 +111,7 @@ impl TorsionBar {
             bump_stop_stiffness: s.bump_stop_stiffness,
             rebound_stop_stiffness: s.rebound_stop_stiffness,
             sin_assembly: b0.sin(),
-            table: Vec::new(),
+            table: Box::new([[0.0; 4]; TABLE_INTERVALS]),
             table_scale: 0.0,
         };
         let f = bar.full_travel;
@@ -122,14 +122,12 @@ impl TorsionBar {
                 (bar.exact_force(d), bar.stiffness(d))
             })
             .collect();
-        let table = nodes
-            .windows(2)
-            .map(|w| {
-                let ((p0, m0), (p1, m1)) = (w[0], w[1]);
-                let (d0, d1) = (h * m0, h * m1);
-                [p0, d0, 3.0 * (p1 - p0) - 2.0 * d0 - d1, 2.0 * (p0 - p1) + d0 + d1]
-            })
-            .collect();
+        let mut table = Box::new([[0.0; 4]; TABLE_INTERVALS]);
+        for (c, w) in table.iter_mut().zip(nodes.windows(2)) {
+            let ((p0, m0), (p1, m1)) = (w[0], w[1]);
+            let (d0, d1) = (h * m0, h * m1);
+            *c = [p0, d0, 3.0 * (p1 - p0) - 2.0 * d0 - d1, 2.0 * (p0 - p1) + d0 + d1];
+        }
         Ok(TorsionBar {
             table,
             table_scale: TABLE_INTERVALS as f64 / f,
@@ -162,7 +160,9 @@ impl TorsionBar {
                 + (self.full_travel_rate + self.bump_stop_stiffness) * (delta - self.full_travel)
         } else {
             let u = delta * self.table_scale;
-            let k = (u as usize).min(TABLE_INTERVALS - 1);
+            // Through i32: u is in [0, TABLE_INTERVALS] here, and x86-64 converts f64 to
+            // i32 in one instruction but to usize only through a branchy sequence.
+            let k = (u as i32 as usize).min(TABLE_INTERVALS - 1);
             let t = u - k as f64;
             let [c0, c1, c2, c3] = self.table[k];
             c0 + t * (c1 + t * (c2 + t * c3))
