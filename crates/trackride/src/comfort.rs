@@ -318,26 +318,51 @@ impl Cascade {
         }
     }
 
-    /// Filters `x` from rest (transposed direct form II, which keeps f64 round-off small
-    /// for poles close to z = 1).
+    /// Filters `x` from rest.
     fn run(&self, x: &[f64]) -> Vec<f64> {
-        let mut y = x.to_vec();
-        for s in &self.sections {
-            let (mut z1, mut z2) = (0.0, 0.0);
-            for v in y.iter_mut() {
-                let input = *v;
-                let out = s.b[0] * input + z1;
-                z1 = s.b[1] * input - s.a[0] * out + z2;
-                z2 = s.b[2] * input - s.a[1] * out;
-                *v = out;
-            }
+        let mut state = CascadeState::at_rest(self.clone());
+        x.iter().map(|&v| state.step(v)).collect()
+    }
+}
+
+/// A cascade with its section states, filtering one sample at a time.
+#[derive(Debug, Clone)]
+struct CascadeState {
+    cascade: Cascade,
+    /// (z1, z2) per section.
+    z: Vec<[f64; 2]>,
+}
+
+impl CascadeState {
+    fn at_rest(cascade: Cascade) -> CascadeState {
+        let z = vec![[0.0; 2]; cascade.sections.len()];
+        CascadeState { cascade, z }
+    }
+
+    /// The next output for input `x` (transposed direct form II, which keeps f64
+    /// round-off small for poles close to z = 1).
+    #[inline]
+    fn step(&mut self, x: f64) -> f64 {
+        let mut v = x;
+        for (s, z) in self.cascade.sections.iter().zip(&mut self.z) {
+            let out = s.b[0] * v + z[0];
+            z[0] = s.b[1] * v - s.a[0] * out + z[1];
+            z[1] = s.b[2] * v - s.a[1] * out;
+            v = out;
         }
-        y
+        v
     }
 }
 
 /// Rejects what no metric can be computed from, and returns the sample rate \[Hz\].
 fn validate(a: &[f64], dt: f64) -> Result<f64> {
+    let fs = sample_rate(dt)?;
+    check_record(a.len() as u64, a.iter().copied().enumerate().find(|(_, v)| !v.is_finite()))?;
+    Ok(fs)
+}
+
+/// The sample rate \[Hz\] of interval `dt` \[s\], if both are finite and positive.
+fn sample_rate(dt: f64) -> Result<f64> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(Error::invalid(
             "comfort.dt",
@@ -353,21 +378,27 @@ fn validate(a: &[f64], dt: f64) -> Result<f64> {
             "a sampling interval whose inverse is finite",
         ));
     }
-    if a.len() < 2 {
+    Ok(fs)
+}
+
+/// Rejects a record of `len` samples, or one whose first non-finite sample is `bad`
+/// (index, value).
+fn check_record(len: u64, bad: Option<(usize, f64)>) -> Result<()> {
+    if len < 2 {
         return Err(Error::invalid(
             "comfort.signal",
-            format!("{} samples", a.len()),
+            format!("{len} samples"),
             "at least 2 samples",
         ));
     }
-    if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+    if let Some((i, v)) = bad {
         return Err(Error::invalid(
             format!("comfort.signal[{i}]"),
             v,
             "finite accelerations (m/s² or rad/s²)",
         ));
     }
-    Ok(fs)
+    Ok(())
 }
 
 /// Frequency-weighted signal a_w(t) [units of `a`] of `a` [m/s² or rad/s²] sampled every `dt` \[s\].
@@ -388,7 +419,7 @@ pub fn absorbed_power(a: &[f64], dt: f64) -> Result<f64> {
     let in_feet: Vec<f64> = a.iter().map(|v| v / FOOT).collect();
     let y = Cascade::new(&absorbed_power_sections(), fs).run(&in_feet);
     let p = mean_square(&y);
-    finite("absorbed power", p, a)?;
+    finite("absorbed power", p, a.iter().fold(0.0_f64, |m, v| m.max(v.abs())))?;
     Ok(p)
 }
 
@@ -427,54 +458,130 @@ pub struct ComfortMetrics {
 /// MTVV uses the preceding 1 s (round(1/dt) samples, at least one) and only full windows,
 /// so a record shorter than 1 s gives MTVV = a_w.
 pub fn comfort_metrics(a: &[f64], dt: f64, weighting: Weighting) -> Result<ComfortMetrics> {
-    let aw = weighted(a, dt, weighting)?;
-    let a_w = mean_square(&aw).sqrt();
-    let peak = aw.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let crest_factor = if a_w > 0.0 { peak / a_w } else { 0.0 };
-    let window = ((MTVV_WINDOW / dt).round() as usize).clamp(1, aw.len());
-    let mtvv = max_running_rms(&aw, window);
-    let vdv = (aw.iter().map(|v| v.powi(4)).sum::<f64>() * dt).powf(0.25);
-    finite("vibration dose value", vdv, a)?;
-    let absorbed_power = absorbed_power(a, dt)?;
-    Ok(ComfortMetrics {
-        a_w,
-        crest_factor,
-        mtvv,
-        vdv,
-        absorbed_power,
-        comfort: comfort_label(a_w),
-    })
+    let mut meter = ComfortMeter::new(dt, weighting)?;
+    for &v in a {
+        meter.push(v);
+    }
+    meter.finish()
+}
+
+/// [`comfort_metrics`] computed as the samples arrive, in memory that does not grow with
+/// the record: the filter states, running sums and one MTVV window of running energies.
+/// A simulation feeds it sample by sample, so an hour-long run keeps no signal history.
+///
+/// The figures are bit-for-bit those of [`comfort_metrics`] on the whole record: the
+/// same operations run in the same order.
+#[derive(Debug, Clone)]
+pub struct ComfortMeter {
+    dt: f64,
+    weighting: CascadeState,
+    power: CascadeState,
+    /// Samples pushed.
+    n: u64,
+    /// MTVV window in samples, round(MTVV_WINDOW/dt), at least 1.
+    window: usize,
+    /// Running sum of a_w(t)² (the prefix sum of the MTVV and the a_w sum at once).
+    energy: f64,
+    /// The last `window` values of `energy`, oldest first once full.
+    recent: std::collections::VecDeque<f64>,
+    /// Largest energy over `window` consecutive samples so far.
+    window_energy: f64,
+    peak_weighted: f64,
+    sum_fourth: f64,
+    power_energy: f64,
+    /// Largest |a| pushed, for the overflow message.
+    peak_input: f64,
+    /// First non-finite sample (index, value).
+    bad: Option<(usize, f64)>,
+}
+
+impl ComfortMeter {
+    /// A meter for samples every `dt` \[s\] weighted by `weighting`; the absorbed power
+    /// takes the samples as a vertical seat acceleration in m/s².
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] (key `comfort.dt`) unless dt and 1/dt are finite and > 0.
+    pub fn new(dt: f64, weighting: Weighting) -> Result<ComfortMeter> {
+        let fs = sample_rate(dt)?;
+        let window = ((MTVV_WINDOW / dt).round() as usize).max(1);
+        Ok(ComfortMeter {
+            dt,
+            weighting: CascadeState::at_rest(Cascade::new(&weighting.sections(), fs)),
+            power: CascadeState::at_rest(Cascade::new(&absorbed_power_sections(), fs)),
+            n: 0,
+            window,
+            energy: 0.0,
+            recent: std::collections::VecDeque::with_capacity(window.min(1 << 20) + 1),
+            window_energy: 0.0,
+            peak_weighted: 0.0,
+            sum_fourth: 0.0,
+            power_energy: 0.0,
+            peak_input: 0.0,
+            bad: None,
+        })
+    }
+
+    /// Adds the next sample \[m/s² or rad/s²\].
+    pub fn push(&mut self, a: f64) {
+        if !a.is_finite() && self.bad.is_none() {
+            self.bad = Some((self.n as usize, a));
+        }
+        self.peak_input = self.peak_input.max(a.abs());
+        // The energy before this sample is the prefix sum that the window starts from.
+        self.recent.push_back(self.energy);
+        let aw = self.weighting.step(a);
+        self.energy += aw * aw;
+        self.peak_weighted = self.peak_weighted.max(aw.abs());
+        self.sum_fourth += aw.powi(4);
+        let p = self.power.step(a / FOOT);
+        self.power_energy += p * p;
+        self.n += 1;
+        if self.recent.len() == self.window {
+            let start = self.recent.pop_front().unwrap_or(0.0);
+            self.window_energy = self.window_energy.max(self.energy - start);
+        }
+    }
+
+    /// The metrics of everything pushed.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] for fewer than 2 samples, a non-finite sample (key
+    /// `comfort.signal[i]`), or a record large enough to overflow the VDV or the power.
+    pub fn finish(&self) -> Result<ComfortMetrics> {
+        check_record(self.n, self.bad)?;
+        let n = self.n as f64;
+        let a_w = (self.energy / n).sqrt();
+        let crest_factor = if a_w > 0.0 { self.peak_weighted / a_w } else { 0.0 };
+        // A record shorter than the window is one window.
+        let (window, energy) = if (self.n as usize) < self.window {
+            (self.n as usize, self.energy)
+        } else {
+            (self.window, self.window_energy)
+        };
+        let mtvv = (energy / window as f64).sqrt();
+        let vdv = (self.sum_fourth * self.dt).powf(0.25);
+        finite("vibration dose value", vdv, self.peak_input)?;
+        let absorbed_power = self.power_energy / n;
+        finite("absorbed power", absorbed_power, self.peak_input)?;
+        Ok(ComfortMetrics {
+            a_w,
+            crest_factor,
+            mtvv,
+            vdv,
+            absorbed_power,
+            comfort: comfort_label(a_w),
+        })
+    }
 }
 
 fn mean_square(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64
 }
 
-/// Largest RMS over any `window` consecutive samples of `x` (1 ≤ window ≤ x.len()).
-fn max_running_rms(x: &[f64], window: usize) -> f64 {
-    // Prefix sums lose only eps·(total energy) per window, negligible next to the largest
-    // window's energy, which is the one that is reported.
-    let mut prefix = Vec::with_capacity(x.len() + 1);
-    prefix.push(0.0);
-    let mut sum = 0.0;
-    for v in x {
-        sum += v * v;
-        prefix.push(sum);
-    }
-    let best = prefix
-        .iter()
-        .zip(&prefix[window..])
-        .map(|(lo, hi)| hi - lo)
-        .fold(0.0_f64, f64::max);
-    (best / window as f64).sqrt()
-}
-
-/// Fails when a finite input overflowed on its way to `what` (|a| beyond ~1e75).
-fn finite(what: &str, value: f64, a: &[f64]) -> Result<()> {
+fn finite(what: &str, value: f64, peak: f64) -> Result<()> {
     if value.is_finite() {
         return Ok(());
     }
-    let peak = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     Err(Error::invalid(
         "comfort.signal",
         format!("peak |a| = {peak:e}"),
@@ -485,6 +592,82 @@ fn finite(what: &str, value: f64, a: &[f64]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn streaming_meter_gives_the_whole_record_figures_bit_for_bit() {
+        // Whole-record reference, written out from the definitions.
+        fn reference(a: &[f64], dt: f64, w: Weighting) -> ComfortMetrics {
+            let aw = weighted(a, dt, w).unwrap();
+            let a_w = mean_square(&aw).sqrt();
+            let peak = aw.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let window = ((MTVV_WINDOW / dt).round() as usize).clamp(1, aw.len());
+            ComfortMetrics {
+                a_w,
+                crest_factor: if a_w > 0.0 { peak / a_w } else { 0.0 },
+                mtvv: max_running_rms(&aw, window),
+                vdv: (aw.iter().map(|v| v.powi(4)).sum::<f64>() * dt).powf(0.25),
+                absorbed_power: absorbed_power(a, dt).unwrap(),
+                comfort: comfort_label(a_w),
+            }
+        }
+        // A burst in the middle makes the MTVV window matter; the noise is a fixed LCG.
+        let mut state = 12345_u64;
+        let mut noise = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (n, dt) in [(3001, 0.01), (50, 0.01), (2, 0.001), (20_000, 0.002)] {
+            let a: Vec<f64> = (0..n)
+                .map(|k| {
+                    let t = k as f64 * dt;
+                    let burst = if (t - 0.4 * n as f64 * dt).abs() < 0.5 { 3.0 } else { 0.0 };
+                    (2.0 * PI * 4.0 * t).sin() + burst * (2.0 * PI * 11.0 * t).sin() + 0.3 * noise()
+                })
+                .collect();
+            for w in [Weighting::Wk, Weighting::Wd, Weighting::We] {
+                let want = reference(&a, dt, w);
+                let mut meter = ComfortMeter::new(dt, w).unwrap();
+                for &v in &a {
+                    meter.push(v);
+                }
+                assert_eq!(meter.finish().unwrap(), want, "{n} samples at {dt} s, {w:?}");
+                assert_eq!(comfort_metrics(&a, dt, w).unwrap(), want);
+            }
+        }
+        // The meter refuses what the batch function refuses, with the same key.
+        let mut m = ComfortMeter::new(0.01, Weighting::Wk).unwrap();
+        m.push(1.0);
+        assert!(m.finish().is_err());
+        m.push(f64::NAN);
+        m.push(2.0);
+        match m.finish() {
+            Err(Error::InvalidValue { key, .. }) => assert_eq!(key, "comfort.signal[1]"),
+            other => panic!("{other:?}"),
+        }
+        assert!(ComfortMeter::new(0.0, Weighting::Wk).is_err());
+    }
+
+    /// Largest RMS over any `window` consecutive samples of `x` (1 ≤ window ≤ x.len()),
+    /// from prefix sums of the whole record.
+    fn max_running_rms(x: &[f64], window: usize) -> f64 {
+        // Prefix sums lose only eps·(total energy) per window, negligible next to the largest
+        // window's energy, which is the one that is reported.
+        let mut prefix = Vec::with_capacity(x.len() + 1);
+        prefix.push(0.0);
+        let mut sum = 0.0;
+        for v in x {
+            sum += v * v;
+            prefix.push(sum);
+        }
+        let best = prefix
+            .iter()
+            .zip(&prefix[window..])
+            .map(|(lo, hi)| hi - lo)
+            .fold(0.0_f64, f64::max);
+        (best / window as f64).sqrt()
+    }
+
+    /// Fails when a finite input overflowed on its way to `what` (|a| beyond ~1e75).
 
     /// ISO 2631-1:1997 Table 3 at the nominal one-third-octave band centres [Hz, ×1000].
     const TABLE3_WK: [(f64, f64); 23] = [

@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::comfort::{comfort_metrics, ComfortMetrics, Weighting};
+use crate::comfort::{ComfortMeter, ComfortMetrics, Weighting};
 use crate::error::{Error, Result};
 use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
 use crate::road::RoadProfile;
@@ -254,22 +254,36 @@ pub struct RunSummary {
     pub solver: SolverStats,
 }
 
-#[derive(Default)]
 struct Accumulator {
     n: u64,
     sum_sq: [f64; 3],
     peak: [f64; 3],
     wheels: Vec<WheelStats>,
-    /// Seat and pitch accelerations, kept for the comfort filters (16 bytes per sample).
-    acc_seat: Vec<f64>,
-    acc_pitch: Vec<f64>,
+    /// Comfort figures of the seat (W_k) and pitch (W_e) accelerations, streamed so that
+    /// no signal history is kept.
+    seat: Option<ComfortMeter>,
+    pitch: Option<ComfortMeter>,
 }
 
 impl Accumulator {
+    /// An empty accumulator for `wheels` stations sampled every `dt` \[s\].
+    fn new(wheels: usize, dt: f64) -> Accumulator {
+        Accumulator {
+            n: 0,
+            sum_sq: [0.0; 3],
+            peak: [0.0; 3],
+            wheels: vec![WheelStats::default(); wheels],
+            seat: ComfortMeter::new(dt, Weighting::Wk).ok(),
+            pitch: ComfortMeter::new(dt, Weighting::We).ok(),
+        }
+    }
+
     fn add(&mut self, s: &Sample, bump: f64, rebound: f64, static_defl: &[f64]) {
         self.n += 1;
-        self.acc_seat.push(s.acc_seat);
-        self.acc_pitch.push(s.acc_pitch);
+        if let (Some(seat), Some(pitch)) = (&mut self.seat, &mut self.pitch) {
+            seat.push(s.acc_seat);
+            pitch.push(s.acc_pitch);
+        }
         for (k, v) in [s.z_hull, s.pitch, s.acc_seat].into_iter().enumerate() {
             self.sum_sq[k] += v * v;
             self.peak[k] = self.peak[k].max(v.abs());
@@ -291,9 +305,9 @@ impl Accumulator {
         }
     }
 
-    fn comfort(&self, dt: f64) -> Option<RideComfort> {
-        let seat = comfort_metrics(&self.acc_seat, dt, Weighting::Wk).ok()?;
-        let p = comfort_metrics(&self.acc_pitch, dt, Weighting::We).ok()?;
+    fn comfort(&self) -> Option<RideComfort> {
+        let seat = self.seat.as_ref()?.finish().ok()?;
+        let p = self.pitch.as_ref()?.finish().ok()?;
         Some(RideComfort {
             seat,
             pitch: PitchComfort {
@@ -305,8 +319,8 @@ impl Accumulator {
         })
     }
 
-    fn finish(mut self, solver: SolverStats, dt: f64) -> RunSummary {
-        let comfort = self.comfort(dt);
+    fn finish(mut self, solver: SolverStats) -> RunSummary {
+        let comfort = self.comfort();
         let n = self.n.max(1) as f64;
         let stats = |k: usize| SignalStats {
             rms: (self.sum_sq[k] / n).sqrt(),
@@ -485,10 +499,7 @@ impl Simulation {
             wheels: vec![WheelSample::default(); n],
             ..Sample::default()
         };
-        let mut acc = Accumulator {
-            wheels: vec![WheelStats::default(); n],
-            ..Accumulator::default()
-        };
+        let mut acc = Accumulator::new(n, self.config.dt_out);
         let bump = m.spring().bump_stop_deflection();
         let rebound = m.spring().rebound_stop_deflection();
         let stats = integrator.integrate_with(
@@ -524,7 +535,7 @@ impl Simulation {
                 ControlFlow::Continue(())
             },
         )?;
-        Ok(acc.finish(stats, self.config.dt_out))
+        Ok(acc.finish(stats))
     }
 }
 
