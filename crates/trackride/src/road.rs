@@ -13,6 +13,7 @@
 use std::f64::consts::{PI, TAU};
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -537,15 +538,16 @@ enum Shape {
         dx: f64,
         /// 1/dx [1/m]: the hot path multiplies instead of dividing.
         inv_dx: f64,
-        z: Vec<f64>,
+        /// Shared: cloning a profile (one per sweep case, one per run) copies no heights.
+        z: Arc<[f64]>,
         before: f64,
         after: f64,
     },
     /// Non-uniform points (x strictly increasing), linear in between, first/last value
     /// held outside; located by binary search.
     Points {
-        x: Vec<f64>,
-        z: Vec<f64>,
+        x: Arc<[f64]>,
+        z: Arc<[f64]>,
     },
 }
 
@@ -649,8 +651,8 @@ impl RoadProfile {
             grid_shape(x[0], dx, z.to_vec())
         } else {
             Shape::Points {
-                x: x.to_vec(),
-                z: z.to_vec(),
+                x: x.into(),
+                z: z.into(),
             }
         };
         Ok(RoadProfile { shape })
@@ -971,7 +973,7 @@ fn grid_shape(x0: f64, dx: f64, z: Vec<f64>) -> Shape {
         x0,
         dx,
         inv_dx: 1.0 / dx,
-        z,
+        z: z.into(),
         before,
         after,
     }
