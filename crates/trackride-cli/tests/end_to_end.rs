@@ -72,7 +72,10 @@ fn bare_simulate_writes_the_contract_outputs() {
     let integration = summary["wall_time_s"]["integration"].as_f64().unwrap();
     assert!(integration > 0.0 && summary["wall_time_s"]["output"].as_f64().unwrap() > 0.0);
     let speed = summary["simulated_s_per_wall_s"].as_f64().unwrap();
-    assert!((speed * integration / 30.0 - 1.0).abs() < 1e-9, "{speed} × {integration}");
+    assert!(
+        (speed * integration / 30.0 - 1.0).abs() < 1e-9,
+        "{speed} × {integration}"
+    );
     let w = &summary["wheels"][0];
     for k in [
         "peak_travel",

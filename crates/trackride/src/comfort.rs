@@ -357,7 +357,10 @@ impl CascadeState {
 /// Rejects what no metric can be computed from, and returns the sample rate \[Hz\].
 fn validate(a: &[f64], dt: f64) -> Result<f64> {
     let fs = sample_rate(dt)?;
-    check_record(a.len() as u64, a.iter().copied().enumerate().find(|(_, v)| !v.is_finite()))?;
+    check_record(
+        a.len() as u64,
+        a.iter().copied().enumerate().find(|(_, v)| !v.is_finite()),
+    )?;
     Ok(fs)
 }
 
@@ -578,6 +581,8 @@ fn mean_square(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64
 }
 
+/// Fails when a finite input (largest |a| = `peak`) overflowed on its way to `what`
+/// (|a| beyond ~1e75).
 fn finite(what: &str, value: f64, peak: f64) -> Result<()> {
     if value.is_finite() {
         return Ok(());
@@ -613,14 +618,20 @@ mod tests {
         // A burst in the middle makes the MTVV window matter; the noise is a fixed LCG.
         let mut state = 12345_u64;
         let mut noise = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for (n, dt) in [(3001, 0.01), (50, 0.01), (2, 0.001), (20_000, 0.002)] {
             let a: Vec<f64> = (0..n)
                 .map(|k| {
                     let t = k as f64 * dt;
-                    let burst = if (t - 0.4 * n as f64 * dt).abs() < 0.5 { 3.0 } else { 0.0 };
+                    let burst = if (t - 0.4 * n as f64 * dt).abs() < 0.5 {
+                        3.0
+                    } else {
+                        0.0
+                    };
                     (2.0 * PI * 4.0 * t).sin() + burst * (2.0 * PI * 11.0 * t).sin() + 0.3 * noise()
                 })
                 .collect();
@@ -666,8 +677,6 @@ mod tests {
             .fold(0.0_f64, f64::max);
         (best / window as f64).sqrt()
     }
-
-    /// Fails when a finite input overflowed on its way to `what` (|a| beyond ~1e75).
 
     /// ISO 2631-1:1997 Table 3 at the nominal one-third-octave band centres [Hz, ×1000].
     const TABLE3_WK: [(f64, f64); 23] = [
