@@ -721,8 +721,12 @@ impl RoadProfile {
                     if t >= last as f64 {
                         *after
                     } else {
-                        // t < last, so i ≤ last − 1; the min only guards against rounding.
-                        let i = (t as usize).min(last - 1);
+                        // 0 ≤ t < last, so i ≤ last − 1; the min only guards against
+                        // rounding. Through u32: x86-64 converts f64 to a 32-bit integer
+                        // in one instruction but to usize through a branchy sequence (a
+                        // tenth of a smooth-road run's instructions). No grid is near
+                        // 2^32 nodes (32 GiB).
+                        let i = (t as u32 as usize).min(last - 1);
                         let f = t - i as f64;
                         z[i] + f * (z[i + 1] - z[i])
                     }
