@@ -1,6 +1,7 @@
 //! Whole-model checks against closed-form results and conservation laws.
 //! One test binary with modules keeps link time low.
 
+mod allocation;
 mod closed_form;
 mod energy;
 mod envelope;
