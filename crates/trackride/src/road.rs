@@ -947,7 +947,7 @@ pub struct TrackPosition<'a> {
 }
 
 impl TrackPosition<'_> {
-    /// Height z(X + offset_i) \[m\, up\] under point `i`; equals
+    /// Height z(X + offset_i) [m, up] under point `i`; equals
     /// [`RoadProfile::height`] there (to rounding for a sine road).
     ///
     /// # Panics
