@@ -41,7 +41,7 @@ pub mod vehicle;
 
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
-pub use model::{HalfVehicleModel, StateLayout, StaticEquilibrium, GRAVITY};
+pub use model::{DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, GRAVITY};
 pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
 pub use simulation::{
     RideComfort, RunConfig, RunSummary, Sample, Simulation, ValidityWarning, WheelSample, STATISTICS_RATE_HZ,

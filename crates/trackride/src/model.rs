@@ -132,6 +132,12 @@ trait WheelInputs {
     /// Wheel i's ground coordinate \[m\] and the forward speed [m/s], when the inputs
     /// come from a road moving under the wheels (`None` when they are given directly).
     fn travelling(&self, i: usize) -> Option<(f64, f64)>;
+    /// An extra damper force commanded at damped station i \[N\], rebound positive (a
+    /// semi-active controller's), if the inputs carry one.
+    #[inline(always)]
+    fn damper_command(&self, _i: usize) -> Option<f64> {
+        None
+    }
 }
 
 /// The road profile under wheels moving forward at `speed`.
@@ -217,6 +223,155 @@ impl WheelInputs for GivenInputs<'_> {
     #[inline(always)]
     fn travelling(&self, _i: usize) -> Option<(f64, f64)> {
         None
+    }
+}
+
+/// Inputs held over a co-simulation step: the forward speed, the road under each wheel
+/// (or the model's own road, travelled at that speed) and extra damper force commands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldInputs {
+    /// Forward speed [m/s], ≥ 0.
+    pub speed: f64,
+    /// Road height under each wheel \[m\], up positive (radial contact: a level terrain
+    /// under the whole arc); `None` to drive on the model's own road at the distance
+    /// travelled.
+    pub road: Option<Vec<f64>>,
+    /// Rate of change of each given road height [m/s] (for tyre damping); zeros when the
+    /// heights are held constant. Unused with the model's own road.
+    pub road_rate: Vec<f64>,
+    /// Extra damper force per station \[N\], rebound positive, added to the damper's own
+    /// at the stations that carry a damper (ignored at the others).
+    pub damper_command: Vec<f64>,
+}
+
+impl HeldInputs {
+    /// Standing still on the model's own road, with no commands, for `wheels` stations.
+    pub fn new(wheels: usize) -> HeldInputs {
+        HeldInputs {
+            speed: 0.0,
+            road: None,
+            road_rate: vec![0.0; wheels],
+            damper_command: vec![0.0; wheels],
+        }
+    }
+}
+
+/// The model driven by [`HeldInputs`], as an ODE: the model's state and, last, the
+/// distance travelled by the front wheel X \[m\] (dX/dt = speed), which places the
+/// model's own road under the wheels when the speed varies.
+#[derive(Debug, Clone, Copy)]
+pub struct DrivenModel<'m> {
+    model: &'m HalfVehicleModel,
+    inputs: &'m HeldInputs,
+}
+
+impl<'m> DrivenModel<'m> {
+    /// The model with these inputs held.
+    pub fn new(model: &'m HalfVehicleModel, inputs: &'m HeldInputs) -> DrivenModel<'m> {
+        DrivenModel { model, inputs }
+    }
+
+    /// The right-hand side plus each station's forces (for outputs); returns the track's
+    /// load, if any.
+    pub fn rhs_with_stations(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        stations: &mut [StationState],
+    ) -> Option<BeltLoad> {
+        let n = self.model.dim();
+        dydt[n] = self.inputs.speed;
+        self.evaluate(y, &mut dydt[..n], |i, s| stations[i] = *s)
+    }
+
+    #[inline]
+    fn evaluate<F: FnMut(usize, &StationState)>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        station: F,
+    ) -> Option<BeltLoad> {
+        let m = self.model;
+        let commands = &self.inputs.damper_command;
+        match &self.inputs.road {
+            Some(road) => {
+                let given = Commanded {
+                    inner: GivenInputs {
+                        road,
+                        rate: &self.inputs.road_rate,
+                    },
+                    commands,
+                };
+                m.evaluate(&y[..m.dim()], dydt, &given, station)
+            }
+            None => {
+                let x = y[m.dim()];
+                let own = Commanded {
+                    inner: RoadInputs {
+                        position: m.track.at(x),
+                        speed: self.inputs.speed,
+                        ceiling: match &m.contact {
+                            TireContact::RadialExact(rc) => Some(&rc.1),
+                            TireContact::Point | TireContact::Radial(_) => None,
+                        },
+                    },
+                    commands,
+                };
+                m.evaluate(&y[..m.dim()], dydt, &own, station)
+            }
+        }
+    }
+}
+
+impl OdeSystem for DrivenModel<'_> {
+    fn dim(&self) -> usize {
+        self.model.dim() + 1
+    }
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64], dydt: &mut [f64]) {
+        let n = self.model.dim();
+        dydt[n] = self.inputs.speed;
+        self.evaluate(y, &mut dydt[..n], |_, _| {});
+    }
+    fn state_name(&self, i: usize) -> String {
+        if i == self.model.dim() {
+            "distance".into()
+        } else {
+            self.model.state_name(i)
+        }
+    }
+}
+
+/// Wheel inputs with damper force commands added.
+struct Commanded<'c, W> {
+    inner: W,
+    commands: &'c [f64],
+}
+
+impl<W: WheelInputs> WheelInputs for Commanded<'_, W> {
+    type Under<'s>
+        = W::Under<'s>
+    where
+        Self: 's;
+    #[inline]
+    fn height(&self, i: usize) -> f64 {
+        self.inner.height(i)
+    }
+    #[inline]
+    fn height_and_rate(&self, i: usize) -> (f64, f64) {
+        self.inner.height_and_rate(i)
+    }
+    #[inline]
+    fn under(&self, i: usize) -> Self::Under<'_> {
+        self.inner.under(i)
+    }
+    #[inline]
+    fn travelling(&self, i: usize) -> Option<(f64, f64)> {
+        self.inner.travelling(i)
+    }
+    #[inline]
+    fn damper_command(&self, i: usize) -> Option<f64> {
+        Some(self.commands.get(i).copied().unwrap_or(0.0))
     }
 }
 
@@ -508,6 +663,11 @@ impl HalfVehicleModel {
                         damper_force = sd.force(y[k]);
                         d_internal[k - 2 * p] = sd.deflection_rate(y[k], piston_velocity);
                     }
+                }
+            }
+            if dampers[i] != StationDamper::None {
+                if let Some(command) = inputs.damper_command(i) {
+                    damper_force += command;
                 }
             }
             u -= self.ratio * damper_force;

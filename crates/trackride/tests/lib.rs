@@ -4,6 +4,7 @@
 mod allocation;
 mod closed_form;
 mod complete;
+mod driven;
 mod energy;
 mod envelope;
 mod linear;
