@@ -27,11 +27,10 @@ fn driven_on_its_own_road_at_constant_speed_is_the_simulation() {
         speed: 20.0 / 3.6,
         dt_out: 0.01,
         solver: tight(),
-        ..RunConfig::default()
     };
     let spec: RoadSpec = "sine:amplitude=0.02,wavelength=6".parse().unwrap();
     let road = RoadProfile::from_spec(&spec, config.road_length() + 10.0).unwrap();
-    let sim = Simulation::new(&vehicle, &road, config.clone()).unwrap();
+    let sim = Simulation::new(&vehicle, &road, config).unwrap();
     let mut reference = Vec::new();
     sim.run(|s| reference.push((s.t, s.z_hull, s.pitch))).unwrap();
 
