@@ -14,7 +14,7 @@ use serde_json::json;
 use trackride::error::short_num;
 use trackride::linalg::Complex64;
 use trackride::linear::{EquivalentLinearisation, LinearModel, ResponseMargins};
-use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, ShockAbsorber, Vehicle};
+use trackride::{ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::Staging;
@@ -67,18 +67,21 @@ fn parse_amplitude(text: &str) -> Result<f64, String> {
     parse_length(text).map_err(|e| format!("{e} (or 0 to linearise the dampers at zero velocity)"))
 }
 
-/// The linearised BMP-1 (or given vehicle) about its static equilibrium.
-fn linearise(vehicle: &Vehicle, source: &str, speed: f64) -> Result<LinearModel> {
-    let flat = RoadProfile::from_spec(&RoadSpec::Flat, 1.0).map_err(anyhow::Error::new)?;
-    let model =
-        HalfVehicleModel::new(vehicle, flat, speed).map_err(|e| input_error(format!("{source}: {e}")))?;
-    let eq = model.static_equilibrium().map_err(anyhow::Error::new)?;
-    Ok(LinearModel::about_equilibrium(&model, &eq))
+/// The linearised BMP-1 (or given vehicle) about its static equilibrium; an input error
+/// names the vehicle's source.
+fn linearise(vehicle: &Vehicle, source: &str) -> Result<LinearModel> {
+    LinearModel::for_vehicle(vehicle).map_err(|e| {
+        if e.is_input_error() {
+            input_error(format!("{source}: {e}"))
+        } else {
+            anyhow::Error::new(e)
+        }
+    })
 }
 
 pub fn modes(a: &ModesArgs) -> Result<()> {
     let vehicle = load_vehicle(&a.vehicle)?;
-    let lin = linearise(&vehicle, &a.vehicle.vehicle, 20.0 / 3.6)?;
+    let lin = linearise(&vehicle, &a.vehicle.vehicle)?;
     let analysis = lin.modes().map_err(anyhow::Error::new)?;
     if analysis.modes.is_empty() {
         // An empty table would look like a result; every eigenvalue is real instead.
@@ -150,7 +153,7 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     let freqs: Vec<f64> = (0..a.points)
         .map(|k| a.f_min * (ratio * k as f64 / (a.points - 1) as f64).exp())
         .collect();
-    let zero = linearise(&vehicle, &a.vehicle.vehicle, a.speed)?
+    let zero = linearise(&vehicle, &a.vehicle.vehicle)?
         .frequency_response(a.speed, &freqs)
         .map_err(anyhow::Error::new)?;
     let mut stations: Vec<usize> = vehicle

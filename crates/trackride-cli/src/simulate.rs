@@ -7,9 +7,9 @@ use std::time::{Duration, Instant};
 use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde_json::{json, Value};
+use serde_json::Value;
 use trackride::error::short_num;
-use trackride::{Method, RoadSpec, RunConfig, RunSummary, Sample, Simulation, SolverSettings, Vehicle};
+use trackride::{RoadSpec, RunConfig, RunReport, RunSummary, Sample, Simulation, SolverSettings, Vehicle};
 
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
 use crate::output::{check_space, Staging};
@@ -189,20 +189,21 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         output: output_time,
     };
 
-    let json = summary_json(
+    let report = RunReport::new(
         &vehicle,
         &a.vehicle.vehicle,
         &a.vehicle.set,
         &spec,
-        &config,
         &sim,
         &summary,
-    );
-    let json = with_timing(json, &timing, config.duration);
+    )
+    .with_wall_time(timing.integration.as_secs_f64(), timing.output.as_secs_f64());
+    // Through a Value, whose map orders the keys, as summary.json always has.
+    let json = serde_json::to_value(&report)?;
     write_json(&staging.path("summary.json"), &json)?;
     if !a.no_plots {
         write_plots(&staging, &plot, &vehicle)?;
-        write_report(&staging, &json, &vehicle, &spec, &config)?;
+        write_report(&staging, &report, &json, &vehicle, &spec, &config)?;
     }
     let out = staging.commit()?;
     if a.out.json {
@@ -222,72 +223,6 @@ fn progress_bar(samples: u64, duration: f64) -> ProgressBar {
         bar.set_style(style);
     }
     bar
-}
-
-fn solver_json(config: &RunConfig) -> Value {
-    match config.solver.method {
-        Method::Dopri5 { rtol, atol } => json!({"method": "dopri5", "rtol": rtol, "atol": atol}),
-        Method::Rk4 { dt } => json!({"method": "rk4", "dt": dt}),
-    }
-}
-
-fn summary_json(
-    vehicle: &Vehicle,
-    vehicle_arg: &str,
-    overrides: &[String],
-    spec: &RoadSpec,
-    config: &RunConfig,
-    sim: &Simulation,
-    s: &RunSummary,
-) -> Value {
-    let eq = sim.equilibrium();
-    let seed = match spec {
-        RoadSpec::Random { seed, .. } | RoadSpec::Iso8608 { seed, .. } => json!(seed),
-        _ => Value::Null,
-    };
-    let contact = serde_json::to_value(vehicle.road_wheels.contact).unwrap_or(Value::Null);
-    json!({
-        "vehicle": vehicle.name,
-        "vehicle_source": vehicle_arg,
-        "overrides": overrides,
-        "road": spec.to_string(),
-        "seed": seed,
-        "contact": contact,
-        "speed_m_s": config.speed,
-        "speed_kmh": config.speed * 3.6,
-        "duration_s": config.duration,
-        "dt_out_s": config.dt_out,
-        "solver": solver_json(config),
-        "static": {
-            "z_hull": eq.z_hull,
-            "pitch": eq.pitch,
-            "susp_defl": eq.susp_defl,
-            "tire_force": eq.tire_force,
-        },
-        "samples": s.samples,
-        "statistics_rate_hz": trackride::STATISTICS_RATE_HZ,
-        "statistics_samples": s.statistics_samples,
-        "z_hull": s.z_hull,
-        "pitch": s.pitch,
-        "acc_seat": s.acc_seat,
-        "mean_lift_off_fraction": s.mean_lift_off_fraction,
-        "comfort": s.comfort,
-        "wheels": s.wheels,
-        "solver_stats": s.solver,
-        "warnings": s.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-    })
-}
-
-/// Adds the run's wall times to its summary, and the integration's speed in simulated
-/// seconds per wall second.
-fn with_timing(mut json: Value, timing: &Timing, duration: f64) -> Value {
-    let integration = timing.integration.as_secs_f64();
-    json["wall_time_s"] = json!({
-        "integration": integration,
-        "output": timing.output.as_secs_f64(),
-    });
-    json["simulated_s_per_wall_s"] = json!(duration / integration.max(1e-9));
-    json
 }
 
 /// Wall time of a run, split so that the integrator's speed is visible apart from the
@@ -384,6 +319,7 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()>
 
 fn write_report(
     staging: &Staging,
+    report: &RunReport,
     json: &Value,
     vehicle: &Vehicle,
     spec: &RoadSpec,
@@ -397,8 +333,8 @@ fn write_report(
         short_num(config.duration),
         spec
     ));
-    for w in json["warnings"].as_array().into_iter().flatten() {
-        r.paragraph(&format!("Warning: {}", w.as_str().unwrap_or_default()));
+    for w in &report.warnings {
+        r.paragraph(&format!("Warning: {w}"));
     }
     r.figure(
         &staging.path("hull_response.svg"),
@@ -416,25 +352,22 @@ fn write_report(
         &staging.path("suspension_deflection.svg"),
         "Suspension deflection of each station",
     )?;
-    let rows: Vec<Vec<String>> = json["wheels"]
-        .as_array()
-        .map(|ws| {
-            ws.iter()
-                .enumerate()
-                .map(|(i, w)| {
-                    let pct = |k: &str| format!("{:.1}", w[k].as_f64().unwrap_or(f64::NAN) * 100.0);
-                    vec![
-                        (i + 1).to_string(),
-                        format!("{:.1}", w["peak_travel"].as_f64().unwrap_or(f64::NAN) * 1e3),
-                        pct("bump_stop_fraction"),
-                        pct("rebound_stop_fraction"),
-                        pct("lift_off_fraction"),
-                        format!("{:.0}", w["peak_tire_force"].as_f64().unwrap_or(f64::NAN)),
-                    ]
-                })
-                .collect()
+    let pct = |fraction: f64| format!("{:.1}", fraction * 100.0);
+    let rows: Vec<Vec<String>> = report
+        .wheels
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            vec![
+                (i + 1).to_string(),
+                format!("{:.1}", w.peak_travel * 1e3),
+                pct(w.bump_stop_fraction),
+                pct(w.rebound_stop_fraction),
+                pct(w.lift_off_fraction),
+                format!("{:.0}", w.peak_tire_force),
+            ]
         })
-        .unwrap_or_default();
+        .collect();
     r.table(
         "Road wheels",
         &[

@@ -16,8 +16,8 @@ use clap::Args;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use trackride::sweep::{cases, parse_set_list, speed_key_kmh, SweepCase};
-use trackride::{RoadProfile, RoadSpec, RunConfig, RunSummary, Simulation, SolverSettings, Vehicle};
+use trackride::sweep::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
+use trackride::{RoadSpec, RunConfig, RunSummary, SolverSettings, Vehicle};
 
 use crate::common::{
     digest, input_error, parse_road, read_csv_input, road_profile_and_digest, vehicle_source,
@@ -33,22 +33,6 @@ const RESULTS: &str = "results.csv";
 const INPUTS: &str = "sweep_inputs.json";
 /// Largest number of cases in one sweep: a typo in a list should not start a week of work.
 const MAX_CASES: usize = 1_000_000;
-/// Figures of each case, after `case_id, speed_kmh, road` and the swept keys.
-const METRICS: [&str; 12] = [
-    "z_hull_rms",
-    "z_hull_peak",
-    "pitch_rms",
-    "pitch_peak",
-    "acc_seat_rms",
-    "a_w",
-    "vdv",
-    "absorbed_power",
-    "comfort",
-    "mean_lift_off_fraction",
-    "max_peak_travel",
-    "max_bump_stop_fraction",
-];
-
 /// Arguments of `trackride sweep`.
 #[derive(Args, Debug)]
 pub struct SweepArgs {
@@ -100,53 +84,27 @@ pub struct SweepArgs {
     json: bool,
 }
 
-/// A swept vehicle key and its values as written.
-struct Axis {
-    key: String,
-    values: Vec<String>,
-}
-
-/// Everything checked and prepared before the first case runs.
+/// Everything checked and prepared before the first case runs: the library's plan and
+/// what the front end records beside it.
 struct Plan {
     vehicle_name: String,
     /// SHA-256 of the vehicle file, recorded so that `--resume` notices a changed file.
     vehicle_digest: String,
     /// Path and SHA-256 of each road file, likewise.
     road_digests: Vec<(String, String)>,
-    fixed: Vec<String>,
-    axes: Vec<Axis>,
-    speeds: Vec<f64>,
-    /// Canonical road specs and the text the user wrote (for legends).
-    roads: Vec<(RoadSpec, String)>,
-    profiles: Vec<RoadProfile>,
-    /// One vehicle per variant (combination of axis values), in [`cases`] order.
-    vehicles: Vec<Vehicle>,
-    cases: Vec<SweepCase>,
-    base: RunConfig,
+    /// Each road as the user wrote it (for legends).
+    road_texts: Vec<String>,
+    sweep: SweepPlan,
 }
 
 impl Plan {
     fn variants(&self) -> usize {
-        self.vehicles.len()
-    }
-    /// (road, variant) of case `i`, from the documented order of [`cases`].
-    fn variant_of(&self, i: usize) -> (usize, usize) {
-        let per_road = self.variants() * self.speeds.len();
-        (i / per_road, (i / self.speeds.len()) % self.variants())
-    }
-    fn config(&self, speed: f64) -> RunConfig {
-        RunConfig { speed, ..self.base }
-    }
-    fn header(&self) -> Vec<String> {
-        let mut h: Vec<String> = ["case_id", "speed_kmh", "road"].map(String::from).into();
-        h.extend(self.axes.iter().map(|a| a.key.clone()));
-        h.extend(METRICS.map(String::from));
-        h.push("status".into());
-        h
+        self.sweep.vehicles().len()
     }
     fn variant_label(&self, road: usize, variant: usize) -> String {
-        let case = &self.cases[(road * self.variants() + variant) * self.speeds.len()];
-        let mut label = self.roads[road].1.clone();
+        let s = &self.sweep;
+        let case = &s.cases()[(road * self.variants() + variant) * s.speeds().len()];
+        let mut label = self.road_texts[road].clone();
         for o in &case.overrides {
             label.push(' ');
             label.push_str(o);
@@ -157,16 +115,17 @@ impl Plan {
     /// A short legend entry: the road only if there are several, then each swept value
     /// under the last part of its key (`ratio=0.8`), the whole key where that is ambiguous.
     fn legend_label(&self, road: usize, variant: usize) -> String {
-        let case = &self.cases[(road * self.variants() + variant) * self.speeds.len()];
+        let s = &self.sweep;
+        let case = &s.cases()[(road * self.variants() + variant) * s.speeds().len()];
         let short = |key: &str| key.rsplit('.').next().unwrap_or(key).to_owned();
         let mut parts = Vec::new();
-        if self.roads.len() > 1 || self.axes.is_empty() {
-            parts.push(self.roads[road].1.clone());
+        if s.roads().len() > 1 || s.axes().is_empty() {
+            parts.push(self.road_texts[road].clone());
         }
-        for (axis, o) in self.axes.iter().zip(&case.overrides) {
+        for (axis, o) in s.axes().iter().zip(&case.overrides) {
             let value = o.split_once('=').map_or("", |(_, v)| v);
-            let unique = self
-                .axes
+            let unique = s
+                .axes()
                 .iter()
                 .filter(|a| short(&a.key) == short(&axis.key))
                 .count()
@@ -185,7 +144,7 @@ impl Plan {
 /// Checks every input (every variant's vehicle, every road, every speed) before any work.
 fn plan(a: &SweepArgs) -> Result<Plan> {
     let mut fixed = Vec::new();
-    let mut axes: Vec<Axis> = Vec::new();
+    let mut axes: Vec<SweepAxis> = Vec::new();
     let mut keys: Vec<String> = Vec::new();
     let flags = a
         .set
@@ -213,7 +172,7 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
         if flag == "--set" && values.len() == 1 {
             fixed.push(format!("{key}={}", values[0]));
         } else {
-            axes.push(Axis { key, values });
+            axes.push(SweepAxis { key, values });
         }
     }
 
@@ -230,34 +189,7 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
         )));
     }
     let (source, text) = vehicle_source(&a.vehicle)?;
-    // Every variant: the fixed overrides, then one value of each axis.
-    let mut combos: Vec<Vec<String>> = vec![Vec::new()];
-    for axis in &axes {
-        combos = combos
-            .iter()
-            .flat_map(|prefix| {
-                axis.values.iter().map(move |v| {
-                    let mut c = prefix.clone();
-                    c.push(format!("{}={v}", axis.key));
-                    c
-                })
-            })
-            .collect();
-    }
-    let vehicles = combos
-        .iter()
-        .map(|combo| {
-            let all: Vec<String> = fixed.iter().chain(combo).cloned().collect();
-            Vehicle::from_toml(&text, &all).map_err(|e| {
-                let via = if combo.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (variant {})", combo.join(" "))
-                };
-                input_error(format!("{source}{via}: {e}"))
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let vehicle = Vehicle::from_toml(&text, &[]).map_err(|e| input_error(format!("{source}: {e}")))?;
 
     let speeds = a.speeds.0.clone();
     let mut seen = HashSet::new();
@@ -282,7 +214,14 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
     }
 
     let mut roads = Vec::new();
+    let mut road_texts = Vec::new();
     let mut canonical = HashSet::new();
+    let mut road_digests = Vec::new();
+    // One profile per road, long enough for the fastest case: every speed sees the same terrain.
+    let longest = speeds
+        .iter()
+        .map(|&v| RunConfig { speed: v, ..base }.road_length())
+        .fold(0.0, f64::max);
     for text in &a.roads {
         let spec = parse_road(text)?;
         if !canonical.insert(spec.to_string()) {
@@ -290,47 +229,28 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
                 "--road {text}: the same road ({spec}) is given twice: each road once"
             )));
         }
-        roads.push((spec, text.trim().to_owned()));
-    }
-    // One profile per road, long enough for the fastest case: every speed sees the same terrain.
-    let longest = speeds
-        .iter()
-        .map(|&v| RunConfig { speed: v, ..base }.road_length())
-        .fold(0.0, f64::max);
-    let mut profiles = Vec::new();
-    let mut road_digests = Vec::new();
-    for (spec, _) in &roads {
-        let (profile, digest) = road_profile_and_digest(spec, longest)?;
-        if let (RoadSpec::File { path }, Some(d)) = (spec, digest) {
+        let (profile, digest) = road_profile_and_digest(&spec, longest)?;
+        if let (RoadSpec::File { path }, Some(d)) = (&spec, digest) {
             road_digests.push((path.clone(), d));
         }
-        profiles.push(profile);
+        roads.push(SweepRoad { spec, profile });
+        road_texts.push(text.trim().to_owned());
     }
 
-    let specs: Vec<RoadSpec> = roads.iter().map(|(s, _)| s.clone()).collect();
-    let sets: Vec<(String, Vec<String>)> = axes.iter().map(|a| (a.key.clone(), a.values.clone())).collect();
-    let cases = cases(&speeds, &specs, &sets);
-    let plan = Plan {
-        vehicle_name: vehicles[0].name.clone(),
+    let sweep = SweepPlan::new(&vehicle, &fixed, axes, &speeds, roads, base).map_err(|e| match e {
+        trackride::Error::Variant { overrides, error } => {
+            input_error(format!("{source} (variant {overrides}): {error}"))
+        }
+        e if e.is_input_error() => input_error(format!("{source}: {e}")),
+        e => anyhow::Error::new(e),
+    })?;
+    Ok(Plan {
+        vehicle_name: vehicle.name.clone(),
         vehicle_digest: digest(text.as_bytes()),
         road_digests,
-        fixed,
-        axes,
-        speeds,
-        roads,
-        profiles,
-        vehicles,
-        cases,
-        base,
-    };
-    // The vehicles are indexed by the documented order of `cases`: check it holds.
-    let per_variant = plan.speeds.len().max(1);
-    for (i, case) in plan.cases.iter().enumerate().step_by(per_variant) {
-        if case.overrides != combos[plan.variant_of(i).1] {
-            anyhow::bail!("internal error: sweep case {} out of order", case.id);
-        }
-    }
-    Ok(plan)
+        road_texts,
+        sweep,
+    })
 }
 
 /// The fixed inputs that must match for `--resume` to append to a results file.
@@ -339,56 +259,12 @@ fn inputs_json(a: &SweepArgs, p: &Plan) -> Value {
         "vehicle": a.vehicle,
         "vehicle_sha256": p.vehicle_digest,
         "road_files_sha256": p.road_digests.iter().map(|(path, d)| (path.clone(), json!(d))).collect::<serde_json::Map<_, _>>(),
-        "fixed_overrides": p.fixed,
-        "duration_s": p.base.duration,
-        "dt_out_s": p.base.dt_out,
+        "fixed_overrides": p.sweep.fixed(),
+        "duration_s": p.sweep.base().duration,
+        "dt_out_s": p.sweep.base().dt_out,
         "rtol": a.rtol,
         "atol": a.atol,
     })
-}
-
-fn num(v: f64) -> String {
-    // Debug is Rust's shortest text that reads back to the same f64.
-    format!("{v:?}")
-}
-
-/// The CSV row of one finished (or failed) case.
-fn row(p: &Plan, i: usize, result: &Result<RunSummary, String>) -> Vec<String> {
-    let case = &p.cases[i];
-    let mut r = vec![case.id.clone(), speed_key_kmh(case.speed), case.road.to_string()];
-    r.extend(
-        case.overrides
-            .iter()
-            .map(|o| o.split_once('=').map(|(_, v)| v).unwrap_or("").to_owned()),
-    );
-    match result {
-        Ok(s) => {
-            let c = s.comfort.as_ref().map(|c| &c.seat);
-            let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
-            let max =
-                |f: fn(&trackride::simulation::WheelStats) -> f64| s.wheels.iter().map(f).fold(0.0, f64::max);
-            r.extend([
-                num(s.z_hull.rms),
-                num(s.z_hull.peak),
-                num(s.pitch.rms),
-                num(s.pitch.peak),
-                num(s.acc_seat.rms),
-                opt(c.map(|c| c.a_w)),
-                opt(c.map(|c| c.vdv)),
-                opt(c.map(|c| c.absorbed_power)),
-                c.map(|c| c.comfort.to_owned()).unwrap_or_default(),
-                num(s.mean_lift_off_fraction),
-                num(max(|w| w.peak_travel)),
-                num(max(|w| w.bump_stop_fraction)),
-                "ok".into(),
-            ]);
-        }
-        Err(message) => {
-            r.extend(METRICS.iter().map(|_| String::new()));
-            r.push(message.replace(['\n', '\r'], " "));
-        }
-    }
-    r
 }
 
 /// An existing results file: header, complete records, and whether an unfinished last
@@ -474,7 +350,7 @@ fn free_generation(dir: &Path) -> u32 {
 /// earlier one as `results.<n>.csv`.
 fn open_results(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<(csv::Writer<File>, HashSet<String>)> {
     let path = dir.join(RESULTS);
-    let header = p.header();
+    let header = p.sweep.header();
     let inputs_path = dir.join(INPUTS);
     let inputs = inputs_json(a, p);
     let inputs_text = serde_json::to_string_pretty(&inputs)? + "\n";
@@ -605,14 +481,6 @@ fn progress_bar(len: usize) -> ProgressBar {
     bar
 }
 
-fn run_case(p: &Plan, i: usize) -> Result<RunSummary, String> {
-    let case = &p.cases[i];
-    let (road, variant) = p.variant_of(i);
-    let sim = Simulation::new(&p.vehicles[variant], &p.profiles[road], p.config(case.speed))
-        .map_err(|e| e.to_string())?;
-    sim.run(|_| {}).map_err(|e| e.to_string())
-}
-
 /// Counts of one sweep.
 struct Counts {
     run: usize,
@@ -625,8 +493,8 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     let started = Instant::now();
     check_space(
         &a.out,
-        (p.cases.len() as u64).saturating_mul(RESULT_BYTES_PER_CASE),
-        &format!("{} cases: results.csv", p.cases.len()),
+        (p.sweep.cases().len() as u64).saturating_mul(RESULT_BYTES_PER_CASE),
+        &format!("{} cases: results.csv", p.sweep.cases().len()),
     )?;
     sweep_folder(&a.out)?;
     // Held to the end: a second sweep into this folder is refused, and a run of another
@@ -634,7 +502,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     let _lock = FolderLock::for_sweep(&a.out)?;
     let results_path = a.out.join(RESULTS);
     let (mut writer, done) = open_results(a, &p, &a.out)?;
-    let total = p.cases.len();
+    let total = p.sweep.cases().len();
     let recorded = Arc::new(AtomicUsize::new(done.len()));
     {
         let (recorded, results, command) = (recorded.clone(), results_path.clone(), resume_command());
@@ -646,12 +514,12 @@ pub fn run(a: &SweepArgs) -> Result<()> {
             )
         })));
     }
-    let todo: Vec<usize> = (0..p.cases.len())
-        .filter(|&i| !done.contains(&p.cases[i].id))
+    let todo: Vec<usize> = (0..total)
+        .filter(|&i| !done.contains(&p.sweep.cases()[i].id))
         .collect();
     let mut counts = Counts {
         run: 0,
-        skipped: p.cases.len() - todo.len(),
+        skipped: total - todo.len(),
         failed: Vec::new(),
     };
 
@@ -666,7 +534,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
             todo.par_iter().progress_with(bar).for_each_with(tx, |tx, &i| {
                 if !stop.load(Ordering::Relaxed) {
                     // The receiver lives until every sender is gone.
-                    let _ = tx.send((i, run_case(p, i)));
+                    let _ = tx.send((i, p.sweep.run_case(i).map_err(|e| e.to_string())));
                 }
             });
         });
@@ -674,7 +542,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
             if write_error.is_some() {
                 continue;
             }
-            let r = row(p, i, &result);
+            let r = p.sweep.row(i, &result);
             // A signal's clean-up waits for the row: results.csv never ends in half a row.
             let written = output::guarded(|| {
                 writer
@@ -692,7 +560,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
                 recorded.fetch_add(1, Ordering::Relaxed);
             }
             if let Err(message) = result {
-                counts.failed.push((p.cases[i].id.clone(), message));
+                counts.failed.push((p.sweep.cases()[i].id.clone(), message));
             }
         }
     });
@@ -756,7 +624,8 @@ fn read_table(path: &Path, p: &Plan) -> Result<Table> {
         return Ok(Table::new());
     };
     let index: HashMap<&str, usize> = p
-        .cases
+        .sweep
+        .cases()
         .iter()
         .enumerate()
         .map(|(i, c)| (c.id.as_str(), i))
@@ -798,16 +667,20 @@ const CHARTS: [(&str, &str, &str, f64); 3] = [
 /// Writes the versus-speed plots into `files` (renamed into `dir` together with the
 /// summary); returns the file names written.
 fn write_plots(files: &mut FileSet, dir: &Path, p: &Plan, table: &Table) -> Result<Vec<String>> {
-    let ns = p.speeds.len();
+    let ns = p.sweep.speeds().len();
     let mut written = Vec::new();
     for (k, (file, title, y_label, scale)) in CHARTS.into_iter().enumerate() {
         // Per variant: (speed km/h, value), sorted by speed, finite only.
         let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        for road in 0..p.roads.len() {
+        for road in 0..p.sweep.roads().len() {
             for variant in 0..p.variants() {
                 let first = (road * p.variants() + variant) * ns;
                 let mut pts: Vec<(f64, f64)> = (first..first + ns)
-                    .filter_map(|i| table.get(&i).map(|v| (p.cases[i].speed * 3.6, v[k] * scale)))
+                    .filter_map(|i| {
+                        table
+                            .get(&i)
+                            .map(|v| (p.sweep.cases()[i].speed * 3.6, v[k] * scale))
+                    })
                     .filter(|(_, y)| y.is_finite())
                     .collect();
                 if pts.is_empty() {
@@ -823,8 +696,8 @@ fn write_plots(files: &mut FileSet, dir: &Path, p: &Plan, table: &Table) -> Resu
         }
         let title = if lines.len() == 1 {
             format!("{}: {title} ({})", p.vehicle_name, lines[0].0)
-        } else if p.roads.len() == 1 && !p.axes.is_empty() {
-            format!("{}: {title} on {}", p.vehicle_name, p.roads[0].1)
+        } else if p.sweep.roads().len() == 1 && !p.sweep.axes().is_empty() {
+            format!("{}: {title} on {}", p.vehicle_name, p.road_texts[0])
         } else {
             format!("{}: {title}", p.vehicle_name)
         };
@@ -850,18 +723,19 @@ fn summary_json(a: &SweepArgs, p: &Plan, c: &Counts, elapsed: f64, plots: &[Stri
     json!({
         "vehicle": p.vehicle_name,
         "vehicle_source": a.vehicle,
-        "fixed_overrides": p.fixed,
-        "axes": p.axes.iter().map(|x| json!({"key": x.key, "values": x.values})).collect::<Vec<_>>(),
+        "fixed_overrides": p.sweep.fixed(),
+        "axes": p.sweep.axes().iter().map(|x| json!({"key": x.key, "values": x.values})).collect::<Vec<_>>(),
         "speeds_kmh": p
-            .speeds
+            .sweep
+            .speeds()
             .iter()
             .map(|&v| speed_key_kmh(v).parse::<f64>().unwrap_or(v * 3.6))
             .collect::<Vec<_>>(),
-        "roads": p.roads.iter().map(|(s, _)| s.to_string()).collect::<Vec<_>>(),
-        "duration_s": p.base.duration,
-        "dt_out_s": p.base.dt_out,
+        "roads": p.sweep.roads().iter().map(|r| r.spec.to_string()).collect::<Vec<_>>(),
+        "duration_s": p.sweep.base().duration,
+        "dt_out_s": p.sweep.base().dt_out,
         "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
-        "cases": p.cases.len(),
+        "cases": p.sweep.cases().len(),
         "run": c.run,
         "skipped": c.skipped,
         "failed": c.failed.len(),
@@ -877,15 +751,15 @@ fn print_human(p: &Plan, c: &Counts, elapsed: f64, table: &Table, out: &Path, pl
     outln!(
         "{} sweep: {} cases ({} run, {} skipped as already done, {} failed) in {:.1} s on {} threads",
         p.vehicle_name,
-        p.cases.len(),
+        p.sweep.cases().len(),
         c.run,
         c.skipped,
         c.failed.len(),
         elapsed,
         rayon::current_num_threads()
     );
-    let ns = p.speeds.len();
-    let labels: Vec<String> = (0..p.roads.len())
+    let ns = p.sweep.speeds().len();
+    let labels: Vec<String> = (0..p.sweep.roads().len())
         .flat_map(|r| (0..p.variants()).map(move |v| (r, v)))
         .map(|(r, v)| p.variant_label(r, v))
         .collect();
@@ -896,7 +770,8 @@ fn print_human(p: &Plan, c: &Counts, elapsed: f64, table: &Table, out: &Path, pl
         .unwrap_or(0)
         .clamp(7, 60);
     let heading: String = p
-        .speeds
+        .sweep
+        .speeds()
         .iter()
         .map(|&v| format!("{:>10}", format!("{}km/h", speed_key_kmh(v))))
         .collect();

@@ -87,6 +87,14 @@ pub enum Error {
         /// The bound it passed (same unit).
         bound: f64,
     },
+    /// A variant of a sweep (the base vehicle with some keys changed) was refused.
+    #[error("variant {overrides}: {error}")]
+    Variant {
+        /// The variant's overrides, `section.key=value` separated by spaces.
+        overrides: String,
+        /// Why it was refused.
+        error: Box<Error>,
+    },
     /// Newton's method for the static equilibrium did not converge.
     #[error(
         "static equilibrium not found after {iterations} Newton iterations (residual {} N): {hint}",
@@ -132,6 +140,9 @@ impl Error {
 
     /// True for errors caused by the input (exit status 2), false for failed runs (1).
     pub fn is_input_error(&self) -> bool {
+        if let Error::Variant { error, .. } = self {
+            return error.is_input_error();
+        }
         !matches!(
             self,
             Error::NonFiniteState { .. }

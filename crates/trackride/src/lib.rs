@@ -31,6 +31,7 @@ pub mod identify;
 pub mod linalg;
 pub mod linear;
 pub mod model;
+mod report;
 pub mod road;
 pub mod simulation;
 pub mod solver;
@@ -41,7 +42,9 @@ pub mod vehicle;
 
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
+pub use linear::LinearModel;
 pub use model::{DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, GRAVITY};
+pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
 pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
 pub use simulation::{
     RideComfort, RunConfig, RunSummary, Sample, Simulation, ValidityWarning, WheelSample, STATISTICS_RATE_HZ,

@@ -21,7 +21,7 @@ use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
 use crate::linalg::{eigenvalues, eigenvector, solve_complex, symmetric_eigen, Complex64};
 use crate::model::{HalfVehicleModel, StaticEquilibrium};
-use crate::road::{RoadProfile, RoadSpec};
+use crate::road::RoadProfile;
 use crate::solver::OdeSystem;
 use crate::vehicle::Vehicle;
 
@@ -94,6 +94,25 @@ pub struct FrequencyResponse {
 }
 
 impl LinearModel {
+    /// Linearises `vehicle` about its static equilibrium on level ground, at rest: modes
+    /// need neither a road nor a speed (the speed enters only the frequency response, as
+    /// the delay between the wheels).
+    ///
+    /// ```
+    /// use trackride::{LinearModel, Vehicle};
+    /// let modes = LinearModel::for_vehicle(&Vehicle::bmp1()).unwrap().modes().unwrap();
+    /// let bounce = modes.modes.iter().find(|m| m.label == "hull bounce").unwrap();
+    /// assert!((1.0..2.5).contains(&bounce.natural_frequency_hz));
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`HalfVehicleModel::new`] and [`HalfVehicleModel::static_equilibrium`].
+    pub fn for_vehicle(vehicle: &Vehicle) -> Result<LinearModel> {
+        let model = HalfVehicleModel::new(vehicle, RoadProfile::level(), 0.0)?;
+        let eq = model.static_equilibrium()?;
+        Ok(LinearModel::about_equilibrium(&model, &eq))
+    }
+
     /// Linearises `model` about `eq` (flat road, at rest).
     pub fn about_equilibrium(model: &HalfVehicleModel, eq: &StaticEquilibrium) -> LinearModel {
         let dim = model.dim();
@@ -468,8 +487,7 @@ impl EquivalentLinearisation {
         stations.dedup();
         let mut bare = vehicle.clone();
         bare.shock_absorber.wheels.clear();
-        let flat = RoadProfile::from_spec(&RoadSpec::Flat, 1.0)?;
-        let model = HalfVehicleModel::new(&bare, flat, speed)?;
+        let model = HalfVehicleModel::new(&bare, RoadProfile::level(), speed)?;
         let eq = model.static_equilibrium()?;
         let (bump, rebound) = (
             model.spring().bump_stop_deflection(),

@@ -671,6 +671,15 @@ impl RoadProfile {
         })
     }
 
+    /// Level ground at z = 0 everywhere: the road of a static equilibrium or a
+    /// linearisation.
+    pub fn level() -> RoadProfile {
+        RoadProfile {
+            shape: Shape::Flat,
+            length: 0.0,
+        }
+    }
+
     /// Builds a profile from measured points (X \[m\], z \[m\]): linear interpolation in
     /// between, the first z before the first point and the last z after the last one.
     ///

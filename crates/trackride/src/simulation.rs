@@ -12,7 +12,7 @@ use std::ops::ControlFlow;
 use serde::Serialize;
 
 use crate::comfort::{ComfortMeter, ComfortMetrics, Weighting};
-use crate::error::{Error, Result};
+use crate::error::{short_num as short, Error, Result};
 use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
 use crate::road::RoadProfile;
 use crate::solver::{Breakpoints, Integrator, OdeSystem, SolverSettings, SolverStats};
@@ -588,7 +588,20 @@ impl Simulation {
     /// Applies the contact filter and solves the static equilibrium.
     pub fn new(vehicle: &Vehicle, road: &RoadProfile, config: RunConfig) -> Result<Simulation> {
         config.validate()?;
-        vehicle.validate()?;
+        // A tabulated road holds its last height beyond its end: a run past it would
+        // drive on level ground without saying so.
+        let travel = config.speed * config.duration;
+        if road.extent().is_some() && road.length() < travel {
+            return Err(Error::invalid(
+                "road.length",
+                format!("{} m", short(road.length())),
+                format!(
+                    "a road covering the front wheel's travel, X up to {} m (speed × duration): \
+                     a longer road or a shorter run",
+                    short(travel)
+                ),
+            ));
+        }
         let x = &vehicle.road_wheels.x;
         // Only a point contact meets a road's edges at once; the envelope and the radial
         // springs take them over their arc.

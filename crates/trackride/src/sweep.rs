@@ -27,7 +27,9 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::road::RoadSpec;
+use crate::road::{RoadProfile, RoadSpec};
+use crate::simulation::{RunConfig, RunSummary, Simulation, WheelStats};
+use crate::vehicle::Vehicle;
 
 /// Growth factor of the speed between bracketing evaluations of [`speed_at_limit`].
 pub const BRACKET_FACTOR: f64 = 1.25;
@@ -192,6 +194,315 @@ pub fn parse_set_list(text: &str) -> Result<(String, Vec<String>)> {
         }
     }
     Ok((key.to_owned(), items))
+}
+
+/// Figures of each case in a sweep's table, after `case_id, speed_kmh, road` and the
+/// swept keys (then a `status` column): hull bounce RMS and peak \[m\], pitch RMS and
+/// peak \[rad\], seat acceleration RMS [m/s²], ISO 2631-1 a_w [m/s²], VDV [m/s^1.75],
+/// absorbed power \[W\], the comfort label, the mean lift-off fraction, the largest
+/// peak travel \[m\] and the largest bump-stop fraction over the wheels.
+pub const SWEEP_METRICS: [&str; 12] = [
+    "z_hull_rms",
+    "z_hull_peak",
+    "pitch_rms",
+    "pitch_peak",
+    "acc_seat_rms",
+    "a_w",
+    "vdv",
+    "absorbed_power",
+    "comfort",
+    "mean_lift_off_fraction",
+    "max_peak_travel",
+    "max_bump_stop_fraction",
+];
+
+/// A swept vehicle key and its values, each the TOML text of one value (`0.8`, `[1,6]`,
+/// `"table"`), as ids and tables show them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxis {
+    /// Dotted vehicle key, e.g. `shock_absorber.ratio`.
+    pub key: String,
+    /// Its values, in the order they are run.
+    pub values: Vec<String>,
+}
+
+impl SweepAxis {
+    /// An axis of numbers, written as the shortest text that reads back to the same f64.
+    pub fn numbers(key: impl Into<String>, values: &[f64]) -> SweepAxis {
+        SweepAxis {
+            key: key.into(),
+            values: values.iter().map(|v| format!("{v:?}")).collect(),
+        }
+    }
+}
+
+/// A road of a sweep: its spec (which names it in ids) and its profile, built once and
+/// long enough for the fastest case, so that every speed sees the same terrain.
+#[derive(Debug, Clone)]
+pub struct SweepRoad {
+    /// The road's spec.
+    pub spec: RoadSpec,
+    /// Its profile over at least [0, speed × duration] of the fastest case.
+    pub profile: RoadProfile,
+}
+
+impl SweepRoad {
+    /// The road of a built-in `spec`, long enough for every speed of `base` in `speeds`
+    /// [m/s] (a `file:` road is read by the front end and given with its profile).
+    pub fn from_spec(spec: RoadSpec, speeds: &[f64], base: &RunConfig) -> Result<SweepRoad> {
+        let longest = speeds
+            .iter()
+            .map(|&speed| RunConfig { speed, ..*base }.road_length())
+            .fold(0.0, f64::max);
+        let profile = RoadProfile::from_spec(&spec, longest)?;
+        Ok(SweepRoad { spec, profile })
+    }
+}
+
+/// A sweep checked and prepared before its first case runs: every variant's vehicle
+/// built, every road and speed checked. The cases are those of [`cases`], in its order.
+///
+/// ```
+/// use trackride::sweep::{SweepAxis, SweepPlan, SweepRoad};
+/// use trackride::{RunConfig, Vehicle};
+/// let base = RunConfig { duration: 1.0, ..RunConfig::default() };
+/// let speeds = [10.0 / 3.6, 20.0 / 3.6];
+/// let road = SweepRoad::from_spec("sine:amplitude=0.02,wavelength=6".parse().unwrap(), &speeds, &base).unwrap();
+/// let ratio = SweepAxis::numbers("shock_absorber.ratio", &[0.8, 1.0]);
+/// let plan = SweepPlan::new(&Vehicle::bmp1(), &[], vec![ratio], &speeds, vec![road], base).unwrap();
+/// assert_eq!(plan.cases().len(), 4);
+/// let summary = plan.run_case(3).unwrap();
+/// let row = plan.row(3, &Ok(summary));
+/// assert_eq!(plan.header().len(), row.len());
+/// assert_eq!(row.last().map(String::as_str), Some("ok"));
+/// ```
+#[derive(Debug, Clone)]
+pub struct SweepPlan {
+    fixed: Vec<String>,
+    axes: Vec<SweepAxis>,
+    speeds: Vec<f64>,
+    roads: Vec<SweepRoad>,
+    /// One vehicle per variant (combination of axis values), in [`cases`] order.
+    vehicles: Vec<Vehicle>,
+    cases: Vec<SweepCase>,
+    base: RunConfig,
+}
+
+impl SweepPlan {
+    /// Plans the sweep of `vehicle` with the `fixed` overrides (`section.key=value`),
+    /// over every combination of the `axes`' values, `roads` and `speeds` [m/s], each
+    /// run with `base`'s duration, output interval and solver.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] (key `sweep.speeds`, `sweep.roads` or `sweep.axes`) for
+    /// an empty list or a speed, road, key or value given twice; a speed's
+    /// [`RunConfig::validate`] error; [`Error::Variant`] naming the variant whose
+    /// vehicle is refused.
+    pub fn new(
+        vehicle: &Vehicle,
+        fixed: &[String],
+        axes: Vec<SweepAxis>,
+        speeds: &[f64],
+        roads: Vec<SweepRoad>,
+        base: RunConfig,
+    ) -> Result<SweepPlan> {
+        if speeds.is_empty() || roads.is_empty() {
+            return Err(Error::invalid(
+                if speeds.is_empty() {
+                    "sweep.speeds"
+                } else {
+                    "sweep.roads"
+                },
+                "none",
+                "at least one",
+            ));
+        }
+        let mut seen = std::collections::HashSet::new();
+        for &v in speeds {
+            RunConfig { speed: v, ..base }.validate()?;
+            if !seen.insert(speed_key_kmh(v)) {
+                return Err(Error::invalid(
+                    "sweep.speeds",
+                    format!("{} km/h", speed_key_kmh(v)),
+                    "each speed once",
+                ));
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        for road in &roads {
+            if !seen.insert(road.spec.to_string()) {
+                return Err(Error::invalid("sweep.roads", &road.spec, "each road once"));
+            }
+            let longest = speeds.iter().fold(0.0f64, |m, &v| m.max(v)) * base.duration;
+            if road.profile.extent().is_some() && road.profile.length() < longest {
+                return Err(Error::invalid(
+                    "road.length",
+                    format!(
+                        "{} m ({})",
+                        crate::error::short_num(road.profile.length()),
+                        road.spec
+                    ),
+                    format!(
+                        "a road covering the fastest case's travel, X up to {} m",
+                        crate::error::short_num(longest)
+                    ),
+                ));
+            }
+        }
+        for (i, axis) in axes.iter().enumerate() {
+            if axis.values.is_empty() || axes[..i].iter().any(|a| a.key == axis.key) {
+                return Err(Error::invalid(
+                    "sweep.axes",
+                    &axis.key,
+                    "each key once, with at least one value",
+                ));
+            }
+            let repeated = axis
+                .values
+                .iter()
+                .enumerate()
+                .find(|(j, v)| axis.values[..*j].contains(v));
+            if let Some((_, v)) = repeated {
+                return Err(Error::invalid(
+                    format!("sweep.axes.{}", axis.key),
+                    v,
+                    "each value once",
+                ));
+            }
+        }
+        let sets: Vec<(String, Vec<String>)> =
+            axes.iter().map(|a| (a.key.clone(), a.values.clone())).collect();
+        let specs: Vec<RoadSpec> = roads.iter().map(|r| r.spec.clone()).collect();
+        let cases = cases(speeds, &specs, &sets);
+        let per_variant = speeds.len();
+        let variants = cases.len() / (roads.len() * per_variant);
+        let vehicles = cases[..variants * per_variant]
+            .iter()
+            .step_by(per_variant)
+            .map(|case| {
+                let all: Vec<String> = fixed.iter().chain(&case.overrides).cloned().collect();
+                vehicle.with_overrides(&all).map_err(|e| {
+                    if case.overrides.is_empty() {
+                        e
+                    } else {
+                        Error::Variant {
+                            overrides: case.overrides.join(" "),
+                            error: Box::new(e),
+                        }
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(SweepPlan {
+            fixed: fixed.to_vec(),
+            axes,
+            speeds: speeds.to_vec(),
+            roads,
+            vehicles,
+            cases,
+            base,
+        })
+    }
+
+    /// Every case, roads outermost, then the axes (the first slowest), speeds innermost.
+    pub fn cases(&self) -> &[SweepCase] {
+        &self.cases
+    }
+    /// The swept keys.
+    pub fn axes(&self) -> &[SweepAxis] {
+        &self.axes
+    }
+    /// The overrides every case has.
+    pub fn fixed(&self) -> &[String] {
+        &self.fixed
+    }
+    /// The speeds [m/s].
+    pub fn speeds(&self) -> &[f64] {
+        &self.speeds
+    }
+    /// The roads.
+    pub fn roads(&self) -> &[SweepRoad] {
+        &self.roads
+    }
+    /// One vehicle per variant, in the order of the cases.
+    pub fn vehicles(&self) -> &[Vehicle] {
+        &self.vehicles
+    }
+    /// The settings every case shares (its speed is the first case's).
+    pub fn base(&self) -> &RunConfig {
+        &self.base
+    }
+
+    /// (road, variant) indices of case `i`.
+    pub fn variant_of(&self, i: usize) -> (usize, usize) {
+        let per_road = self.vehicles.len() * self.speeds.len();
+        (i / per_road, (i / self.speeds.len()) % self.vehicles.len())
+    }
+
+    /// The run settings of case `i`.
+    pub fn config(&self, i: usize) -> RunConfig {
+        RunConfig {
+            speed: self.cases[i].speed,
+            ..self.base
+        }
+    }
+
+    /// Runs case `i` (no output samples kept): its figures, or why it failed.
+    pub fn run_case(&self, i: usize) -> Result<RunSummary> {
+        let (road, variant) = self.variant_of(i);
+        Simulation::new(&self.vehicles[variant], &self.roads[road].profile, self.config(i))?.run(|_| {})
+    }
+
+    /// The table's column names: `case_id, speed_kmh, road`, the swept keys, the
+    /// [`SWEEP_METRICS`], then `status`.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = ["case_id", "speed_kmh", "road"].map(String::from).into();
+        h.extend(self.axes.iter().map(|a| a.key.clone()));
+        h.extend(SWEEP_METRICS.map(String::from));
+        h.push("status".into());
+        h
+    }
+
+    /// The table row of case `i` with its `result` (a failure's message in `status`,
+    /// the figures then empty). Numbers are the shortest text that reads back to the
+    /// same f64, so a table read back holds the run's exact figures.
+    pub fn row(&self, i: usize, result: &std::result::Result<RunSummary, String>) -> Vec<String> {
+        let case = &self.cases[i];
+        let mut r = vec![case.id.clone(), speed_key_kmh(case.speed), case.road.to_string()];
+        r.extend(
+            case.overrides
+                .iter()
+                .map(|o| o.split_once('=').map(|(_, v)| v).unwrap_or("").to_owned()),
+        );
+        let num = |v: f64| format!("{v:?}");
+        match result {
+            Ok(s) => {
+                let c = s.comfort.as_ref().map(|c| &c.seat);
+                let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
+                let max = |f: fn(&WheelStats) -> f64| s.wheels.iter().map(f).fold(0.0, f64::max);
+                r.extend([
+                    num(s.z_hull.rms),
+                    num(s.z_hull.peak),
+                    num(s.pitch.rms),
+                    num(s.pitch.peak),
+                    num(s.acc_seat.rms),
+                    opt(c.map(|c| c.a_w)),
+                    opt(c.map(|c| c.vdv)),
+                    opt(c.map(|c| c.absorbed_power)),
+                    c.map(|c| c.comfort.to_owned()).unwrap_or_default(),
+                    num(s.mean_lift_off_fraction),
+                    num(max(|w| w.peak_travel)),
+                    num(max(|w| w.bump_stop_fraction)),
+                    "ok".into(),
+                ]);
+            }
+            Err(message) => {
+                r.extend(SWEEP_METRICS.iter().map(|_| String::new()));
+                r.push(message.replace(['\n', '\r'], " "));
+            }
+        }
+        r
+    }
 }
 
 /// What set the ride-limited speed.

@@ -2,6 +2,7 @@
 //! One test binary with modules keeps link time low.
 
 mod allocation;
+mod api;
 mod closed_form;
 mod complete;
 mod driven;

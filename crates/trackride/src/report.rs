@@ -1,0 +1,193 @@
+//! The record of one run as a front end stores it (`summary.json` of the CLI, the
+//! `summary` dict of the Python package): what was run, from which static state, and
+//! its figures. One typed struct, so that every front end writes and reads the same
+//! fields.
+
+use serde::Serialize;
+
+use crate::road::RoadSpec;
+use crate::simulation::{RideComfort, RunConfig, RunSummary, SignalStats, Simulation, WheelStats};
+use crate::solver::{Method, SolverStats};
+use crate::vehicle::{Contact, Vehicle};
+use crate::STATISTICS_RATE_HZ;
+
+/// The integrator a run used, as recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "method", rename_all = "lowercase")]
+pub enum SolverRecord {
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5 {
+        /// Relative tolerance [-].
+        rtol: f64,
+        /// Absolute tolerance [m, rad, m/s, rad/s].
+        atol: f64,
+    },
+    /// Classical Runge–Kutta with a fixed step.
+    Rk4 {
+        /// Step \[s\].
+        dt: f64,
+    },
+}
+
+impl From<Method> for SolverRecord {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Dopri5 { rtol, atol } => SolverRecord::Dopri5 { rtol, atol },
+            Method::Rk4 { dt } => SolverRecord::Rk4 { dt },
+        }
+    }
+}
+
+/// The static equilibrium a run starts from, measured from the free state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticRecord {
+    /// Hull CG height \[m\], up positive (negative: sinkage).
+    pub z_hull: f64,
+    /// Pitch \[rad\], nose-up positive.
+    pub pitch: f64,
+    /// Suspension deflection per station \[m\], compression positive, front first.
+    pub susp_defl: Vec<f64>,
+    /// Tyre load per station \[N\], front first.
+    pub tire_force: Vec<f64>,
+}
+
+/// Wall-clock cost of a run, split so that the integrator's speed shows apart from the
+/// front end's output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallTime {
+    /// The simulation: integration, output interpolation and statistics \[s\].
+    pub integration: f64,
+    /// The front end's handling of the samples (formatting, writing, plots) \[s\].
+    pub output: f64,
+}
+
+/// One run's record: inputs, static state and figures. Displacements are measured from
+/// the static equilibrium; units are SI unless a field's name says otherwise.
+///
+/// ```
+/// use trackride::{RoadProfile, RoadSpec, RunConfig, RunReport, Simulation, Vehicle};
+/// let vehicle = Vehicle::bmp1();
+/// let config = RunConfig { duration: 1.0, ..RunConfig::default() };
+/// let spec: RoadSpec = "sine:amplitude=0.02,wavelength=6".parse().unwrap();
+/// let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+/// let sim = Simulation::new(&vehicle, &road, config).unwrap();
+/// let summary = sim.run(|_| {}).unwrap();
+/// let report = RunReport::new(&vehicle, "bmp1", &[], &spec, &sim, &summary);
+/// assert_eq!(report.speed_kmh, 20.0);
+/// assert!(report.z_hull.peak > 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// The vehicle's name.
+    pub vehicle: String,
+    /// Where the vehicle came from, as the user named it (a built-in name or a path).
+    pub vehicle_source: String,
+    /// Overrides applied to it, `section.key=value`.
+    pub overrides: Vec<String>,
+    /// The road's canonical spec.
+    pub road: String,
+    /// The random road's seed, if the road is random.
+    pub seed: Option<u64>,
+    /// How the road wheels meet the road.
+    pub contact: Contact,
+    /// Forward speed [m/s].
+    pub speed_m_s: f64,
+    /// Forward speed \[km/h\].
+    pub speed_kmh: f64,
+    /// Simulated time \[s\].
+    pub duration_s: f64,
+    /// Output sample interval \[s\].
+    pub dt_out_s: f64,
+    /// The integrator.
+    pub solver: SolverRecord,
+    /// The static equilibrium.
+    #[serde(rename = "static")]
+    pub static_state: StaticRecord,
+    /// Output samples taken.
+    pub samples: u64,
+    /// Rate of the samples the figures come from \[Hz\].
+    pub statistics_rate_hz: f64,
+    /// Samples the figures come from.
+    pub statistics_samples: u64,
+    /// Hull bounce from static \[m\].
+    pub z_hull: SignalStats,
+    /// Hull pitch from static \[rad\].
+    pub pitch: SignalStats,
+    /// Seat vertical acceleration [m/s²].
+    pub acc_seat: SignalStats,
+    /// Mean over the wheels of the fraction of time off the ground [-].
+    pub mean_lift_off_fraction: f64,
+    /// Ride comfort (absent for runs of fewer than 2 samples).
+    pub comfort: Option<RideComfort>,
+    /// Per wheel, front first.
+    pub wheels: Vec<WheelStats>,
+    /// Integrator counters.
+    pub solver_stats: SolverStats,
+    /// Where the run left the model's validity, one sentence each.
+    pub warnings: Vec<String>,
+    /// Wall-clock cost, when the front end measured it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_time_s: Option<WallTime>,
+    /// Simulated seconds per wall second of the integration, with `wall_time_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulated_s_per_wall_s: Option<f64>,
+}
+
+impl RunReport {
+    /// The record of `summary`, a run of `sim` with `vehicle` (named by the user as
+    /// `source`, with `overrides` applied) over the road `spec`.
+    pub fn new(
+        vehicle: &Vehicle,
+        source: &str,
+        overrides: &[String],
+        spec: &RoadSpec,
+        sim: &Simulation,
+        summary: &RunSummary,
+    ) -> RunReport {
+        let eq = sim.equilibrium();
+        let config: &RunConfig = sim.config();
+        let seed = match spec {
+            RoadSpec::Random { seed, .. } | RoadSpec::Iso8608 { seed, .. } => Some(*seed),
+            _ => None,
+        };
+        RunReport {
+            vehicle: vehicle.name.clone(),
+            vehicle_source: source.to_owned(),
+            overrides: overrides.to_vec(),
+            road: spec.to_string(),
+            seed,
+            contact: vehicle.road_wheels.contact,
+            speed_m_s: config.speed,
+            speed_kmh: config.speed * 3.6,
+            duration_s: config.duration,
+            dt_out_s: config.dt_out,
+            solver: config.solver.method.into(),
+            static_state: StaticRecord {
+                z_hull: eq.z_hull,
+                pitch: eq.pitch,
+                susp_defl: eq.susp_defl.clone(),
+                tire_force: eq.tire_force.clone(),
+            },
+            samples: summary.samples,
+            statistics_rate_hz: STATISTICS_RATE_HZ,
+            statistics_samples: summary.statistics_samples,
+            z_hull: summary.z_hull,
+            pitch: summary.pitch,
+            acc_seat: summary.acc_seat,
+            mean_lift_off_fraction: summary.mean_lift_off_fraction,
+            comfort: summary.comfort.clone(),
+            wheels: summary.wheels.clone(),
+            solver_stats: summary.solver,
+            warnings: summary.warnings.iter().map(|w| w.to_string()).collect(),
+            wall_time_s: None,
+            simulated_s_per_wall_s: None,
+        }
+    }
+
+    /// Adds the wall-clock cost: `integration` and `output` \[s\].
+    pub fn with_wall_time(mut self, integration: f64, output: f64) -> RunReport {
+        self.wall_time_s = Some(WallTime { integration, output });
+        self.simulated_s_per_wall_s = Some(self.duration_s / integration.max(1e-9));
+        self
+    }
+}

@@ -1,0 +1,138 @@
+//! The library's invariants, enforced where the data is used.
+
+use trackride::sweep::{SweepAxis, SweepPlan, SweepRoad};
+use trackride::{
+    Error, HalfVehicleModel, LinearModel, RoadProfile, RoadSpec, RunConfig, RunReport, Simulation, Vehicle,
+};
+
+#[test]
+fn a_road_shorter_than_the_run_is_refused() {
+    // 5 m of measured road for a 30 s run at 20 km/h (167 m): the rest would be driven
+    // on the last height, held level.
+    let road = RoadProfile::from_points(&[0.0, 2.5, 5.0], &[0.0, 0.01, 0.0]).unwrap();
+    let config = RunConfig::default();
+    match Simulation::new(&Vehicle::bmp1(), &road, config) {
+        Err(Error::InvalidValue { key, .. }) => assert_eq!(key, "road.length"),
+        other => panic!("{other:?}"),
+    }
+    // Long enough: accepted.
+    let n = 2000;
+    let x: Vec<f64> = (0..n).map(|i| i as f64 * 0.1).collect();
+    let z = vec![0.0; n];
+    let road = RoadProfile::from_points(&x, &z).unwrap();
+    assert!(Simulation::new(&Vehicle::bmp1(), &road, config).is_ok());
+}
+
+#[test]
+fn modes_need_neither_road_nor_speed() {
+    let vehicle = Vehicle::bmp1();
+    let road: RoadProfile = RoadProfile::from_spec(&"random".parse::<RoadSpec>().unwrap(), 200.0).unwrap();
+    let model = HalfVehicleModel::new(&vehicle, road, 40.0 / 3.6).unwrap();
+    let eq = model.static_equilibrium().unwrap();
+    let on_road = LinearModel::about_equilibrium(&model, &eq).modes().unwrap();
+    let alone = LinearModel::for_vehicle(&vehicle).unwrap().modes().unwrap();
+    assert_eq!(on_road.modes.len(), alone.modes.len());
+    for (a, b) in on_road.modes.iter().zip(&alone.modes) {
+        assert_eq!(a.natural_frequency_hz, b.natural_frequency_hz, "{}", a.label);
+        assert_eq!(a.damping_ratio, b.damping_ratio, "{}", a.label);
+    }
+}
+
+fn sine_road(speeds: &[f64], base: &RunConfig) -> SweepRoad {
+    SweepRoad::from_spec("sine:amplitude=0.02,wavelength=6".parse().unwrap(), speeds, base).unwrap()
+}
+
+#[test]
+fn a_sweep_plan_runs_each_variant_with_its_own_vehicle() {
+    let base = RunConfig {
+        duration: 2.0,
+        ..RunConfig::default()
+    };
+    let speeds = [15.0 / 3.6, 25.0 / 3.6];
+    let axis = SweepAxis::numbers("shock_absorber.ratio", &[0.8, 1.0]);
+    let plan = SweepPlan::new(
+        &Vehicle::bmp1(),
+        &[],
+        vec![axis],
+        &speeds,
+        vec![sine_road(&speeds, &base)],
+        base,
+    )
+    .unwrap();
+    assert_eq!(plan.cases().len(), 4);
+    for i in 0..4 {
+        let (road, variant) = plan.variant_of(i);
+        assert_eq!(road, 0);
+        let vehicle = &plan.vehicles()[variant];
+        let expected = Vehicle::bmp1()
+            .with_overrides(&plan.cases()[i].overrides)
+            .unwrap();
+        assert_eq!(vehicle, &expected);
+        // The case's figures are those of the same run made directly.
+        let direct = Simulation::new(&expected, &plan.roads()[0].profile, plan.config(i))
+            .unwrap()
+            .run(|_| {})
+            .unwrap();
+        assert_eq!(plan.run_case(i).unwrap(), direct);
+    }
+    let failed = plan.row(0, &Err("diverged\nat t = 1 s".into()));
+    assert_eq!(failed.len(), plan.header().len());
+    assert_eq!(failed.last().unwrap(), "diverged at t = 1 s");
+}
+
+#[test]
+fn a_sweep_plan_refuses_repeats_and_names_a_bad_variant() {
+    let base = RunConfig::default();
+    let speeds = [20.0 / 3.6];
+    let plan = |axes: Vec<SweepAxis>, speeds: &[f64]| {
+        SweepPlan::new(
+            &Vehicle::bmp1(),
+            &[],
+            axes,
+            speeds,
+            vec![sine_road(speeds, &base)],
+            base,
+        )
+    };
+    assert!(plan(vec![], &[5.0, 5.0]).is_err());
+    let twice = vec![
+        SweepAxis::numbers("hull.mass", &[12000.0]),
+        SweepAxis::numbers("hull.mass", &[13000.0]),
+    ];
+    assert!(plan(twice, &speeds).is_err());
+    assert!(plan(vec![SweepAxis::numbers("hull.mass", &[1.0, 1.0])], &speeds).is_err());
+    match plan(vec![SweepAxis::numbers("hull.mass", &[12000.0, -1.0])], &speeds) {
+        Err(Error::Variant { overrides, error }) => {
+            assert_eq!(overrides, "hull.mass=-1.0");
+            assert!(
+                matches!(*error, Error::InvalidValue { ref key, .. } if key == "hull.mass"),
+                "{error}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_run_report_holds_the_runs_inputs_and_figures() {
+    let vehicle = Vehicle::bmp1();
+    let config = RunConfig {
+        duration: 2.0,
+        ..RunConfig::default()
+    };
+    let spec: RoadSpec = "iso8608:class=C,seed=4".parse().unwrap();
+    let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+    let sim = Simulation::new(&vehicle, &road, config).unwrap();
+    let summary = sim.run(|_| {}).unwrap();
+    let report = RunReport::new(&vehicle, "bmp1", &[], &spec, &sim, &summary).with_wall_time(0.5, 0.1);
+    assert_eq!(report.seed, Some(4));
+    assert_eq!(report.z_hull, summary.z_hull);
+    assert_eq!(report.static_state.tire_force, sim.equilibrium().tire_force);
+    assert_eq!(report.simulated_s_per_wall_s, Some(4.0));
+    // The static loads carry the whole half vehicle: the track's tension is internal (its
+    // run ends at the idler and sprocket, on the hull).
+    let loads: f64 = report.static_state.tire_force.iter().sum();
+    let n = vehicle.road_wheels.x.len() as f64;
+    let weight = (vehicle.hull.mass + n * vehicle.road_wheels.mass) * trackride::GRAVITY;
+    assert!((loads - weight).abs() < 1e-6 * weight, "{loads} N vs {weight} N");
+}
