@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use serde_json::json;
-use trackride::comfort::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
+use trackride::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
 
 use crate::common::{input_error, read_csv_input};
 use crate::input::{comfort_columns, uniform_interval};

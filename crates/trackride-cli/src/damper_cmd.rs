@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use serde_json::json;
 use trackride::bench::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
-use trackride::error::short_num;
+use trackride::short_num;
 use trackride::ShockAbsorber;
 
 use crate::common::{input_error, load_vehicle, write_json};

@@ -7,7 +7,7 @@ use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
-use trackride::error::short_num;
+use trackride::short_num;
 
 /// Largest CSV input by default [MiB] (`TRACKRIDE_MAX_INPUT_MB`).
 pub const DEFAULT_MAX_INPUT_MB: u64 = 1024;

@@ -11,9 +11,9 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
-use trackride::error::short_num;
-use trackride::linalg::Complex64;
-use trackride::linear::{EquivalentLinearisation, LinearModel, ResponseMargins};
+use trackride::short_num;
+use trackride::Complex64;
+use trackride::{EquivalentLinearisation, LinearModel, ResponseMargins};
 use trackride::{ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, write_json};

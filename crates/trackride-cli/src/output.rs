@@ -116,7 +116,7 @@ fn remove_any(path: &Path) {
 
 /// `message` with every decimal number of more than 6 significant digits (float noise
 /// such as `5.6000000000000005`, or `1e300` written out in 301 digits, as values echoed
-/// by a spec's display reach a message) rewritten by [`trackride::error::short_num`].
+/// by a spec's display reach a message) rewritten by [`trackride::short_num`].
 /// Numbers inside words and paths (`run_1234567.csv`) and integers that fit in 20
 /// digits (seeds, line numbers) are left alone.
 pub fn shorten_numbers(message: &str) -> String {
@@ -165,7 +165,7 @@ pub fn shorten_numbers(message: &str) -> String {
         };
         let whole: String = chars[i..exp_end].iter().collect();
         match whole.parse::<f64>() {
-            Ok(v) if noisy => out.push_str(&trackride::error::short_num(v)),
+            Ok(v) if noisy => out.push_str(&trackride::short_num(v)),
             _ => out.push_str(&whole),
         }
         i = exp_end;
@@ -899,7 +899,7 @@ pub fn human_bytes(bytes: u64) -> String {
     };
     format!(
         "{} {unit}",
-        trackride::error::short_num(if unit == "bytes" {
+        trackride::short_num(if unit == "bytes" {
             v
         } else {
             (v * 10.0).round() / 10.0

@@ -11,10 +11,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use trackride::comfort::ABSORBED_POWER_LIMIT_W;
-use trackride::error::short_num;
-use trackride::sweep::{speed_at_limit, LimitKind, SpeedLimit};
-use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, SolverSettings, Vehicle};
+use trackride::short_num;
+use trackride::ABSORBED_POWER_LIMIT_W;
+use trackride::{LimitKind, RideLimit, RideLimitRoad, SpeedLimit};
+use trackride::{RoadSpec, SolverSettings, Vehicle};
 
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
 use crate::output::Staging;
@@ -24,13 +24,6 @@ use crate::{OutArgs, VehicleArgs};
 
 /// Bisection tolerance of the ride-limited speed [km/h].
 const TOLERANCE_KMH: f64 = 0.1;
-/// Longest output interval [s]; shorter runs sample finer (at least 100 samples).
-const DT_OUT: f64 = 0.01;
-/// Spacing at which the roughness (RMS height) of a profile is sampled [m].
-const ROUGHNESS_DX: f64 = 0.01;
-/// Road length beyond the run distance [m]: the front wheel's margin of every run.
-const ROAD_MARGIN: f64 = 3.0;
-
 /// Arguments of `trackride ride-limit`.
 #[derive(Args, Debug)]
 pub struct RideLimitArgs {
@@ -76,37 +69,10 @@ pub fn parse_power(text: &str) -> Result<f64, String> {
     parse_positive(number).map_err(|_| format!("`{text}`: expected a power limit > 0 in W, e.g. 6 or 6W"))
 }
 
-/// A random road's spec with `seed=1-N` for the realisations averaged (its own seed is
-/// replaced by them).
-fn seeds_label(spec: &RoadSpec, seeds: u64) -> String {
-    let text = spec.with_seed(1).to_string();
-    let used = if seeds == 1 {
-        "seed=1".to_owned()
-    } else {
-        format!("seed=1-{seeds}")
-    };
-    let parts: Vec<String> = text
-        .split(',')
-        .map(|p| {
-            if p.ends_with("seed=1") {
-                p.replace("seed=1", &used)
-            } else {
-                p.to_owned()
-            }
-        })
-        .collect();
-    parts.join(",")
-}
-
-/// One road of the search, with its realisations built once (each speed sees the same terrain).
+/// One road of the search, as the user wrote it and as the library runs it.
 struct RoadJob {
     text: String,
-    /// The road as run: the spec, with the seeds actually used on random roads.
-    label: String,
-    spec: RoadSpec,
-    profiles: Vec<RoadProfile>,
-    /// Mean over the realisations of the RMS height over the run distance [m].
-    roughness: f64,
+    road: RideLimitRoad,
 }
 
 /// The outcome for one road.
@@ -115,53 +81,15 @@ struct RoadResult {
     seconds: f64,
 }
 
-/// RMS height [m] of `profile` over [0, distance].
-fn rms_height(profile: &RoadProfile, distance: f64) -> f64 {
-    let n = (distance / ROUGHNESS_DX).round().max(1.0) as usize;
-    let dx = distance / n as f64;
-    let sum: f64 = (0..=n)
-        .map(|k| {
-            let z = profile.height(k as f64 * dx);
-            z * z
-        })
-        .sum();
-    (sum / (n + 1) as f64).sqrt()
-}
-
-fn config(speed: f64, distance: f64, solver: SolverSettings) -> RunConfig {
-    let duration = distance / speed;
-    RunConfig {
-        speed,
-        duration,
-        dt_out: DT_OUT.min(duration / 100.0),
-        solver,
-    }
-}
-
 /// Mean absorbed power [W] over the realisations at `speed` [m/s], in parallel.
-fn mean_power(
-    vehicle: &Vehicle,
-    job: &RoadJob,
-    speed: f64,
-    distance: f64,
-    solver: SolverSettings,
-) -> trackride::Result<f64> {
-    let cfg = config(speed, distance, solver);
+fn mean_power(search: &RideLimit, vehicle: &Vehicle, job: &RoadJob, speed: f64) -> trackride::Result<f64> {
     let powers = job
-        .profiles
+        .road
+        .realisations
         .par_iter()
-        .map(|road| {
-            let summary = Simulation::new(vehicle, road, cfg)?.run(|_| {})?;
-            summary
-                .comfort
-                .map(|c| c.seat.absorbed_power)
-                .ok_or_else(|| trackride::Error::Numerics {
-                    what: "too few samples for the absorbed power".into(),
-                })
-        })
+        .map(|profile| search.absorbed_power(vehicle, profile, speed))
         .collect::<trackride::Result<Vec<f64>>>()?;
-    // Summed in realisation order: the same bits on any number of threads.
-    Ok(powers.iter().sum::<f64>() / powers.len() as f64)
+    Ok(RideLimit::mean(&powers))
 }
 
 fn progress(roads: usize) -> ProgressBar {
@@ -186,37 +114,33 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
             a.max_speed * 3.6
         )));
     }
-    let solver = SolverSettings::dopri5(a.rtol, a.atol);
+    let search = RideLimit {
+        power_limit: a.power,
+        min_speed: a.min_speed,
+        max_speed: a.max_speed,
+        distance: a.distance,
+        solver: SolverSettings::dopri5(a.rtol, a.atol),
+        tolerance: TOLERANCE_KMH / 3.6,
+    };
     for (flag, v) in [("--min-speed", a.min_speed), ("--max-speed", a.max_speed)] {
-        config(v, a.distance, solver)
+        search
+            .config(v)
             .validate()
             .map_err(|e| input_error(format!("{flag} with --distance {} m: {e}", short_num(a.distance))))?;
     }
     let mut jobs = Vec::new();
     for text in &a.roads {
         let spec = parse_road(text)?;
-        let specs: Vec<RoadSpec> = if spec.is_stochastic() {
-            (1..=a.seeds).map(|s| spec.with_seed(s)).collect()
-        } else {
-            vec![spec.clone()]
-        };
-        let profiles = specs
-            .iter()
-            .map(|s| road_profile(s, a.distance + ROAD_MARGIN))
-            .collect::<Result<Vec<_>>>()?;
-        let roughness =
-            profiles.iter().map(|p| rms_height(p, a.distance)).sum::<f64>() / profiles.len() as f64;
-        let label = if spec.is_stochastic() {
-            seeds_label(&spec, a.seeds)
-        } else {
-            spec.to_string()
+        let road = match &spec {
+            RoadSpec::File { .. } => {
+                RideLimitRoad::from_profile(spec.clone(), road_profile(&spec, a.distance)?, a.distance)
+            }
+            _ => RideLimitRoad::new(&spec, a.seeds, a.distance)
+                .map_err(|e| input_error(format!("--road {spec}: {e}")))?,
         };
         jobs.push(RoadJob {
-            label,
             text: text.trim().to_owned(),
-            spec,
-            profiles,
-            roughness,
+            road,
         });
     }
 
@@ -224,16 +148,15 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
     let staging = Staging::new(&a.out.dir("ride-limit"), "ride-limit")?;
     let bar = progress(jobs.len());
     let (evaluations, finished) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let tol = TOLERANCE_KMH / 3.6;
     let results: Vec<Result<RoadResult>> = jobs
         .par_iter()
         .map(|job| {
             let started = std::time::Instant::now();
             let mut last_speed = a.min_speed;
-            let limit = speed_at_limit(
-                |v| {
+            let limit = search
+                .search(|v| {
                     last_speed = v;
-                    let p = mean_power(&vehicle, job, v, a.distance, solver);
+                    let p = mean_power(&search, &vehicle, job, v);
                     let n = evaluations.fetch_add(1, Ordering::Relaxed) + 1;
                     bar.set_message(format!(
                         "{}/{} roads, {n} evaluations",
@@ -241,21 +164,16 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
                         jobs.len()
                     ));
                     p
-                },
-                a.power,
-                a.min_speed,
-                a.max_speed,
-                tol,
-            )
-            .map_err(|e| {
-                let is_input = e.is_input_error();
-                let context = format!("--road {}: at {:.2} km/h", job.text, last_speed * 3.6);
-                if is_input {
-                    input_error(format!("{context}: {e}"))
-                } else {
-                    anyhow::Error::new(e).context(context)
-                }
-            })?;
+                })
+                .map_err(|e| {
+                    let is_input = e.is_input_error();
+                    let context = format!("--road {}: at {:.2} km/h", job.text, last_speed * 3.6);
+                    if is_input {
+                        input_error(format!("{context}: {e}"))
+                    } else {
+                        anyhow::Error::new(e).context(context)
+                    }
+                })?;
             finished.fetch_add(1, Ordering::Relaxed);
             Ok(RoadResult {
                 limit,
@@ -293,8 +211,8 @@ fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -
     .map_err(cannot)?;
     for (job, r) in jobs.iter().zip(results) {
         w.write_record([
-            job.label.clone(),
-            format!("{:?}", job.roughness),
+            job.road.label.clone(),
+            format!("{:?}", job.road.roughness),
             format!("{:?}", r.limit.speed * 3.6),
             r.limit.kind.as_str().to_owned(),
             format!("{:?}", r.limit.power_at_speed),
@@ -313,13 +231,13 @@ fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results:
         .zip(results)
         .map(|(job, r)| {
             json!({
-                "road": job.label,
-                "seeds_used": if job.spec.is_stochastic() { json!((1..=a.seeds).collect::<Vec<_>>()) } else { Value::Null },
+                "road": job.road.label,
+                "seeds_used": if job.road.spec.is_stochastic() { json!((1..=a.seeds).collect::<Vec<_>>()) } else { Value::Null },
                 "speed_kmh": r.limit.speed * 3.6,
                 "limited_by": r.limit.kind,
                 "absorbed_power_w": r.limit.power_at_speed,
-                "roughness_rms_m": job.roughness,
-                "realisations": job.profiles.len(),
+                "roughness_rms_m": job.road.roughness,
+                "realisations": job.road.realisations.len(),
                 "evaluations": r.limit.evaluations,
                 "elapsed_s": r.seconds,
             })
@@ -350,7 +268,7 @@ fn write_plot(
     let mut pts: Vec<(f64, f64)> = jobs
         .iter()
         .zip(results)
-        .map(|(j, r)| (j.roughness * 1e3, r.limit.speed * 3.6))
+        .map(|(j, r)| (j.road.roughness * 1e3, r.limit.speed * 3.6))
         .collect();
     pts.sort_by(|p, q| p.0.total_cmp(&q.0));
     let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
@@ -372,8 +290,8 @@ fn write_plot(
 
 /// The road as the user wrote it, unless that hides which seeds were run.
 fn shown_road(job: &RoadJob) -> &str {
-    if job.spec.is_stochastic() {
-        &job.label
+    if job.road.spec.is_stochastic() {
+        &job.road.label
     } else {
         &job.text
     }
@@ -424,7 +342,7 @@ fn print_human(
         outln!(
             "{:width$}  {:>6.1} mm  {text}",
             shown_road(job),
-            job.roughness * 1e3
+            job.road.roughness * 1e3
         );
     }
     outln!(

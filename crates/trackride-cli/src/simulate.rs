@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::Value;
-use trackride::error::short_num;
+use trackride::short_num;
 use trackride::{RoadSpec, RunConfig, RunReport, RunSummary, Sample, Simulation, SolverSettings, Vehicle};
 
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
@@ -434,7 +434,7 @@ fn print_human(
             c.seat.comfort,
             c.seat.vdv,
             c.seat.absorbed_power,
-            if c.seat.absorbed_power > trackride::comfort::ABSORBED_POWER_LIMIT_W {
+            if c.seat.absorbed_power > trackride::ABSORBED_POWER_LIMIT_W {
                 " (above the 6 W ride limit)"
             } else {
                 ""

@@ -16,7 +16,7 @@ use clap::Args;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use trackride::sweep::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
+use trackride::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
 use trackride::{RoadSpec, RunConfig, RunSummary, SolverSettings, Vehicle};
 
 use crate::common::{

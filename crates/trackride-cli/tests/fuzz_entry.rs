@@ -3,8 +3,8 @@
 //! one kind of input. None may panic, hang or allocate without bound; what they accept
 //! must satisfy the checks below. Included with `#[path]` beside `input.rs`.
 
-use trackride::comfort::{comfort_metrics, Weighting};
 use trackride::identify::{analyse, GasForceOption, MeasuredRecord};
+use trackride::{comfort_metrics, Weighting};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, Vehicle};
 
 use super::input::{self, Limits};

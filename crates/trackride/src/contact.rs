@@ -164,16 +164,19 @@ impl RadialContact {
         Ok(contact)
     }
 
+    #[cfg(test)]
     /// Contact circle radius \[m\].
     pub fn radius(&self) -> f64 {
         self.radius
     }
 
+    #[cfg(test)]
     /// Spring spacing Δθ \[rad\].
     pub fn spacing(&self) -> f64 {
         self.spacing
     }
 
+    #[cfg(test)]
     /// Half-angle of the loaded arc \[rad\].
     pub fn arc(&self) -> f64 {
         self.half as f64 * self.spacing
@@ -184,11 +187,13 @@ impl RadialContact {
         self.offset[2 * self.half]
     }
 
+    #[cfg(test)]
     /// Vertical stiffness per unit angle k [N/m per rad].
     pub fn stiffness_per_rad(&self) -> f64 {
         self.stiffness
     }
 
+    #[cfg(test)]
     /// The same contact with another spring spacing \[rad\] (rounded so the arc's end is a
     /// spring) and the same k and c per unit angle: for convergence checks.
     pub fn with_spacing(&self, spacing: f64) -> RadialContact {
@@ -703,7 +708,9 @@ fn interval(a: &Spring, b: &Spring, c: f64) -> f64 {
 /// The closed-form vertical force \[N\] of a continuous radial spring of stiffness `k`
 /// [N/m per rad] and radius `radius` \[m\] pressed `sinkage` \[m\] into level ground:
 /// 2·k·(R·sin θ_c − (R − s)·θ_c), cos θ_c = 1 − s/R (0 for s ≤ 0; the whole lower half
-/// for s ≥ R is not a contact this model covers, so θ_c is capped at π/2).
+/// for s ≥ R is not a contact this model covers, so θ_c is capped at π/2). The check of
+/// the tabulated level-ground force, so a test's.
+#[cfg(test)]
 pub fn level_ground_force(k: f64, radius: f64, sinkage: f64) -> f64 {
     if sinkage <= 0.0 {
         return 0.0;

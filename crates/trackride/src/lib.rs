@@ -22,33 +22,73 @@
 //! ```
 #![warn(missing_docs)]
 
+// The modules are private: the API is the set re-exported below, grouped by what a user
+// does with it. Two are public namespaces for their many small items while they are
+// being split into folders: the damper rig (`bench`) and damper identification
+// (`identify`).
 pub mod bench;
-pub mod comfort;
-pub mod contact;
-pub mod damper;
-pub mod error;
+mod comfort;
+mod contact;
+mod damper;
+mod error;
 pub mod identify;
-pub mod linalg;
-pub mod linear;
-pub mod model;
+mod linalg;
+mod linear;
+mod model;
 mod report;
-pub mod road;
-pub mod simulation;
-pub mod solver;
-pub mod suspension;
-pub mod sweep;
-pub mod track;
-pub mod vehicle;
+mod road;
+mod simulation;
+mod solver;
+mod suspension;
+mod sweep;
+mod track;
+mod vehicle;
 
+// A vehicle: its file, its keys and its components.
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
-pub use error::{Error, Result};
-pub use linear::LinearModel;
-pub use model::{DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, GRAVITY};
-pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
-pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
-pub use simulation::{
-    RideComfort, RunConfig, RunSummary, Sample, Simulation, ValidityWarning, WheelSample, STATISTICS_RATE_HZ,
-};
-pub use solver::{Method, OnGrids, SolverSettings, SolverStats};
 pub use suspension::{Spring, TorsionBar};
-pub use vehicle::{Contact, Vehicle};
+pub use track::BeltLoad;
+pub use vehicle::{
+    Contact, DamperModel, Hull, KeyValue, RoadWheels, SchemaKey, ShockAbsorberSpec, SpringCharacteristic,
+    TorsionBarSpec, TrackSpec, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA,
+};
+
+// Roads.
+pub use road::{IsoClass, RoadProfile, RoadSpec};
+
+// The model and a run of it.
+pub use model::{
+    DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, StationState, GRAVITY,
+};
+pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
+pub use simulation::{
+    PitchComfort, RideComfort, RunConfig, RunSummary, Sample, SignalStats, Simulation, Stations,
+    ValidityWarning, WheelSample, WheelStats, STATISTICS_RATE_HZ,
+};
+
+// Integrators of any ODE, the model's among them.
+pub use solver::{
+    Breakpoints, Integrator, Method, OdeSystem, OnGrids, SolverSettings, SolverStats, Step, Stepper,
+};
+
+// Linear analysis: modes and frequency response.
+pub use linalg::Complex64;
+pub use linear::{
+    EquivalentDamping, EquivalentFrequencyResponse, EquivalentLinearisation, FrequencyResponse, LinearModel,
+    ModalAnalysis, Mode, ResponseMargins, EQUIVALENT_MAX_ITERATIONS, EQUIVALENT_TOLERANCE,
+};
+
+// Ride comfort (ISO 2631-1, absorbed power).
+pub use comfort::{
+    absorbed_power, comfort_label, comfort_metrics, weighted, ComfortMeter, ComfortMetrics, Weighting,
+    ABSORBED_POWER_LIMIT_W, COMFORT_BOUNDS, COMFORT_LABELS,
+};
+
+// Studies: sweeps and the ride-limited speed.
+pub use sweep::{
+    cases, parse_set_list, speed_at_limit, speed_key_kmh, LimitKind, RideLimit, RideLimitRoad, SpeedLimit,
+    SweepAxis, SweepCase, SweepPlan, SweepRoad, BRACKET_FACTOR, SWEEP_METRICS,
+};
+
+// Errors.
+pub use error::{short_num, Error, Result};

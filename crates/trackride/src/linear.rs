@@ -396,7 +396,7 @@ pub const EQUIVALENT_MAX_ITERATIONS: usize = 500;
 /// asymmetric damper produces and the torsion bars' nonlinearity over the stroke.
 ///
 /// ```
-/// use trackride::linear::EquivalentLinearisation;
+/// use trackride::EquivalentLinearisation;
 /// use trackride::Vehicle;
 /// let speed = 30.0 / 3.6; // a 6 m wavelength at 1.39 Hz
 /// let eql = EquivalentLinearisation::new(&Vehicle::bmp1(), speed).unwrap();

@@ -539,16 +539,8 @@ impl HalfVehicleModel {
     }
 
     /// The track's ground run, if any.
-    pub fn track_belt(&self) -> Option<&TrackBelt> {
+    pub(crate) fn track_belt(&self) -> Option<&TrackBelt> {
         self.belt.as_ref()
-    }
-
-    /// The radial-spring contact integrated at every evaluation, if the tyres use it.
-    pub fn radial_contact(&self) -> Option<&RadialContact> {
-        match &self.contact {
-            TireContact::RadialExact(rc) => Some(&rc.0),
-            TireContact::Point | TireContact::Radial(_) => None,
-        }
     }
 
     /// Tyre force \[N\] on level ground `p` \[m\] above the wheel's lowest point (the

@@ -1061,7 +1061,7 @@ impl RoadProfile {
     /// interpolation between nodes and a window end inside a cell stay covered);
     /// analytic and non-uniform file roads get one global bound. Build it once per run:
     /// it allocates as much as the road grid.
-    pub fn ceiling(&self, half_width: f64) -> RoadCeiling {
+    pub(crate) fn ceiling(&self, half_width: f64) -> RoadCeiling {
         let half_width = if half_width.is_finite() {
             half_width.max(0.0)
         } else {

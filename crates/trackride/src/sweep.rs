@@ -10,7 +10,7 @@
 //! files; the front end decides how to run the cases.
 //!
 //! ```
-//! use trackride::sweep::{cases, speed_at_limit, LimitKind};
+//! use trackride::{cases, speed_at_limit, LimitKind};
 //! use trackride::RoadSpec;
 //! let roads: Vec<RoadSpec> = vec!["flat".parse().unwrap()];
 //! let sets = vec![("shock_absorber.ratio".to_string(), vec!["0.8".into(), "1.0".into()])];
@@ -263,7 +263,7 @@ impl SweepRoad {
 /// built, every road and speed checked. The cases are those of [`cases`], in its order.
 ///
 /// ```
-/// use trackride::sweep::{SweepAxis, SweepPlan, SweepRoad};
+/// use trackride::{SweepAxis, SweepPlan, SweepRoad};
 /// use trackride::{RunConfig, Vehicle};
 /// let base = RunConfig { duration: 1.0, ..RunConfig::default() };
 /// let speeds = [10.0 / 3.6, 20.0 / 3.6];
@@ -859,5 +859,196 @@ mod tests {
             .trim_start_matches("k = ")
             .trim_matches('"')
             .to_owned()
+    }
+}
+
+/// Spacing at which the roughness (RMS height) of a ride-limit road is sampled \[m\].
+const ROUGHNESS_DX: f64 = 0.01;
+/// Road length beyond the run distance \[m\]: the front wheel's margin of every run.
+const RIDE_LIMIT_ROAD_MARGIN: f64 = 3.0;
+/// Longest output interval of a ride-limit run \[s\]; shorter runs sample finer.
+const RIDE_LIMIT_DT_OUT: f64 = 0.01;
+
+/// A road of the ride-limit search, its realisations built once so that every speed
+/// sees the same terrain: a random road is averaged over seeds 1..=N (which replace the
+/// spec's own seed), any other road is one realisation.
+#[derive(Debug, Clone)]
+pub struct RideLimitRoad {
+    /// The road's spec as given.
+    pub spec: RoadSpec,
+    /// The road as run: the spec, with the seeds used on random roads (`seed=1-3`).
+    pub label: String,
+    /// The realisations averaged at every speed.
+    pub realisations: Vec<RoadProfile>,
+    /// Mean over the realisations of the RMS height over the run distance \[m\].
+    pub roughness: f64,
+}
+
+impl RideLimitRoad {
+    /// The realisations of a built-in `spec` over `distance` \[m\] (plus a margin):
+    /// `seeds` of them for a random road.
+    ///
+    /// # Errors
+    /// [`Error::InvalidValue`] for `seeds` = 0 and those of [`RoadProfile::from_spec`].
+    pub fn new(spec: &RoadSpec, seeds: u64, distance: f64) -> Result<RideLimitRoad> {
+        if seeds == 0 {
+            return Err(Error::invalid(
+                "ride_limit.seeds",
+                seeds,
+                "at least 1 realisation",
+            ));
+        }
+        if !spec.is_stochastic() {
+            let profile = RoadProfile::from_spec(spec, distance + RIDE_LIMIT_ROAD_MARGIN)?;
+            return Ok(RideLimitRoad::from_profile(spec.clone(), profile, distance));
+        }
+        let realisations = (1..=seeds)
+            .map(|s| RoadProfile::from_spec(&spec.with_seed(s), distance + RIDE_LIMIT_ROAD_MARGIN))
+            .collect::<Result<Vec<_>>>()?;
+        let roughness =
+            realisations.iter().map(|p| rms_height(p, distance)).sum::<f64>() / realisations.len() as f64;
+        Ok(RideLimitRoad {
+            label: seeds_label(spec, seeds),
+            spec: spec.clone(),
+            realisations,
+            roughness,
+        })
+    }
+
+    /// One given realisation (a measured road read by the front end).
+    pub fn from_profile(spec: RoadSpec, profile: RoadProfile, distance: f64) -> RideLimitRoad {
+        RideLimitRoad {
+            label: spec.to_string(),
+            spec,
+            roughness: rms_height(&profile, distance),
+            realisations: vec![profile],
+        }
+    }
+}
+
+/// RMS height \[m\] of `profile` over [0, distance], sampled every 10 mm.
+fn rms_height(profile: &RoadProfile, distance: f64) -> f64 {
+    let n = (distance / ROUGHNESS_DX).round().max(1.0) as usize;
+    let dx = distance / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|k| {
+            let z = profile.height(k as f64 * dx);
+            z * z
+        })
+        .sum();
+    (sum / (n + 1) as f64).sqrt()
+}
+
+/// A random road's spec with `seed=1-N` for the realisations averaged.
+fn seeds_label(spec: &RoadSpec, seeds: u64) -> String {
+    let text = spec.with_seed(1).to_string();
+    let used = if seeds == 1 {
+        "seed=1".to_owned()
+    } else {
+        format!("seed=1-{seeds}")
+    };
+    let parts: Vec<String> = text
+        .split(',')
+        .map(|p| {
+            if p.ends_with("seed=1") {
+                p.replace("seed=1", &used)
+            } else {
+                p.to_owned()
+            }
+        })
+        .collect();
+    parts.join(",")
+}
+
+/// The ride-limited speed search: the speed at which the absorbed power at the seat,
+/// averaged over a road's realisations, reaches a limit, over the same distance at
+/// every speed.
+///
+/// ```
+/// use trackride::{LimitKind, RideLimit, RideLimitRoad};
+/// use trackride::{SolverSettings, Vehicle};
+/// let search = RideLimit {
+///     power_limit: 6.0,
+///     min_speed: 5.0 / 3.6,
+///     max_speed: 30.0 / 3.6,
+///     distance: 30.0,
+///     solver: SolverSettings::dopri5(1e-6, 1e-8),
+///     tolerance: 0.5 / 3.6,
+/// };
+/// let road = RideLimitRoad::new(&"iso8608:class=B".parse().unwrap(), 1, search.distance).unwrap();
+/// let limit = search.search(|v| search.mean_power(&Vehicle::bmp1(), &road, v)).unwrap();
+/// assert_eq!(limit.kind, LimitKind::TopSpeed); // a smooth road: the top speed limits
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct RideLimit {
+    /// Absorbed-power limit at the seat \[W\] (6 W by NRMM practice).
+    pub power_limit: f64,
+    /// Lowest speed searched [m/s]; the search steps up from it by 25 %.
+    pub min_speed: f64,
+    /// Top speed of the vehicle [m/s]; the search stops there.
+    pub max_speed: f64,
+    /// Distance run at every speed \[m\].
+    pub distance: f64,
+    /// The integrator of every run.
+    pub solver: crate::solver::SolverSettings,
+    /// Width of the final bracket [m/s].
+    pub tolerance: f64,
+}
+
+impl RideLimit {
+    /// The run at `speed` [m/s]: the search's distance, sampled at 100 Hz or finer (at
+    /// least 100 samples).
+    pub fn config(&self, speed: f64) -> RunConfig {
+        let duration = self.distance / speed;
+        RunConfig {
+            speed,
+            duration,
+            dt_out: RIDE_LIMIT_DT_OUT.min(duration / 100.0),
+            solver: self.solver,
+        }
+    }
+
+    /// Absorbed power at the seat \[W\] of `vehicle` over one realisation at `speed` [m/s].
+    ///
+    /// # Errors
+    /// Those of the run; [`Error::Numerics`] if it is too short for the absorbed power.
+    pub fn absorbed_power(&self, vehicle: &Vehicle, profile: &RoadProfile, speed: f64) -> Result<f64> {
+        let summary = Simulation::new(vehicle, profile, self.config(speed))?.run(|_| {})?;
+        summary
+            .comfort
+            .map(|c| c.seat.absorbed_power)
+            .ok_or_else(|| Error::Numerics {
+                what: "too few samples for the absorbed power".into(),
+            })
+    }
+
+    /// Mean of per-realisation `powers` \[W\], summed in realisation order so that the
+    /// same bits come out however the powers were computed (in parallel or not).
+    pub fn mean(powers: &[f64]) -> f64 {
+        powers.iter().sum::<f64>() / powers.len() as f64
+    }
+
+    /// Mean absorbed power \[W\] over `road`'s realisations at `speed` [m/s], one after
+    /// the other (a front end may run [`RideLimit::absorbed_power`] in parallel and
+    /// take [`RideLimit::mean`]).
+    pub fn mean_power(&self, vehicle: &Vehicle, road: &RideLimitRoad, speed: f64) -> Result<f64> {
+        let powers = road
+            .realisations
+            .iter()
+            .map(|p| self.absorbed_power(vehicle, p, speed))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(RideLimit::mean(&powers))
+    }
+
+    /// The ride-limited speed for the mean power `power_at(v)` \[W\] at v [m/s]: see
+    /// [`speed_at_limit`].
+    pub fn search<F: FnMut(f64) -> Result<f64>>(&self, power_at: F) -> Result<SpeedLimit> {
+        speed_at_limit(
+            power_at,
+            self.power_limit,
+            self.min_speed,
+            self.max_speed,
+            self.tolerance,
+        )
     }
 }

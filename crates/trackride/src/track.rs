@@ -116,6 +116,7 @@ impl TrackBelt {
 
     /// Length of the ground run at static equilibrium \[m\] (NaN before
     /// [`TrackBelt::fix_to_hull`]).
+    #[cfg(test)]
     pub fn static_length(&self) -> f64 {
         self.static_length
     }

@@ -1,9 +1,9 @@
 //! The library's invariants, enforced where the data is used.
 
-use trackride::sweep::{SweepAxis, SweepPlan, SweepRoad};
 use trackride::{
     Error, HalfVehicleModel, LinearModel, RoadProfile, RoadSpec, RunConfig, RunReport, Simulation, Vehicle,
 };
+use trackride::{SweepAxis, SweepPlan, SweepRoad};
 
 #[test]
 fn a_road_shorter_than_the_run_is_refused() {

@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
 
-use trackride::linear::LinearModel;
-use trackride::solver::Integrator;
+use trackride::Integrator;
+use trackride::LinearModel;
 use trackride::{
     HalfVehicleModel, RoadProfile, RoadSpec, RunConfig, Simulation, SolverSettings, StateLayout, Vehicle,
 };
@@ -19,7 +19,7 @@ fn complete_with(overrides: &[&str]) -> Vehicle {
 
 /// Roots of a real polynomial (coefficients highest power first) by Durand–Kerner.
 fn polynomial_roots(c: &[f64]) -> Vec<(f64, f64)> {
-    use trackride::linalg::Complex64 as C;
+    use trackride::Complex64 as C;
     let n = c.len() - 1;
     let monic: Vec<C> = c.iter().map(|v| C::new(v / c[0], 0.0)).collect();
     let eval = |z: C| monic.iter().fold(C::new(0.0, 0.0), |acc, a| acc * z + a);

@@ -3,7 +3,7 @@
 
 use std::ops::ControlFlow;
 
-use trackride::solver::Stepper;
+use trackride::Stepper;
 use trackride::{
     DrivenModel, HalfVehicleModel, HeldInputs, Method, RoadProfile, RoadSpec, RunConfig, Simulation,
     SolverSettings, Vehicle,

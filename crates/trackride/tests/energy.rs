@@ -3,7 +3,7 @@
 
 use std::ops::ControlFlow;
 
-use trackride::solver::Integrator;
+use trackride::Integrator;
 use trackride::{RunConfig, Simulation, SolverSettings, StateLayout};
 
 use crate::{bmp1_with, flat};

@@ -3,8 +3,8 @@
 
 use std::f64::consts::PI;
 
-use trackride::linalg::Complex64;
-use trackride::linear::{EquivalentLinearisation, LinearModel};
+use trackride::Complex64;
+use trackride::{EquivalentLinearisation, LinearModel};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, RunConfig, Simulation, SolverSettings, Vehicle};
 
 use crate::{bmp1_with, flat};

@@ -397,6 +397,7 @@ impl Stepper {
 /// Fixed-step Dormand–Prince 5 from (t0, y0) to t_end (times in s) in `steps`
 /// equal steps; returns the final state. A verification tool (order tests,
 /// comparisons), not for production runs: it allocates and has no error control.
+#[cfg(test)]
 pub fn dopri5_fixed_step<S: OdeSystem>(sys: &S, t0: f64, y0: &[f64], t_end: f64, steps: usize) -> Vec<f64> {
     let mut y = y0.to_vec();
     let mut stages = Stages::new(y0.len());

@@ -62,7 +62,6 @@ mod tableau;
 mod testing;
 
 pub use dense::Step;
-pub use dopri5::dopri5_fixed_step;
 pub use integrator::Integrator;
 pub use samples::OnGrids;
 pub use stepper::Stepper;

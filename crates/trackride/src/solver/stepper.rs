@@ -68,7 +68,7 @@ pub(super) struct LastStep {
 ///
 /// ```
 /// use std::ops::ControlFlow;
-/// use trackride::solver::{OdeSystem, SolverSettings, Stepper};
+/// use trackride::{OdeSystem, SolverSettings, Stepper};
 ///
 /// /// y' = −y.
 /// struct Decay;
