@@ -15,11 +15,11 @@ use crate::suspension::TorsionBar;
 /// The built-in BMP-1 vehicle file (`vehicles/bmp1.toml`), embedded so that the
 /// default run needs no file: the physically complete model (tyre damping, radial-spring
 /// contact, the track) with documented estimates.
-pub const BMP1_TOML: &str = include_str!("../../../vehicles/bmp1.toml");
+pub const BMP1_TOML: &str = include_str!("../vehicles/bmp1.toml");
 
 /// The seed's BMP-1 exactly as the paper models it (`vehicles/bmp1-seed.toml`): point
 /// contact, no road-wheel damping, no track. For reproducing the paper.
-pub const BMP1_SEED_TOML: &str = include_str!("../../../vehicles/bmp1-seed.toml");
+pub const BMP1_SEED_TOML: &str = include_str!("../vehicles/bmp1-seed.toml");
 
 /// A complete half-vehicle (one side) description.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
