@@ -9,16 +9,22 @@
 //! Sign conventions: positions up positive, pitch nose-up positive, suspension
 //! deflection compression positive, damper velocity and force rebound positive.
 //!
+//! The README's example (the API is what this crate root re-exports):
+//!
 //! ```
+//! # fn main() -> trackride::Result<()> {
 //! use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
-//! let vehicle = Vehicle::bmp1();
-//! let config = RunConfig { duration: 2.0, ..RunConfig::default() };
-//! let spec: RoadSpec = "sine:amplitude=0.05,wavelength=6".parse().unwrap();
-//! let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
-//! let sim = Simulation::new(&vehicle, &road, config).unwrap();
-//! let summary = sim.run(|_sample| {}).unwrap();
-//! assert_eq!(summary.samples, 201);
-//! assert!(summary.z_hull.peak > 0.0);
+//!
+//! let mut vehicle = Vehicle::bmp1();
+//! vehicle.set("shock_absorber.ratio", 0.8)?;
+//! let config = RunConfig { speed: 30.0 / 3.6, duration: 20.0, ..RunConfig::default() };
+//! let spec: RoadSpec = "iso8608:class=C,seed=1".parse()?;
+//! let road = RoadProfile::from_spec(&spec, config.road_length())?;
+//! let summary = Simulation::new(&vehicle, &road, config)?.run(|_sample| {})?;
+//! println!("a_w = {:.3} m/s²", summary.comfort.unwrap().seat.a_w);
+//! # assert_eq!(summary.samples, 2001);
+//! # Ok(())
+//! # }
 //! ```
 #![warn(missing_docs)]
 
