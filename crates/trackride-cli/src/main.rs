@@ -196,7 +196,7 @@ fn main() -> ExitCode {
             let input = e.downcast_ref::<InputError>().is_some()
                 || e.downcast_ref::<trackride::Error>()
                     .is_some_and(|e| e.is_input_error());
-            let message = format!("{e:#}").replace(['\n', '\r'], " ");
+            let message = flag_words(&format!("{e:#}").replace(['\n', '\r'], " "));
             errln!(
                 "error: {}",
                 output::shorten_numbers(&output::with_shown_paths(&message))
@@ -208,4 +208,23 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// The library's keys of run settings, as the flags that set them: the library speaks of
+/// its fields, the user typed flags.
+const FLAG_OF_KEY: [(&str, &str); 5] = [
+    ("dt_out = ", "--dt-out = "),
+    ("solver.rtol = ", "--rtol = "),
+    ("solver.atol = ", "--atol = "),
+    ("solver.dt = ", "--dt = "),
+    ("override = ", "--set "),
+];
+
+/// `message` with the library's keys of run settings replaced by their flags.
+fn flag_words(message: &str) -> String {
+    let mut text = message.to_owned();
+    for (key, flag) in FLAG_OF_KEY {
+        text = text.replace(key, flag);
+    }
+    text
 }

@@ -138,7 +138,8 @@ impl Error {
         }
     }
 
-    /// True for errors caused by the input (exit status 2), false for failed runs (1).
+    /// True for errors caused by the input, false for runs that failed on valid input
+    /// (a front end may map them to different exit statuses).
     pub fn is_input_error(&self) -> bool {
         if let Error::Variant { error, .. } = self {
             return error.is_input_error();

@@ -72,14 +72,14 @@ impl RunConfig {
         }
         if !(self.dt_out.is_finite() && self.dt_out > 0.0 && self.dt_out <= self.duration) {
             return Err(Error::invalid(
-                "dt-out",
+                "dt_out",
                 format!("{} s", self.dt_out),
                 "an output interval > 0 and not longer than the duration",
             ));
         }
         if self.duration / self.dt_out > 1e9 {
             return Err(Error::invalid(
-                "dt-out",
+                "dt_out",
                 self.dt_out,
                 "at most 1e9 output samples per run",
             ));

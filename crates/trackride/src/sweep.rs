@@ -160,26 +160,26 @@ fn split_top_level(text: &str) -> std::result::Result<Vec<String>, &'static str>
 /// only the form is.
 ///
 /// # Errors
-/// [`Error::InvalidValue`] with key `--set` for a missing `=`, an empty key, an empty
+/// [`Error::InvalidValue`] with key `override` for a missing `=`, an empty key, an empty
 /// value (`k=`, `k=1,,2`), an unbalanced bracket or quote, or a value given twice.
 pub fn parse_set_list(text: &str) -> Result<(String, Vec<String>)> {
     let form = "section.key=value or section.key=v1,v2,... (TOML arrays in brackets, e.g. [1,6])";
     let Some((key, values)) = text.split_once('=') else {
-        return Err(Error::invalid("--set", text, format!("expected {form}")));
+        return Err(Error::invalid("override", text, format!("expected {form}")));
     };
     let key = key.trim();
     if key.is_empty() || key.contains(char::is_whitespace) {
         return Err(Error::invalid(
-            "--set",
+            "override",
             text,
             format!("expected a key before `=`: {form}"),
         ));
     }
     let items = split_top_level(values)
-        .map_err(|what| Error::invalid("--set", text, format!("{what} in the values: {form}")))?;
+        .map_err(|what| Error::invalid("override", text, format!("{what} in the values: {form}")))?;
     if items.iter().any(String::is_empty) {
         return Err(Error::invalid(
-            "--set",
+            "override",
             text,
             format!("an empty value for `{key}`: {form}"),
         ));
@@ -187,7 +187,7 @@ pub fn parse_set_list(text: &str) -> Result<(String, Vec<String>)> {
     for (i, v) in items.iter().enumerate() {
         if items[..i].contains(v) {
             return Err(Error::invalid(
-                "--set",
+                "override",
                 text,
                 format!("`{key}` = {v} is given twice: each value once"),
             ));
@@ -738,7 +738,7 @@ mod tests {
         ] {
             let e = parse_set_list(bad).unwrap_err();
             assert!(
-                matches!(&e, Error::InvalidValue { key, .. } if key == "--set"),
+                matches!(&e, Error::InvalidValue { key, .. } if key == "override"),
                 "{bad}: {e}"
             );
         }

@@ -1,4 +1,4 @@
-//! The vehicle file: schema, overrides (`--set section.key=value`) and validation.
+//! The vehicle file: schema, overrides (`section.key=value`) and validation.
 //!
 //! The file is TOML (schema in `../shared/DESIGN.md` §2, shipped as
 //! `vehicles/bmp1.toml`). Parsing happens in three passes so that every refusal
@@ -590,7 +590,7 @@ fn check_value(s: &SchemaKey, v: &toml::Value) -> Result<toml::Value> {
     }
 }
 
-/// Parses the value of a `--set key=value` override: TOML syntax, or a bare word as a string.
+/// Parses the value of a `section.key=value` override: TOML syntax, or a bare word as a string.
 fn parse_override_value(text: &str) -> toml::Value {
     let doc = format!("v = {text}");
     match doc.parse::<toml::Table>() {
@@ -1250,7 +1250,7 @@ fn check_keys(table: &toml::Table) -> Result<()> {
 fn apply_override(table: &mut toml::Table, o: &str) -> Result<()> {
     let Some((key, value)) = o.split_once('=') else {
         return Err(Error::invalid(
-            "--set",
+            "override",
             o,
             "section.key=value, e.g. shock_absorber.ratio=0.8",
         ));
