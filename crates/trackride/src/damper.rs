@@ -11,7 +11,57 @@
 use std::f64::consts::PI;
 
 use crate::error::{Error, Result};
-use crate::vehicle::{non_negative, positive, DamperModel, ShockAbsorberSpec};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{non_negative, positive};
+
+/// Damper characteristic kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DamperModel {
+    /// F = c·v with `coefficient` [N·s/m].
+    Linear,
+    /// F = `rebound`·v for v > 0, `compression`·v for v < 0 [N·s/m].
+    Bilinear,
+    /// Measured `velocity` [m/s] → `force` \[N\] table, linear interpolation.
+    Table,
+    /// Valve table (`velocity`, `force`) in series with the oil and mount compliance
+    /// (`stiffness_rebound`, `stiffness_compression` [N/m]): force depends on frequency.
+    Series,
+}
+
+/// Shock absorbers: which stations carry one and their characteristic.
+/// Piston velocity and force are rebound (extension) positive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShockAbsorberSpec {
+    /// 1-based station numbers carrying a damper, front = 1.
+    pub wheels: Vec<i64>,
+    /// Installation ratio r: piston stroke per unit wheel travel [-].
+    pub ratio: f64,
+    /// Characteristic kind.
+    pub model: DamperModel,
+    /// Linear coefficient [N·s/m] (`model = "linear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coefficient: Option<f64>,
+    /// Compression coefficient [N·s/m], positive (`model = "bilinear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compression: Option<f64>,
+    /// Rebound coefficient [N·s/m], positive (`model = "bilinear"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rebound: Option<f64>,
+    /// Table piston velocities [m/s], rebound positive, strictly increasing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+    /// Table forces \[N\], rebound positive, same length as `velocity`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<Vec<f64>>,
+    /// Series stiffness while the force is rebound (tension) [N/m] (`model = "series"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_rebound: Option<f64>,
+    /// Series stiffness while the force is compression [N/m] (`model = "series"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_compression: Option<f64>,
+}
 
 /// A static (velocity-only) damper characteristic.
 #[derive(Debug, Clone, PartialEq)]

@@ -156,6 +156,37 @@ impl Error {
     }
 }
 
+/// Refuses non-positive or non-finite values.
+pub(crate) fn positive(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number > 0 ({unit})")))
+    }
+}
+
+/// Refuses negative or non-finite values.
+pub(crate) fn non_negative(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number ≥ 0 ({unit})")))
+    }
+}
+
+/// Refuses values outside [lo, hi].
+pub(crate) fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            key,
+            v,
+            format!("a number from {lo} to {hi} ({unit})"),
+        ))
+    }
+}
+
 /// The candidate closest to `written` by Jaro–Winkler similarity, if reasonably close.
 pub fn nearest<'a>(written: &str, candidates: &[&'a str]) -> Option<&'a str> {
     candidates

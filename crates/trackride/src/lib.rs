@@ -51,12 +51,11 @@ mod track;
 mod vehicle;
 
 // A vehicle: its file, its keys and its components.
-pub use damper::{Damper, SeriesDamper, ShockAbsorber};
-pub use suspension::{Spring, TorsionBar};
-pub use track::BeltLoad;
+pub use damper::{Damper, DamperModel, SeriesDamper, ShockAbsorber, ShockAbsorberSpec};
+pub use suspension::{Spring, SpringCharacteristic, TorsionBar, TorsionBarSpec};
+pub use track::{BeltLoad, TrackSpec};
 pub use vehicle::{
-    Contact, DamperModel, Hull, KeyValue, RoadWheels, SchemaKey, ShockAbsorberSpec, SpringCharacteristic,
-    TorsionBarSpec, TrackSpec, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA,
+    Contact, Hull, KeyValue, RoadWheels, SchemaKey, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA,
 };
 
 // Roads.

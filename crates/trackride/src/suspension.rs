@@ -7,7 +7,47 @@
 use std::f64::consts::PI;
 
 use crate::error::{Error, Result};
-use crate::vehicle::{non_negative, positive, SpringCharacteristic, TorsionBarSpec};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{non_negative, positive};
+
+/// Spring characteristic kind of a wheel station.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpringCharacteristic {
+    /// Torsion bar with trailing-arm geometry and stops (DESIGN §1.1).
+    #[default]
+    Geometric,
+    /// Linear spring of `rate` N/m, no stops: for checks against closed forms.
+    Linear,
+}
+
+/// Torsion bar and trailing arm of one station (all stations identical).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TorsionBarSpec {
+    /// Bar diameter d \[m\].
+    pub diameter: f64,
+    /// Active bar length L \[m\].
+    pub length: f64,
+    /// Shear modulus G \[Pa\].
+    pub shear_modulus: f64,
+    /// Arm length a \[m\].
+    pub arm_length: f64,
+    /// Assembly angle beta0 of the arm below horizontal in the free state \[deg\].
+    pub assembly_angle: f64,
+    /// Twist at full bump beta_max \[deg\].
+    pub max_twist: f64,
+    /// Extra stiffness of the bump stop (buffer) beyond full bump [N/m].
+    pub bump_stop_stiffness: f64,
+    /// Extra stiffness of the rebound stop below the free position [N/m].
+    pub rebound_stop_stiffness: f64,
+    /// `geometric` (default) or `linear`.
+    #[serde(default)]
+    pub characteristic: SpringCharacteristic,
+    /// Wheel rate for `characteristic = "linear"` [N/m].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
+}
 
 /// Intervals of the cubic Hermite table that serves [`TorsionBar::force`] on the
 /// bar's own range: 256 keeps the interpolation error below 1e-9 of the force

@@ -17,7 +17,116 @@
 //! so it also pulls down a wheel that is lifted above its neighbours: a simplification of
 //! the super-element that keeps the force continuous.
 
-use crate::vehicle::TrackSpec;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{within, Error, Result};
+
+/// The track's ground run as an elastic belt (after Dhir & Sankar, 1994/1995): idler and
+/// sprocket fixed to the hull, the belt passing under every road wheel between them.
+/// Tension T = max(0, T0 + k_belt·(L − L_static)), L the run's current length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrackSpec {
+    /// Static belt tension T0 \[N\], ≥ 0.
+    pub tension: f64,
+    /// Tension change per metre of run length k_belt [N/m], ≥ 0 (belt and tensioner).
+    pub belt_stiffness: f64,
+    /// Track thickness between the road wheel's rim and the ground \[m\], ≥ 0: the contact
+    /// circle's radius is the wheel radius plus this.
+    pub thickness: f64,
+    /// Idler position forward of the CG \[m\]; outside the road-wheel span.
+    pub idler_x: f64,
+    /// Height above the ground at static equilibrium where the run leaves the idler \[m\].
+    pub idler_height: f64,
+    /// Sprocket position forward of the CG \[m\]; outside the road-wheel span, on the
+    /// other side from the idler.
+    pub sprocket_x: f64,
+    /// Height above the ground at static equilibrium where the run leaves the sprocket \[m\].
+    pub sprocket_height: f64,
+}
+
+impl TrackSpec {
+    /// A track whose every value is still to be set (NaN), for building one key by key.
+    pub(crate) fn unset() -> TrackSpec {
+        TrackSpec {
+            tension: f64::NAN,
+            belt_stiffness: f64::NAN,
+            thickness: f64::NAN,
+            idler_x: f64::NAN,
+            idler_height: f64::NAN,
+            sprocket_x: f64::NAN,
+            sprocket_height: f64::NAN,
+        }
+    }
+
+    /// Every key of the section with its value.
+    pub(crate) fn fields(&self) -> [(&'static str, f64); 7] {
+        [
+            ("tension", self.tension),
+            ("belt_stiffness", self.belt_stiffness),
+            ("thickness", self.thickness),
+            ("idler_x", self.idler_x),
+            ("idler_height", self.idler_height),
+            ("sprocket_x", self.sprocket_x),
+            ("sprocket_height", self.sprocket_height),
+        ]
+    }
+
+    /// Checks the ranges and that idler and sprocket lie outside the road-wheel span, one
+    /// ahead of the front wheel and one behind the rear one (`x` front first).
+    pub(crate) fn validate(&self, x: &[f64]) -> Result<()> {
+        within(
+            "track.tension",
+            self.tension,
+            0.0,
+            1e7,
+            "N, static belt tension ≥ 0",
+        )?;
+        within("track.belt_stiffness", self.belt_stiffness, 0.0, 1e10, "N/m, ≥ 0")?;
+        within("track.thickness", self.thickness, 0.0, 0.5, "m, ≥ 0")?;
+        within(
+            "track.idler_height",
+            self.idler_height,
+            0.0,
+            5.0,
+            "m above ground",
+        )?;
+        within(
+            "track.sprocket_height",
+            self.sprocket_height,
+            0.0,
+            5.0,
+            "m above ground",
+        )?;
+        let (front, rear) = (x[0], x[x.len() - 1]);
+        for (key, v) in [
+            ("track.idler_x", self.idler_x),
+            ("track.sprocket_x", self.sprocket_x),
+        ] {
+            within(key, v, -50.0, 50.0, "m forward of CG")?;
+            if v <= front && v >= rear {
+                return Err(Error::invalid(
+                    key,
+                    v,
+                    format!(
+                        "outside the road-wheel span [{rear}, {front}] m: the belt runs from one \
+                         end, under every road wheel, to the other"
+                    ),
+                ));
+            }
+        }
+        if (self.idler_x > front) == (self.sprocket_x > front) {
+            return Err(Error::invalid(
+                "track.sprocket_x",
+                self.sprocket_x,
+                format!(
+                    "on the other side of the road wheels from the idler (idler_x = {})",
+                    self.idler_x
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// One end of the ground run: fixed to the hull at `x` forward of the CG \[m\]; its height
 /// is z_b + x·φ + `offset` \[m\].

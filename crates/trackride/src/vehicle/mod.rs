@@ -1,0 +1,716 @@
+//! The vehicle file: schema, overrides (`section.key=value`) and validation.
+//!
+//! The file is TOML (schema in `../shared/DESIGN.md` §2, shipped as
+//! `vehicles/bmp1.toml`). Parsing happens in three passes so that every refusal
+//! names the key, the value and what is allowed: unknown keys are checked against
+//! [`SCHEMA`] (with the nearest valid key suggested), each value's type is checked,
+//! then serde builds the typed [`Vehicle`] and [`Vehicle::validate`] checks physics.
+
+use serde::{Deserialize, Serialize};
+
+use crate::damper::{DamperModel, ShockAbsorber, ShockAbsorberSpec};
+use crate::error::{nearest, positive, within, Error, Result};
+use crate::suspension::{SpringCharacteristic, TorsionBar, TorsionBarSpec};
+use crate::track::TrackSpec;
+
+mod schema;
+
+use schema::*;
+pub use schema::{KeyValue, SchemaKey, ValueKind, SCHEMA};
+
+/// The built-in BMP-1 vehicle file (`vehicles/bmp1.toml`), embedded so that the
+/// default run needs no file: the physically complete model (tyre damping, radial-spring
+/// contact, the track) with documented estimates.
+pub const BMP1_TOML: &str = include_str!("../../vehicles/bmp1.toml");
+
+/// The seed's BMP-1 exactly as the paper models it (`vehicles/bmp1-seed.toml`): point
+/// contact, no road-wheel damping, no track. For reproducing the paper.
+pub const BMP1_SEED_TOML: &str = include_str!("../../vehicles/bmp1-seed.toml");
+
+/// A complete half-vehicle (one side) description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Vehicle {
+    /// Display name, e.g. `BMP-1`.
+    pub name: String,
+    /// Sprung mass (hull) of this side.
+    pub hull: Hull,
+    /// Road wheels: positions, unsprung mass, tyres.
+    pub road_wheels: RoadWheels,
+    /// Torsion-bar spring of every road-wheel station.
+    pub torsion_bar: TorsionBarSpec,
+    /// Hydraulic shock absorbers and the stations carrying them.
+    pub shock_absorber: ShockAbsorberSpec,
+    /// The track's ground run (idler → road wheels → sprocket); absent: no track, the seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub track: Option<TrackSpec>,
+}
+
+/// Sprung mass of one side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hull {
+    /// Sprung mass carried by this side \[kg\].
+    pub mass: f64,
+    /// Pitch moment of inertia about the lateral axis through the CG [kg·m²].
+    pub pitch_inertia: f64,
+    /// Seat position forward of the CG \[m\], for seat acceleration and comfort.
+    pub seat_x: f64,
+}
+
+/// How a road wheel takes its input from the profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Contact {
+    /// Point contact under the wheel centre (the seed's model).
+    #[default]
+    Point,
+    /// Rigid disc of the wheel's radius rolling over the profile.
+    Envelope,
+    /// Continuous radial spring (and equivalent damper) spread over the lower arc of a
+    /// circle of radius wheel radius + track thickness: the wheel is loaded over a patch.
+    /// Integrated once per road into an effective ground (see `contact`).
+    Radial,
+    /// The same radial springs integrated over the terrain at every evaluation: slower,
+    /// for checking the effective ground.
+    #[serde(rename = "radial-exact")]
+    RadialExact,
+}
+
+/// Road-wheel stations and tyres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoadWheels {
+    /// Wheel positions forward of the hull CG \[m\], front first, strictly decreasing.
+    pub x: Vec<f64>,
+    /// Unsprung mass per wheel station (wheel, arm share, hub) \[kg\].
+    pub mass: f64,
+    /// Radial stiffness of the rubber tyre [N/m]; the tyre carries no tension. With radial
+    /// contact, the secant stiffness at the mean static wheel load.
+    pub tire_stiffness: f64,
+    /// Tyre (and track-pad) damping c_t [N·s/m], ≥ 0, Kelvin–Voigt beside the stiffness
+    /// and never pulling; absent means 0, the seed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub tire_damping: f64,
+    /// Wheel radius \[m\], used by envelope contact.
+    pub radius: f64,
+    /// Contact model, `point` (default), `envelope` or `radial`.
+    #[serde(default)]
+    pub contact: Contact,
+    /// Half-angle of the lower arc carrying the radial springs \[deg\], in (0, 90]
+    /// (`contact = "radial"`; default 60).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_arc: Option<f64>,
+}
+
+/// Default half-angle of the radial-spring arc \[deg\]: it reaches a step of 0.5·R.
+pub const DEFAULT_CONTACT_ARC_DEG: f64 = 60.0;
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+impl RoadWheels {
+    /// Radius of the wheel/track–terrain contact circle \[m\]: the wheel radius plus the
+    /// track's thickness, if there is a track.
+    pub fn contact_radius(&self, track: Option<&TrackSpec>) -> f64 {
+        self.radius + track.map_or(0.0, |t| t.thickness)
+    }
+
+    /// Half-angle of the radial-spring arc \[rad\].
+    pub fn contact_arc_rad(&self) -> f64 {
+        self.contact_arc.unwrap_or(DEFAULT_CONTACT_ARC_DEG).to_radians()
+    }
+}
+
+impl Vehicle {
+    /// The built-in BMP-1: the physically complete model (`vehicles/bmp1.toml`).
+    pub fn bmp1() -> Vehicle {
+        // The embedded file is part of the build and covered by tests, so failure is a bug.
+        Vehicle::from_toml(BMP1_TOML, &[]).unwrap_or_else(|e| panic!("built-in BMP-1 is invalid: {e}"))
+    }
+
+    /// The seed's BMP-1 (`vehicles/bmp1-seed.toml`): point contact, no road-wheel damping,
+    /// no track.
+    pub fn bmp1_seed() -> Vehicle {
+        Vehicle::from_toml(BMP1_SEED_TOML, &[])
+            .unwrap_or_else(|e| panic!("built-in BMP-1 (seed) is invalid: {e}"))
+    }
+
+    /// Parses and validates a vehicle file, applying `section.key=value` overrides first.
+    pub fn from_toml(text: &str, overrides: &[String]) -> Result<Vehicle> {
+        let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Parse {
+            message: format!("TOML syntax: {}", one_line(e.message())) + &line_of(text, e.span()),
+        })?;
+        check_keys(&table)?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        let mut checked = toml::Table::new();
+        for s in SCHEMA {
+            let present = if s.section.is_empty() {
+                table.get(s.key)
+            } else {
+                table.get(s.section).and_then(|t| t.get(s.key))
+            };
+            match present {
+                Some(v) => {
+                    let v = check_value(s, v)?;
+                    if s.section.is_empty() {
+                        checked.insert(s.key.to_owned(), v);
+                    } else {
+                        checked
+                            .entry(s.section)
+                            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                            .as_table_mut()
+                            .map(|t| t.insert(s.key.to_owned(), v));
+                    }
+                }
+                None if s.required
+                    && (!OPTIONAL_SECTIONS.contains(&s.section) || table.contains_key(s.section)) =>
+                {
+                    return Err(Error::MissingKey {
+                        key: dotted(s.section, s.key),
+                        allowed: format!("required ({})", s.help),
+                    })
+                }
+                None => {}
+            }
+        }
+        let vehicle = Vehicle::deserialize(toml::Value::Table(checked)).map_err(|e| Error::Parse {
+            message: format!("vehicle schema: {}", one_line(e.message())),
+        })?;
+        vehicle.validate()?;
+        for o in overrides {
+            if let Some((key, value)) = o.split_once('=') {
+                vehicle.check_used(key.trim(), value.trim())?;
+            }
+        }
+        Ok(vehicle)
+    }
+
+    /// Refuses an override of a key that the vehicle's models in effect do not read (a
+    /// damper coefficient on a table damper, the bar's rate on the geometric bar...): a
+    /// sweep over it would give identical rows.
+    fn check_used(&self, key: &str, value: &str) -> Result<()> {
+        let (section, name) = key.split_once('.').unwrap_or(("", key));
+        let not_read = |model: String, reads: &[&str]| {
+            Err(Error::invalid(
+                key,
+                value,
+                format!(
+                    "a key the vehicle does not use: with {model} it reads {}",
+                    reads.join(", ")
+                ),
+            ))
+        };
+        match section {
+            "road_wheels" => {
+                let contact = self.road_wheels.contact;
+                let reads_radius = !matches!(contact, Contact::Point);
+                let reads_arc = matches!(contact, Contact::Radial | Contact::RadialExact);
+                let model = format!("road_wheels.contact = \"{}\"", contact_name(contact));
+                let base = ["x", "mass", "tire_stiffness", "tire_damping", "contact"];
+                match name {
+                    "radius" if !reads_radius => not_read(model, &base),
+                    "contact_arc" if !reads_arc => {
+                        let mut reads = base.to_vec();
+                        if reads_radius {
+                            reads.push("radius");
+                        }
+                        not_read(model, &reads)
+                    }
+                    _ => Ok(()),
+                }
+            }
+            "torsion_bar" => {
+                let geometric = [
+                    "diameter",
+                    "length",
+                    "shear_modulus",
+                    "arm_length",
+                    "assembly_angle",
+                    "max_twist",
+                    "bump_stop_stiffness",
+                    "rebound_stop_stiffness",
+                ];
+                match self.torsion_bar.characteristic {
+                    SpringCharacteristic::Geometric if name == "rate" => {
+                        not_read("torsion_bar.characteristic = \"geometric\"".into(), &geometric)
+                    }
+                    SpringCharacteristic::Linear if geometric.contains(&name) => {
+                        not_read("torsion_bar.characteristic = \"linear\"".into(), &["rate"])
+                    }
+                    _ => Ok(()),
+                }
+            }
+            "shock_absorber" if name != "wheels" => {
+                let s = &self.shock_absorber;
+                if s.wheels.is_empty() {
+                    return not_read("shock_absorber.wheels = []".into(), &["wheels"]);
+                }
+                let reads: &[&str] = match s.model {
+                    DamperModel::Linear => &["coefficient"],
+                    DamperModel::Bilinear => &["compression", "rebound"],
+                    DamperModel::Table => &["velocity", "force"],
+                    DamperModel::Series => {
+                        &["velocity", "force", "stiffness_rebound", "stiffness_compression"]
+                    }
+                };
+                if ["ratio", "model"].contains(&name) || reads.contains(&name) {
+                    Ok(())
+                } else {
+                    let mut all = vec!["wheels", "ratio", "model"];
+                    all.extend_from_slice(reads);
+                    not_read(
+                        format!("shock_absorber.model = \"{}\"", damper_model_name(s.model)),
+                        &all,
+                    )
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Applies `section.key=value` overrides (values in TOML syntax, or a bare word) to
+    /// an already valid vehicle, as [`Vehicle::set_all`] does.
+    pub fn with_overrides(&self, overrides: &[String]) -> Result<Vehicle> {
+        let mut edits = Vec::with_capacity(overrides.len());
+        for o in overrides {
+            let Some((key, value)) = o.split_once('=') else {
+                return Err(Error::invalid(
+                    "override",
+                    o,
+                    "section.key=value, e.g. shock_absorber.ratio=0.8",
+                ));
+            };
+            let key = key.trim();
+            let s = schema_entry(key)?;
+            let parsed = check_value(s, &parse_override_value(value.trim()))?;
+            edits.push((key.to_owned(), KeyValue::from_toml(&parsed)));
+        }
+        let mut v = self.clone();
+        v.set_all(edits.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
+        Ok(v)
+    }
+
+    /// Sets one vehicle-file key (`section.key`) to a value, edits the vehicle and checks
+    /// it again; refuses an unknown key, a value of the wrong type or range, and a key the
+    /// vehicle's models in effect do not read (with the keys they do). On error the
+    /// vehicle is unchanged.
+    ///
+    /// ```
+    /// use trackride::Vehicle;
+    /// let mut v = Vehicle::bmp1();
+    /// v.set("shock_absorber.ratio", 0.8).unwrap();
+    /// assert_eq!(v.get("shock_absorber.ratio").unwrap().as_number(), Some(0.8));
+    /// assert!(v.set("shock_absorber.coefficient", 9000.0).is_err()); // a table damper
+    /// ```
+    pub fn set(&mut self, key: &str, value: impl Into<KeyValue>) -> Result<()> {
+        self.set_all([(key, value.into())])
+    }
+
+    /// Sets several keys at once and checks the vehicle once, after all of them: needed
+    /// when the keys depend on each other (`shock_absorber.model = "linear"` with its
+    /// `coefficient`). On error the vehicle is unchanged.
+    pub fn set_all<'k>(&mut self, edits: impl IntoIterator<Item = (&'k str, KeyValue)>) -> Result<()> {
+        let mut v = self.clone();
+        let mut keys = Vec::new();
+        for (key, value) in edits {
+            if keys.contains(&key) {
+                return Err(Error::invalid(key, value.to_string(), "each key once"));
+            }
+            v.set_field(key, &value)?;
+            keys.push(key);
+        }
+        if let Some(t) = &v.track {
+            for (name, value) in t.fields() {
+                if value.is_nan() {
+                    return Err(Error::MissingKey {
+                        key: format!("track.{name}"),
+                        allowed: "required with the other [track] keys".into(),
+                    });
+                }
+            }
+        }
+        v.validate()?;
+        for key in &keys {
+            let shown = v.get(key).map(|x| x.to_string()).unwrap_or_default();
+            v.check_used(key, &shown)?;
+        }
+        *self = v;
+        Ok(())
+    }
+
+    /// The value of one vehicle-file key (`section.key`); an optional key the vehicle does
+    /// not set gives its default (absent track keys an error).
+    pub fn get(&self, key: &str) -> Result<KeyValue> {
+        schema_entry(key)?;
+        let (section, name) = key.split_once('.').unwrap_or(("", key));
+        let n = |v: f64| Ok(KeyValue::Number(v));
+        let opt = |v: Option<f64>| {
+            v.map(KeyValue::Number).ok_or_else(|| Error::MissingKey {
+                key: key.to_owned(),
+                allowed: "not set in this vehicle".into(),
+            })
+        };
+        let (h, w, b, d) = (
+            &self.hull,
+            &self.road_wheels,
+            &self.torsion_bar,
+            &self.shock_absorber,
+        );
+        match (section, name) {
+            ("", "name") => Ok(KeyValue::Text(self.name.clone())),
+            ("hull", "mass") => n(h.mass),
+            ("hull", "pitch_inertia") => n(h.pitch_inertia),
+            ("hull", "seat_x") => n(h.seat_x),
+            ("road_wheels", "x") => Ok(KeyValue::Numbers(w.x.clone())),
+            ("road_wheels", "mass") => n(w.mass),
+            ("road_wheels", "tire_stiffness") => n(w.tire_stiffness),
+            ("road_wheels", "tire_damping") => n(w.tire_damping),
+            ("road_wheels", "radius") => n(w.radius),
+            ("road_wheels", "contact") => Ok(KeyValue::Text(contact_name(w.contact).into())),
+            ("road_wheels", "contact_arc") => n(w.contact_arc.unwrap_or(DEFAULT_CONTACT_ARC_DEG)),
+            ("torsion_bar", "diameter") => n(b.diameter),
+            ("torsion_bar", "length") => n(b.length),
+            ("torsion_bar", "shear_modulus") => n(b.shear_modulus),
+            ("torsion_bar", "arm_length") => n(b.arm_length),
+            ("torsion_bar", "assembly_angle") => n(b.assembly_angle),
+            ("torsion_bar", "max_twist") => n(b.max_twist),
+            ("torsion_bar", "bump_stop_stiffness") => n(b.bump_stop_stiffness),
+            ("torsion_bar", "rebound_stop_stiffness") => n(b.rebound_stop_stiffness),
+            ("torsion_bar", "characteristic") => Ok(KeyValue::Text(
+                match b.characteristic {
+                    SpringCharacteristic::Geometric => "geometric",
+                    SpringCharacteristic::Linear => "linear",
+                }
+                .into(),
+            )),
+            ("torsion_bar", "rate") => opt(b.rate),
+            ("shock_absorber", "wheels") => Ok(KeyValue::Integers(d.wheels.clone())),
+            ("shock_absorber", "ratio") => n(d.ratio),
+            ("shock_absorber", "model") => Ok(KeyValue::Text(damper_model_name(d.model).into())),
+            ("shock_absorber", "coefficient") => opt(d.coefficient),
+            ("shock_absorber", "compression") => opt(d.compression),
+            ("shock_absorber", "rebound") => opt(d.rebound),
+            ("shock_absorber", "stiffness_rebound") => opt(d.stiffness_rebound),
+            ("shock_absorber", "stiffness_compression") => opt(d.stiffness_compression),
+            ("shock_absorber", "velocity") => {
+                d.velocity
+                    .clone()
+                    .map(KeyValue::Numbers)
+                    .ok_or_else(|| Error::MissingKey {
+                        key: key.into(),
+                        allowed: "not set in this vehicle".into(),
+                    })
+            }
+            ("shock_absorber", "force") => {
+                d.force
+                    .clone()
+                    .map(KeyValue::Numbers)
+                    .ok_or_else(|| Error::MissingKey {
+                        key: key.into(),
+                        allowed: "not set in this vehicle".into(),
+                    })
+            }
+            ("track", _) => {
+                let t = self.track.as_ref().ok_or_else(|| Error::MissingKey {
+                    key: key.into(),
+                    allowed: "the vehicle has no [track]".into(),
+                })?;
+                t.fields()
+                    .into_iter()
+                    .find(|(k, _)| *k == name)
+                    .map(|(_, v)| KeyValue::Number(v))
+                    .ok_or_else(|| unknown_dotted(key))
+            }
+            _ => Err(unknown_dotted(key)),
+        }
+    }
+
+    /// Assigns one key's value to its field, with the schema's type check; the vehicle is
+    /// checked as a whole by the caller.
+    fn set_field(&mut self, key: &str, value: &KeyValue) -> Result<()> {
+        let s = schema_entry(key)?;
+        let value = KeyValue::from_toml(&check_value(s, &value.to_toml())?);
+        let (section, name) = (s.section, s.key);
+        let num = || value.as_number().unwrap_or(f64::NAN);
+        let word = || match &value {
+            KeyValue::Text(t) => t.clone(),
+            other => other.to_string(),
+        };
+        let numbers = || match &value {
+            KeyValue::Numbers(v) => v.clone(),
+            KeyValue::Integers(v) => v.iter().map(|i| *i as f64).collect(),
+            KeyValue::Number(v) => vec![*v],
+            KeyValue::Text(_) => Vec::new(),
+        };
+        let (h, w, b, d) = (
+            &mut self.hull,
+            &mut self.road_wheels,
+            &mut self.torsion_bar,
+            &mut self.shock_absorber,
+        );
+        match (section, name) {
+            ("", "name") => self.name = word(),
+            ("hull", "mass") => h.mass = num(),
+            ("hull", "pitch_inertia") => h.pitch_inertia = num(),
+            ("hull", "seat_x") => h.seat_x = num(),
+            ("road_wheels", "x") => w.x = numbers(),
+            ("road_wheels", "mass") => w.mass = num(),
+            ("road_wheels", "tire_stiffness") => w.tire_stiffness = num(),
+            ("road_wheels", "tire_damping") => w.tire_damping = num(),
+            ("road_wheels", "radius") => w.radius = num(),
+            ("road_wheels", "contact") => {
+                w.contact = match word().as_str() {
+                    "point" => Contact::Point,
+                    "envelope" => Contact::Envelope,
+                    "radial" => Contact::Radial,
+                    _ => Contact::RadialExact,
+                }
+            }
+            ("road_wheels", "contact_arc") => w.contact_arc = Some(num()),
+            ("torsion_bar", "diameter") => b.diameter = num(),
+            ("torsion_bar", "length") => b.length = num(),
+            ("torsion_bar", "shear_modulus") => b.shear_modulus = num(),
+            ("torsion_bar", "arm_length") => b.arm_length = num(),
+            ("torsion_bar", "assembly_angle") => b.assembly_angle = num(),
+            ("torsion_bar", "max_twist") => b.max_twist = num(),
+            ("torsion_bar", "bump_stop_stiffness") => b.bump_stop_stiffness = num(),
+            ("torsion_bar", "rebound_stop_stiffness") => b.rebound_stop_stiffness = num(),
+            ("torsion_bar", "characteristic") => {
+                b.characteristic = match word().as_str() {
+                    "linear" => SpringCharacteristic::Linear,
+                    _ => SpringCharacteristic::Geometric,
+                }
+            }
+            ("torsion_bar", "rate") => b.rate = Some(num()),
+            ("shock_absorber", "wheels") => {
+                d.wheels = match &value {
+                    KeyValue::Integers(v) => v.clone(),
+                    _ => Vec::new(),
+                }
+            }
+            ("shock_absorber", "ratio") => d.ratio = num(),
+            ("shock_absorber", "model") => {
+                d.model = match word().as_str() {
+                    "linear" => DamperModel::Linear,
+                    "bilinear" => DamperModel::Bilinear,
+                    "series" => DamperModel::Series,
+                    _ => DamperModel::Table,
+                }
+            }
+            ("shock_absorber", "coefficient") => d.coefficient = Some(num()),
+            ("shock_absorber", "compression") => d.compression = Some(num()),
+            ("shock_absorber", "rebound") => d.rebound = Some(num()),
+            ("shock_absorber", "velocity") => d.velocity = Some(numbers()),
+            ("shock_absorber", "force") => d.force = Some(numbers()),
+            ("shock_absorber", "stiffness_rebound") => d.stiffness_rebound = Some(num()),
+            ("shock_absorber", "stiffness_compression") => d.stiffness_compression = Some(num()),
+            ("track", name) => {
+                let t = self.track.get_or_insert_with(TrackSpec::unset);
+                let v = num();
+                match name {
+                    "tension" => t.tension = v,
+                    "belt_stiffness" => t.belt_stiffness = v,
+                    "thickness" => t.thickness = v,
+                    "idler_x" => t.idler_x = v,
+                    "idler_height" => t.idler_height = v,
+                    "sprocket_x" => t.sprocket_x = v,
+                    _ => t.sprocket_height = v,
+                }
+            }
+            _ => return Err(unknown_dotted(key)),
+        }
+        Ok(())
+    }
+
+    /// The vehicle as a TOML document in the canonical schema.
+    pub fn to_toml(&self) -> String {
+        // Serialising plain data with finite numbers cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Number of road wheels.
+    pub fn wheel_count(&self) -> usize {
+        self.road_wheels.x.len()
+    }
+
+    /// Checks every physical range; the first violation is returned.
+    pub fn validate(&self) -> Result<()> {
+        positive("hull.mass", self.hull.mass, "kg")?;
+        positive("hull.pitch_inertia", self.hull.pitch_inertia, "kg·m²")?;
+        within("hull.seat_x", self.hull.seat_x, -50.0, 50.0, "m forward of CG")?;
+        let x = &self.road_wheels.x;
+        if x.is_empty() || x.len() > 64 {
+            return Err(Error::invalid(
+                "road_wheels.x",
+                format!("{x:?}"),
+                "1 to 64 wheel positions (m forward of CG)",
+            ));
+        }
+        for (i, w) in x.windows(2).enumerate() {
+            if w[1] >= w[0] {
+                return Err(Error::invalid(
+                    format!("road_wheels.x[{}]", i + 2),
+                    w[1],
+                    format!(
+                        "strictly less than the wheel in front ({}): positions run front to rear",
+                        w[0]
+                    ),
+                ));
+            }
+        }
+        for (i, xi) in x.iter().enumerate() {
+            within(
+                &format!("road_wheels.x[{}]", i + 1),
+                *xi,
+                -50.0,
+                50.0,
+                "m forward of CG",
+            )?;
+        }
+        positive("road_wheels.mass", self.road_wheels.mass, "kg")?;
+        positive(
+            "road_wheels.tire_stiffness",
+            self.road_wheels.tire_stiffness,
+            "N/m",
+        )?;
+        within("road_wheels.radius", self.road_wheels.radius, 1e-3, 5.0, "m")?;
+        within(
+            "road_wheels.tire_damping",
+            self.road_wheels.tire_damping,
+            0.0,
+            1e7,
+            "N·s/m",
+        )?;
+        if let Some(arc) = self.road_wheels.contact_arc {
+            if !(arc.is_finite() && arc > 0.0 && arc <= 90.0) {
+                return Err(Error::invalid(
+                    "road_wheels.contact_arc",
+                    arc,
+                    "a half-angle in (0, 90] deg: the arc must cover some terrain",
+                ));
+            }
+        }
+        if let Some(t) = &self.track {
+            t.validate(x)?;
+        }
+        TorsionBar::try_from_spec(&self.torsion_bar)?;
+        let n = x.len() as i64;
+        let mut seen = Vec::new();
+        for (i, &w) in self.shock_absorber.wheels.iter().enumerate() {
+            let key = format!("shock_absorber.wheels[{}]", i + 1);
+            if w < 1 || w > n {
+                return Err(Error::invalid(key, w, format!("a station number from 1 to {n}")));
+            }
+            if seen.contains(&w) {
+                return Err(Error::invalid(key, w, "each station at most once"));
+            }
+            seen.push(w);
+        }
+        within(
+            "shock_absorber.ratio",
+            self.shock_absorber.ratio,
+            1e-3,
+            10.0,
+            "piston stroke per unit wheel travel",
+        )?;
+        ShockAbsorber::try_from_spec(&self.shock_absorber)?;
+        Ok(())
+    }
+}
+
+fn contact_name(c: Contact) -> &'static str {
+    match c {
+        Contact::Point => "point",
+        Contact::Envelope => "envelope",
+        Contact::Radial => "radial",
+        Contact::RadialExact => "radial-exact",
+    }
+}
+
+fn damper_model_name(m: DamperModel) -> &'static str {
+    match m {
+        DamperModel::Linear => "linear",
+        DamperModel::Bilinear => "bilinear",
+        DamperModel::Table => "table",
+        DamperModel::Series => "series",
+    }
+}
+
+/// Joins a multi-line parser message into one line.
+fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn line_of(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    match span {
+        Some(r) => {
+            let line = text[..r.start.min(text.len())].matches('\n').count() + 1;
+            format!(" (line {line})")
+        }
+        None => String::new(),
+    }
+}
+
+fn check_keys(table: &toml::Table) -> Result<()> {
+    for (name, value) in table {
+        match value {
+            toml::Value::Table(t) => {
+                if !SECTIONS.contains(&name.as_str()) {
+                    let mut known: Vec<&str> = SECTIONS.to_vec();
+                    known.push("name");
+                    return Err(Error::unknown_key(format!("[{name}]"), name, &known));
+                }
+                for key in t.keys() {
+                    if schema_key(name, key).is_none() {
+                        return Err(unknown_dotted(&dotted(name, key)));
+                    }
+                }
+            }
+            _ => {
+                if schema_key("", name).is_none() {
+                    return Err(unknown_dotted(name));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn apply_override(table: &mut toml::Table, o: &str) -> Result<()> {
+    let Some((key, value)) = o.split_once('=') else {
+        return Err(Error::invalid(
+            "override",
+            o,
+            "section.key=value, e.g. shock_absorber.ratio=0.8",
+        ));
+    };
+    let key = key.trim();
+    let (section, name) = key.split_once('.').unwrap_or(("", key));
+    if schema_key(section, name).is_none() {
+        return Err(unknown_dotted(key));
+    }
+    let v = parse_override_value(value.trim());
+    if section.is_empty() {
+        table.insert(name.to_owned(), v);
+    } else {
+        let entry = table
+            .entry(section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        match entry.as_table_mut() {
+            Some(t) => {
+                t.insert(name.to_owned(), v);
+            }
+            None => return Err(Error::invalid(section, show(entry), "a [section] table")),
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,382 @@
+//! The schema of the vehicle file: every key with its type, unit and range, and the
+//! typed value of a key.
+
+use super::*;
+
+/// The value of a vehicle-file key, as [`Vehicle::set`] takes it and [`Vehicle::get`]
+/// gives it: the units are those of the key (see the README's vehicle table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum KeyValue {
+    /// A number, e.g. `hull.mass` \[kg\].
+    Number(f64),
+    /// An array of numbers, e.g. `road_wheels.x` \[m\].
+    Numbers(Vec<f64>),
+    /// An array of integers, e.g. `shock_absorber.wheels`.
+    Integers(Vec<i64>),
+    /// A word or name, e.g. `shock_absorber.model`.
+    Text(String),
+}
+
+impl KeyValue {
+    /// The number, if it is one.
+    pub fn as_number(&self) -> Option<f64> {
+        match self {
+            KeyValue::Number(v) => Some(*v),
+            _ => None,
+        }
+    }
+
+    pub(super) fn to_toml(&self) -> toml::Value {
+        match self {
+            KeyValue::Number(v) => toml::Value::Float(*v),
+            KeyValue::Numbers(v) => toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect()),
+            KeyValue::Integers(v) => toml::Value::Array(v.iter().map(|x| toml::Value::Integer(*x)).collect()),
+            KeyValue::Text(t) => toml::Value::String(t.clone()),
+        }
+    }
+
+    pub(super) fn from_toml(v: &toml::Value) -> KeyValue {
+        match v {
+            toml::Value::Float(f) => KeyValue::Number(*f),
+            toml::Value::Integer(i) => KeyValue::Number(*i as f64),
+            toml::Value::Array(a) if a.iter().all(|x| x.as_integer().is_some()) && !a.is_empty() => {
+                KeyValue::Integers(a.iter().filter_map(|x| x.as_integer()).collect())
+            }
+            toml::Value::Array(a) => KeyValue::Numbers(
+                a.iter()
+                    .map(|x| {
+                        x.as_float()
+                            .or(x.as_integer().map(|i| i as f64))
+                            .unwrap_or(f64::NAN)
+                    })
+                    .collect(),
+            ),
+            toml::Value::String(s) => KeyValue::Text(s.clone()),
+            other => KeyValue::Text(other.to_string()),
+        }
+    }
+}
+
+impl std::fmt::Display for KeyValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::error::short_num;
+        match self {
+            KeyValue::Number(v) => f.write_str(&short_num(*v)),
+            KeyValue::Numbers(v) => {
+                write!(
+                    f,
+                    "[{}]",
+                    v.iter().map(|x| short_num(*x)).collect::<Vec<_>>().join(", ")
+                )
+            }
+            KeyValue::Integers(v) => {
+                write!(
+                    f,
+                    "[{}]",
+                    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
+                )
+            }
+            KeyValue::Text(t) => f.write_str(t),
+        }
+    }
+}
+
+impl From<f64> for KeyValue {
+    fn from(v: f64) -> Self {
+        KeyValue::Number(v)
+    }
+}
+impl From<Vec<f64>> for KeyValue {
+    fn from(v: Vec<f64>) -> Self {
+        KeyValue::Numbers(v)
+    }
+}
+impl From<&[f64]> for KeyValue {
+    fn from(v: &[f64]) -> Self {
+        KeyValue::Numbers(v.to_vec())
+    }
+}
+impl From<Vec<i64>> for KeyValue {
+    fn from(v: Vec<i64>) -> Self {
+        KeyValue::Integers(v)
+    }
+}
+impl From<&str> for KeyValue {
+    fn from(v: &str) -> Self {
+        KeyValue::Text(v.to_owned())
+    }
+}
+impl From<String> for KeyValue {
+    fn from(v: String) -> Self {
+        KeyValue::Text(v)
+    }
+}
+
+/// The schema entry of a dotted key, or the refusal with the nearest valid key.
+pub(super) fn schema_entry(key: &str) -> Result<&'static SchemaKey> {
+    let key = key.trim();
+    if key.is_empty() {
+        return Err(Error::invalid(
+            "key",
+            "",
+            "a section.key, e.g. shock_absorber.ratio",
+        ));
+    }
+    let (section, name) = key.split_once('.').unwrap_or(("", key));
+    schema_key(section, name).ok_or_else(|| unknown_dotted(key))
+}
+
+/// Type of a schema value, for checking before deserialisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueKind {
+    /// Any TOML string.
+    Text,
+    /// One of the listed words.
+    Word(&'static [&'static str]),
+    /// A finite float (integers accepted).
+    Number,
+    /// An array of floats.
+    Numbers,
+    /// An array of integers.
+    Integers,
+}
+
+/// One key of the vehicle-file schema.
+#[derive(Debug, Clone, Copy)]
+pub struct SchemaKey {
+    /// Section (`""` for top level).
+    pub section: &'static str,
+    /// Key within the section.
+    pub key: &'static str,
+    /// Expected value type.
+    pub kind: ValueKind,
+    /// Whether the key must be present.
+    pub required: bool,
+    /// Unit and meaning, for messages.
+    pub help: &'static str,
+}
+
+pub(super) const fn k(
+    section: &'static str,
+    key: &'static str,
+    kind: ValueKind,
+    required: bool,
+    help: &'static str,
+) -> SchemaKey {
+    SchemaKey {
+        section,
+        key,
+        kind,
+        required,
+        help,
+    }
+}
+
+use ValueKind::{Integers, Number, Numbers, Text, Word};
+
+/// Every key a vehicle file may contain.
+pub const SCHEMA: &[SchemaKey] = &[
+    k("", "name", Text, true, "vehicle name"),
+    k("hull", "mass", Number, true, "kg"),
+    k("hull", "pitch_inertia", Number, true, "kg·m²"),
+    k("hull", "seat_x", Number, true, "m forward of CG"),
+    k("road_wheels", "x", Numbers, true, "m forward of CG, front first"),
+    k("road_wheels", "mass", Number, true, "kg per wheel"),
+    k("road_wheels", "tire_stiffness", Number, true, "N/m"),
+    k("road_wheels", "radius", Number, true, "m"),
+    k("road_wheels", "tire_damping", Number, false, "N·s/m"),
+    k(
+        "road_wheels",
+        "contact",
+        Word(&["point", "envelope", "radial", "radial-exact"]),
+        false,
+        "contact model",
+    ),
+    k(
+        "road_wheels",
+        "contact_arc",
+        Number,
+        false,
+        "deg, half-angle of the radial-spring arc",
+    ),
+    k("torsion_bar", "diameter", Number, true, "m"),
+    k("torsion_bar", "length", Number, true, "m"),
+    k("torsion_bar", "shear_modulus", Number, true, "Pa"),
+    k("torsion_bar", "arm_length", Number, true, "m"),
+    k("torsion_bar", "assembly_angle", Number, true, "deg"),
+    k("torsion_bar", "max_twist", Number, true, "deg"),
+    k("torsion_bar", "bump_stop_stiffness", Number, true, "N/m"),
+    k("torsion_bar", "rebound_stop_stiffness", Number, true, "N/m"),
+    k(
+        "torsion_bar",
+        "characteristic",
+        Word(&["geometric", "linear"]),
+        false,
+        "spring kind",
+    ),
+    k(
+        "torsion_bar",
+        "rate",
+        Number,
+        false,
+        "N/m, for characteristic = \"linear\"",
+    ),
+    k(
+        "shock_absorber",
+        "wheels",
+        Integers,
+        true,
+        "1-based station numbers",
+    ),
+    k(
+        "shock_absorber",
+        "ratio",
+        Number,
+        true,
+        "piston stroke per wheel travel",
+    ),
+    k(
+        "shock_absorber",
+        "model",
+        Word(&["linear", "bilinear", "table", "series"]),
+        true,
+        "damper kind",
+    ),
+    k("shock_absorber", "coefficient", Number, false, "N·s/m"),
+    k("shock_absorber", "compression", Number, false, "N·s/m"),
+    k("shock_absorber", "rebound", Number, false, "N·s/m"),
+    k(
+        "shock_absorber",
+        "velocity",
+        Numbers,
+        false,
+        "m/s, rebound positive",
+    ),
+    k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
+    k(
+        "shock_absorber",
+        "stiffness_rebound",
+        Number,
+        false,
+        "N/m, series compliance in rebound",
+    ),
+    k(
+        "shock_absorber",
+        "stiffness_compression",
+        Number,
+        false,
+        "N/m, series compliance in compression",
+    ),
+    k("track", "tension", Number, true, "N, static belt tension"),
+    k(
+        "track",
+        "belt_stiffness",
+        Number,
+        true,
+        "N/m, tension per metre of run length",
+    ),
+    k("track", "thickness", Number, true, "m"),
+    k("track", "idler_x", Number, true, "m forward of CG"),
+    k("track", "idler_height", Number, true, "m above ground"),
+    k("track", "sprocket_x", Number, true, "m forward of CG"),
+    k("track", "sprocket_height", Number, true, "m above ground"),
+];
+
+pub(super) const SECTIONS: &[&str] = &["hull", "road_wheels", "torsion_bar", "shock_absorber", "track"];
+
+/// Sections that may be absent as a whole; their keys are required only when present.
+pub(super) const OPTIONAL_SECTIONS: &[&str] = &["track"];
+
+pub(super) fn dotted(section: &str, key: &str) -> String {
+    if section.is_empty() {
+        key.to_owned()
+    } else {
+        format!("{section}.{key}")
+    }
+}
+
+pub(super) fn all_dotted_keys() -> Vec<String> {
+    SCHEMA.iter().map(|s| dotted(s.section, s.key)).collect()
+}
+
+pub(super) fn schema_key(section: &str, key: &str) -> Option<&'static SchemaKey> {
+    SCHEMA.iter().find(|s| s.section == section && s.key == key)
+}
+
+pub(super) fn unknown_dotted(written: &str) -> Error {
+    let keys = all_dotted_keys();
+    let refs: Vec<&str> = keys.iter().map(String::as_str).collect();
+    Error::UnknownKey {
+        key: written.to_owned(),
+        suggestion: nearest(written, &refs).map(str::to_owned),
+    }
+}
+
+pub(super) fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => format!("\"{s}\""),
+        other => other.to_string(),
+    }
+}
+
+/// Checks one value against its schema type; integers become floats where a float is wanted.
+pub(super) fn check_value(s: &SchemaKey, v: &toml::Value) -> Result<toml::Value> {
+    let key = dotted(s.section, s.key);
+    let bad = |allowed: &str| Error::invalid(key.clone(), show(v), allowed.to_owned());
+    let num = |x: &toml::Value| -> Option<f64> {
+        match x {
+            toml::Value::Float(f) => Some(*f),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
+    };
+    match s.kind {
+        Text => match v {
+            toml::Value::String(_) => Ok(v.clone()),
+            _ => Err(bad("a quoted string")),
+        },
+        Word(words) => match v {
+            toml::Value::String(w) if words.contains(&w.as_str()) => Ok(v.clone()),
+            _ => Err(bad(&format!("one of {}", words.join(", ")))),
+        },
+        Number => match num(v) {
+            Some(f) if f.is_finite() => Ok(toml::Value::Float(f)),
+            _ => Err(bad(&format!("a finite number ({})", s.help))),
+        },
+        Numbers => match v {
+            toml::Value::Array(a) => {
+                let mut out = Vec::with_capacity(a.len());
+                for (i, x) in a.iter().enumerate() {
+                    match num(x) {
+                        Some(f) if f.is_finite() => out.push(toml::Value::Float(f)),
+                        _ => {
+                            return Err(Error::invalid(
+                                format!("{key}[{}]", i + 1),
+                                show(x),
+                                format!("a finite number ({})", s.help),
+                            ))
+                        }
+                    }
+                }
+                Ok(toml::Value::Array(out))
+            }
+            _ => Err(bad(&format!("an array of numbers ({})", s.help))),
+        },
+        Integers => match v {
+            toml::Value::Array(a) if a.iter().all(|x| x.as_integer().is_some()) => Ok(v.clone()),
+            _ => Err(bad(&format!("an array of integers ({})", s.help))),
+        },
+    }
+}
+
+/// Parses the value of a `section.key=value` override: TOML syntax, or a bare word as a string.
+pub(super) fn parse_override_value(text: &str) -> toml::Value {
+    let doc = format!("v = {text}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.to_owned())),
+        Err(_) => toml::Value::String(text.trim().to_owned()),
+    }
+}

@@ -1,0 +1,221 @@
+//! The vehicle file: parsing, overrides, typed edits and refusals.
+
+use super::*;
+
+#[test]
+fn builtin_bmp1_parses_with_six_wheels() {
+    let v = Vehicle::bmp1();
+    assert_eq!(v.name, "BMP-1");
+    assert_eq!(v.wheel_count(), 6);
+    assert_eq!(v.shock_absorber.wheels, vec![1, 6]);
+    assert_eq!(v.road_wheels.contact, Contact::Radial);
+    assert!(v.road_wheels.tire_damping > 0.0 && v.track.is_some());
+    // The seed's vehicle is the same but for the keys beyond the seed.
+    let seed = Vehicle::bmp1_seed();
+    assert_eq!(seed.road_wheels.contact, Contact::Point);
+    assert_eq!(seed.road_wheels.tire_damping, 0.0);
+    assert!(seed.track.is_none());
+    let mut stripped = v.clone();
+    stripped.name = seed.name.clone();
+    stripped.road_wheels.contact = Contact::Point;
+    stripped.road_wheels.tire_damping = 0.0;
+    stripped.road_wheels.contact_arc = None;
+    stripped.track = None;
+    assert_eq!(stripped, seed);
+}
+
+#[test]
+fn round_trip_through_toml_is_identity() {
+    let v = Vehicle::bmp1();
+    let again = Vehicle::from_toml(&v.to_toml(), &[]).unwrap();
+    assert_eq!(v, again);
+}
+
+#[test]
+fn override_changes_value_and_accepts_bare_words() {
+    let v = Vehicle::bmp1()
+        .with_overrides(&[
+            "shock_absorber.ratio=0.8".into(),
+            "shock_absorber.model=linear".into(),
+            "shock_absorber.coefficient=12000".into(),
+            "road_wheels.x=[1.0,-1.0]".into(),
+            "shock_absorber.wheels=[1,2]".into(),
+        ])
+        .unwrap();
+    assert_eq!(v.shock_absorber.ratio, 0.8);
+    assert_eq!(v.shock_absorber.model, DamperModel::Linear);
+    assert_eq!(v.wheel_count(), 2);
+}
+
+fn err(text_edit: (&str, &str)) -> Error {
+    let text = BMP1_TOML.replacen(text_edit.0, text_edit.1, 1);
+    assert_ne!(text, BMP1_TOML, "edit {text_edit:?} did not apply");
+    Vehicle::from_toml(&text, &[]).unwrap_err()
+}
+
+fn key_of(e: &Error) -> String {
+    match e {
+        Error::InvalidValue { key, .. } | Error::UnknownKey { key, .. } | Error::MissingKey { key, .. } => {
+            key.clone()
+        }
+        other => panic!("unexpected error kind {other:?}"),
+    }
+}
+
+#[test]
+fn set_edits_the_vehicle_and_get_reads_every_key_back() {
+    let complete = Vehicle::bmp1();
+    // Every key the vehicle holds reads back and sets to itself without a change.
+    for s in SCHEMA {
+        let key = dotted(s.section, s.key);
+        let Ok(value) = complete.get(&key) else { continue };
+        let mut v = complete.clone();
+        match v.set(&key, value.clone()) {
+            Ok(()) => assert_eq!(v, complete, "{key} = {value}"),
+            // Keys the models in effect do not read are refused even unchanged.
+            Err(e) => assert!(e.to_string().contains("does not use"), "{key}: {e}"),
+        }
+    }
+    let mut v = complete.clone();
+    v.set("hull.mass", 6000.0).unwrap();
+    assert_eq!(v.hull.mass, 6000.0);
+    // Four stations: the dampers on the sixth must move with them.
+    assert!(v.set("road_wheels.x", vec![1.6, 0.5, -0.5, -1.9]).is_err());
+    v.set_all([
+        ("road_wheels.x", KeyValue::from(vec![1.6, 0.5, -0.5, -1.9])),
+        ("shock_absorber.wheels", KeyValue::from(vec![1i64, 4])),
+    ])
+    .unwrap();
+    assert_eq!(v.wheel_count(), 4);
+    // A refused edit leaves the vehicle as it was.
+    let before = v.clone();
+    assert!(v.set("hull.mass", -1.0).is_err());
+    assert!(
+        v.set("shock_absorber.model", "linear").is_err(),
+        "no coefficient yet"
+    );
+    assert_eq!(v, before);
+    // Keys that depend on each other go together.
+    v.set_all([
+        ("shock_absorber.model", KeyValue::from("linear")),
+        ("shock_absorber.coefficient", KeyValue::from(9000.0)),
+    ])
+    .unwrap();
+    assert_eq!(v.shock_absorber.coefficient, Some(9000.0));
+    // A track, key by key, on the seed's vehicle; a partial one is refused.
+    let mut seed = Vehicle::bmp1_seed();
+    let e = seed.set("track.tension", 5000.0).unwrap_err();
+    assert!(matches!(e, Error::MissingKey { .. }), "{e}");
+    let track = complete.track.clone().unwrap();
+    seed.set_all(
+        track
+            .fields()
+            .map(|(k, v)| (format!("track.{k}"), KeyValue::Number(v)))
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.clone())),
+    )
+    .unwrap();
+    assert_eq!(seed.track, Some(track));
+    assert!(seed.get("hull.mas").is_err());
+    assert!(seed.set("hull.mass", "heavy").is_err());
+}
+
+#[test]
+fn overrides_of_keys_the_models_do_not_read_are_refused() {
+    let refused = |base: &Vehicle, o: &[&str], key: &str, says: &str| {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        let e = base.with_overrides(&o).unwrap_err();
+        assert_eq!(key_of(&e), key, "{o:?}: {e}");
+        assert!(e.to_string().contains(says), "{o:?}: {e}");
+    };
+    let (seed, complete) = (Vehicle::bmp1_seed(), Vehicle::bmp1());
+    refused(
+        &seed,
+        &["shock_absorber.coefficient=9000"],
+        "shock_absorber.coefficient",
+        "\"table\" it reads",
+    );
+    refused(&seed, &["torsion_bar.rate=1e5"], "torsion_bar.rate", "geometric");
+    refused(
+        &seed,
+        &[
+            "torsion_bar.characteristic=linear",
+            "torsion_bar.rate=1e5",
+            "torsion_bar.diameter=0.04",
+        ],
+        "torsion_bar.diameter",
+        "reads rate",
+    );
+    refused(&seed, &["road_wheels.radius=0.4"], "road_wheels.radius", "point");
+    refused(
+        &seed,
+        &["road_wheels.contact_arc=45"],
+        "road_wheels.contact_arc",
+        "point",
+    );
+    refused(
+        &seed,
+        &["shock_absorber.wheels=[]", "shock_absorber.ratio=0.8"],
+        "shock_absorber.ratio",
+        "wheels = []",
+    );
+    // What the models do read is accepted, in any order.
+    for o in [
+        &["shock_absorber.coefficient=9000", "shock_absorber.model=linear"][..],
+        &["road_wheels.contact_arc=45"][..],
+        &["road_wheels.radius=0.4", "road_wheels.contact=envelope"][..],
+        &["torsion_bar.characteristic=linear", "torsion_bar.rate=1e5"][..],
+    ] {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        let base = if o[0].contains("contact_arc") {
+            &complete
+        } else {
+            &seed
+        };
+        base.with_overrides(&o).unwrap();
+    }
+}
+
+#[test]
+fn unknown_key_suggests_nearest() {
+    let e = err(("mass = 5500.0", "mas = 5500.0"));
+    assert_eq!(
+        e,
+        Error::UnknownKey {
+            key: "hull.mas".into(),
+            suggestion: Some("hull.mass".into())
+        }
+    );
+    let e = Vehicle::bmp1()
+        .with_overrides(&["torsion_bar.diamter=0.04".into()])
+        .unwrap_err();
+    assert!(e.to_string().contains("torsion_bar.diameter"), "{e}");
+}
+
+#[test]
+fn bad_values_name_their_key() {
+    let cases: &[((&str, &str), &str)] = &[
+        (("mass = 5500.0", "mass = -1.0"), "hull.mass"),
+        (("mass = 120.0", "mass = \"heavy\""), "road_wheels.mass"),
+        (("x = [1.60, 0.90", "x = [0.80, 0.90"), "road_wheels.x[2]"),
+        (("wheels = [1, 6]", "wheels = [1, 7]"), "shock_absorber.wheels[2]"),
+        (("wheels = [1, 6]", "wheels = [1, 1]"), "shock_absorber.wheels[2]"),
+        (
+            ("assembly_angle = 35.0", "assembly_angle = 95.0"),
+            "torsion_bar.assembly_angle",
+        ),
+        (("max_twist = 50.0", "max_twist = 130.0"), "torsion_bar.max_twist"),
+        (("model = \"table\"", "model = \"magic\""), "shock_absorber.model"),
+        (("1.0, 1.6]", "1.0]"), "shock_absorber.force"),
+        (("-0.2, -0.1", "-0.1, -0.2"), "shock_absorber.velocity[5]"),
+        (
+            ("tire_stiffness = 1.5e6", "tire_stiffness = nan"),
+            "road_wheels.tire_stiffness",
+        ),
+        (("diameter = 0.038", "#"), "torsion_bar.diameter"),
+    ];
+    for (edit, key) in cases {
+        let e = err(*edit);
+        assert_eq!(key_of(&e), *key, "{edit:?}: {e}");
+    }
+}
