@@ -12,7 +12,7 @@
 //! each frequency-dependent damper, extension positive) follow the mechanical ones.
 
 use crate::contact::{effective_ground, ContactTerrain, LevelGround, LevelTerrain, RadialContact};
-use crate::damper::ShockAbsorber;
+use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
 use crate::road::{HermiteCells, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
 use crate::solver::OdeSystem;
@@ -375,13 +375,17 @@ impl<W: WheelInputs> WheelInputs for Commanded<'_, W> {
     }
 }
 
-/// What damps a wheel station.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What damps a wheel station, carrying its own damper: a station cannot be of one kind
+/// while the damper is of another.
+#[derive(Debug, Clone)]
 enum StationDamper {
     None,
-    Static,
-    /// Index of the force state in the state vector.
-    Series(usize),
+    Static(Damper),
+    Series {
+        damper: SeriesDamper,
+        /// Index of the damper's deflection in the state vector.
+        state: usize,
+    },
 }
 
 /// The half-vehicle model ready to integrate at a given speed over a given road.
@@ -405,7 +409,6 @@ pub struct HalfVehicleModel {
     /// The track's ground run, if the vehicle has a track.
     belt: Option<TrackBelt>,
     spring: Spring,
-    absorber: ShockAbsorber,
     /// Per station: no damper, a static one, or a series one with its internal state index.
     station_damper: Vec<StationDamper>,
     ratio: f64,
@@ -438,11 +441,14 @@ impl HalfVehicleModel {
             .collect();
         stations.sort_unstable();
         for i in stations {
-            station_damper[i] = match absorber {
-                ShockAbsorber::Static(_) => StationDamper::Static,
-                ShockAbsorber::Series(_) => {
+            station_damper[i] = match &absorber {
+                ShockAbsorber::Static(d) => StationDamper::Static(d.clone()),
+                ShockAbsorber::Series(sd) => {
                     internal += 1;
-                    StationDamper::Series(2 * (n + 2) + internal - 1)
+                    StationDamper::Series {
+                        damper: sd.clone(),
+                        state: 2 * (n + 2) + internal - 1,
+                    }
                 }
             };
         }
@@ -523,7 +529,6 @@ impl HalfVehicleModel {
             contact,
             belt: vehicle.track.as_ref().map(TrackBelt::new),
             spring: Spring::try_from_spec(&vehicle.torsion_bar)?,
-            absorber,
             station_damper,
             ratio: vehicle.shock_absorber.ratio,
             track: WheelTrack::new(input, ground_offset),
@@ -641,23 +646,19 @@ impl HalfVehicleModel {
             let spring_force = self.spring.force(delta);
             let mut u = spring_force;
             let mut damper_force = 0.0;
-            match dampers[i] {
+            match &dampers[i] {
                 StationDamper::None => {}
-                StationDamper::Static => {
+                StationDamper::Static(d) => {
                     let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
-                    if let ShockAbsorber::Static(d) = &self.absorber {
-                        damper_force = d.force(piston_velocity);
-                    }
+                    damper_force = d.force(piston_velocity);
                 }
-                StationDamper::Series(k) => {
+                StationDamper::Series { damper, state } => {
                     let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
-                    if let ShockAbsorber::Series(sd) = &self.absorber {
-                        damper_force = sd.force(y[k]);
-                        d_internal[k - 2 * p] = sd.deflection_rate(y[k], piston_velocity);
-                    }
+                    damper_force = damper.force(y[*state]);
+                    d_internal[*state - 2 * p] = damper.deflection_rate(y[*state], piston_velocity);
                 }
             }
-            if dampers[i] != StationDamper::None {
+            if !matches!(dampers[i], StationDamper::None) {
                 if let Some(command) = inputs.damper_command(i) {
                     damper_force += command;
                 }
@@ -791,10 +792,8 @@ impl HalfVehicleModel {
                 + self.wheel_mass * GRAVITY * zw
                 + self.spring.potential_energy(delta)
                 + tire;
-            if let (StationDamper::Series(k), ShockAbsorber::Series(sd)) =
-                (self.station_damper[i], &self.absorber)
-            {
-                e += sd.stored_energy(y[k]);
+            if let StationDamper::Series { damper, state } = &self.station_damper[i] {
+                e += damper.stored_energy(y[*state]);
             }
         }
         if let Some(belt) = &self.belt {
@@ -1061,7 +1060,7 @@ impl OdeSystem for HalfVehicleModel {
         match self
             .station_damper
             .iter()
-            .position(|d| *d == StationDamper::Series(i))
+            .position(|d| matches!(d, StationDamper::Series { state, .. } if *state == i))
         {
             Some(station) => format!("damper_deflection_{}", station + 1),
             None => self.layout.name(i),
