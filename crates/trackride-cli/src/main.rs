@@ -18,6 +18,7 @@ mod comfort_cmd;
 mod common;
 mod damper_cmd;
 mod damper_fit;
+mod fmu_cmd;
 mod input;
 mod modes_cmd;
 mod plot;
@@ -70,6 +71,9 @@ enum Command {
     /// road, and the plot of that speed versus terrain roughness.
     #[command(allow_negative_numbers = true)]
     RideLimit(ride_limit_cmd::RideLimitArgs),
+    /// Write an FMI 2.0 co-simulation FMU of the vehicle (for Simulink, Dymola,
+    /// OpenModelica, FMPy).
+    Fmu(fmu_cmd::FmuArgs),
 }
 
 /// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
@@ -181,6 +185,7 @@ fn main() -> ExitCode {
         Command::RideLimit(a) => ride_limit_cmd::run(a),
         Command::Modes(a) => modes_cmd::modes(a),
         Command::Frf(a) => modes_cmd::frf(a),
+        Command::Fmu(a) => fmu_cmd::run(a),
     };
     let stdout = output::finish_stdout();
     match result {

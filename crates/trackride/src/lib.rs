@@ -39,13 +39,16 @@ pub mod sweep;
 pub mod track;
 pub mod vehicle;
 
+pub use comfort::{ComfortMeter, ComfortMetrics, Weighting};
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
 pub use error::{Error, Result};
-pub use model::{DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, GRAVITY};
+pub use model::{
+    DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, StationState, GRAVITY,
+};
 pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
 pub use simulation::{
     RideComfort, RunConfig, RunSummary, Sample, Simulation, ValidityWarning, WheelSample, STATISTICS_RATE_HZ,
 };
-pub use solver::{Method, OnGrids, SolverSettings, SolverStats};
+pub use solver::{Breakpoints, Method, OdeSystem, OnGrids, SolverSettings, SolverStats, Step, Stepper};
 pub use suspension::{Spring, TorsionBar};
-pub use vehicle::{Contact, Vehicle};
+pub use vehicle::{Contact, KeyValue, SchemaKey, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA};

@@ -1,0 +1,867 @@
+//! One FMU instance in safe Rust: parameters, inputs, the stepping model and its outputs.
+//! The C layer (`ffi`) only converts arguments and turns errors into `fmi2Error` with a
+//! logged message.
+
+use std::cell::RefCell;
+use std::ops::ControlFlow;
+use std::sync::Arc;
+
+use trackride::{
+    Breakpoints, ComfortMeter, Contact, DrivenModel, HalfVehicleModel, HeldInputs, KeyValue, OdeSystem,
+    RoadProfile, RoadSpec, SolverSettings, StateLayout, StaticEquilibrium, StationState, Step, Stepper,
+    Weighting, STATISTICS_RATE_HZ,
+};
+
+use crate::variables::{Causality, Interface, Out, Role, Start};
+
+/// Where an instance is in the FMI 2.0 co-simulation state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// After `fmi2Instantiate` or `fmi2Reset`: parameters may be set.
+    Instantiated,
+    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    Initialization,
+    /// Stepping (`fmi2DoStep`).
+    Stepping,
+    /// After `fmi2Terminate`.
+    Terminated,
+    /// After a failed step: only reset, a saved state, terminate or free help.
+    Failed,
+}
+
+/// An instance: the interface it serves and its mutable state.
+#[derive(Debug)]
+pub struct Instance {
+    /// The variables, shared with saved states.
+    pub iface: Arc<Interface>,
+    /// Everything `fmi2GetFMUstate` saves.
+    pub sim: Sim,
+    /// Warnings for the logger, taken by the C layer after each call.
+    pub warnings: Vec<String>,
+}
+
+/// The complete mutable state of an instance; a clone is a saved FMU state (the
+/// built model is shared, the stepper copied: a clone continues bit for bit).
+#[derive(Debug, Clone)]
+pub struct Sim {
+    /// State-machine phase.
+    pub phase: Phase,
+    /// Real values by value reference (parameters, inputs, last outputs).
+    values: Vec<f64>,
+    /// First derivatives of the inputs by value reference (0 unless set).
+    derivatives: Vec<f64>,
+    /// The internal road's spec (`road.spec`).
+    road_spec: String,
+    /// `fmi2SetupExperiment`'s start time \[s\].
+    start_time: f64,
+    /// Its stop time \[s\], if defined.
+    stop_time: Option<f64>,
+    /// The running model, from initialisation on.
+    run: Option<Run>,
+}
+
+/// The built model of one initialisation, shared by saved states.
+#[derive(Debug)]
+struct Plant {
+    model: HalfVehicleModel,
+    eq: StaticEquilibrium,
+    /// Whether the model drives on its own road (`road.spec` set).
+    internal: bool,
+    /// Ground positions X \[m\] where the internal road's height or slope jumps.
+    listed: Vec<f64>,
+    /// Origin and spacing \[m\] of the internal road's grid, whose nodes are kinks.
+    grid: Option<(f64, f64)>,
+    /// Whether the right-hand side jumps at a grid node (tyre damping sees the slope).
+    grid_jumps: bool,
+    /// Ground offset of each wheel from the front wheel, x_i − x_1 \[m\].
+    offsets: Vec<f64>,
+    /// Length the internal road was built to \[m\], and whether it holds beyond it.
+    road_length: f64,
+    road_holds: bool,
+    vr_speed: usize,
+    vr_road: Vec<usize>,
+    /// (station, value reference) of each damper command.
+    vr_command: Vec<(usize, usize)>,
+    outputs: Vec<(usize, Out)>,
+}
+
+/// The inputs over one step: values at `t0` and first derivatives (road heights and
+/// commands move linearly over the step; the speed is held).
+#[derive(Debug, Clone, PartialEq)]
+struct Held {
+    t0: f64,
+    speed: f64,
+    road: Vec<f64>,
+    road_der: Vec<f64>,
+    command: Vec<f64>,
+    command_der: Vec<f64>,
+}
+
+impl Held {
+    fn read(plant: &Plant, values: &[f64], der: &[f64], t0: f64, wheels: usize) -> Held {
+        let mut command = vec![0.0; wheels];
+        let mut command_der = vec![0.0; wheels];
+        for &(i, vr) in &plant.vr_command {
+            command[i] = values[vr];
+            command_der[i] = der[vr];
+        }
+        Held {
+            t0,
+            speed: values[plant.vr_speed],
+            road: plant.vr_road.iter().map(|&vr| values[vr]).collect(),
+            road_der: plant.vr_road.iter().map(|&vr| der[vr]).collect(),
+            command,
+            command_der,
+        }
+    }
+
+    /// Whether `next` (set at `next.t0`) continues these inputs: the same speed, the
+    /// same derivatives and the values these reach at that time. Otherwise the
+    /// right-hand side changed under the stepper, which must restart.
+    fn continued_by(&self, next: &Held) -> bool {
+        let dt = next.t0 - self.t0;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()));
+        let same = |v: &[f64], d: &[f64], nv: &[f64], nd: &[f64]| {
+            v.iter()
+                .zip(d)
+                .zip(nv.iter().zip(nd))
+                .all(|((v, d), (nv, nd))| d == nd && close(v + d * dt, *nv))
+        };
+        self.speed == next.speed
+            && same(&self.road, &self.road_der, &next.road, &next.road_der)
+            && same(&self.command, &self.command_der, &next.command, &next.command_der)
+    }
+
+    fn fill(&self, t: f64, internal: bool, inputs: &mut HeldInputs) {
+        let s = t - self.t0;
+        inputs.speed = self.speed;
+        if !internal {
+            if let Some(road) = &mut inputs.road {
+                for (i, r) in road.iter_mut().enumerate() {
+                    *r = self.road[i] + self.road_der[i] * s;
+                }
+            }
+            inputs.road_rate.copy_from_slice(&self.road_der);
+        }
+        for (i, c) in inputs.damper_command.iter_mut().enumerate() {
+            *c = self.command[i] + self.command_der[i] * s;
+        }
+    }
+}
+
+/// The model with the inputs of one step, as the ODE the stepper integrates.
+struct Driven<'a> {
+    plant: &'a Plant,
+    held: &'a Held,
+    inputs: RefCell<HeldInputs>,
+}
+
+impl Driven<'_> {
+    /// The right-hand side and each station's forces at t; returns the track tension.
+    fn evaluate(&self, t: f64, y: &[f64], dydt: &mut [f64], stations: &mut [StationState]) -> Option<f64> {
+        let mut inputs = self.inputs.borrow_mut();
+        self.held.fill(t, self.plant.internal, &mut inputs);
+        DrivenModel::new(&self.plant.model, &inputs)
+            .rhs_with_stations(y, dydt, stations)
+            .map(|load| load.tension)
+    }
+}
+
+impl OdeSystem for Driven<'_> {
+    fn dim(&self) -> usize {
+        self.plant.model.dim() + 1
+    }
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let mut inputs = self.inputs.borrow_mut();
+        self.held.fill(t, self.plant.internal, &mut inputs);
+        DrivenModel::new(&self.plant.model, &inputs).rhs(t, y, dydt);
+    }
+    fn state_name(&self, i: usize) -> String {
+        let inputs = self.inputs.borrow();
+        DrivenModel::new(&self.plant.model, &inputs).state_name(i)
+    }
+}
+
+/// The internal road's breakpoints over one step, in time: wheel i reaches ground
+/// position p at t0 + (p − off_i − X0)/v with the speed held.
+struct StepBreaks<'a> {
+    plant: &'a Plant,
+    t0: f64,
+    x0: f64,
+    speed: f64,
+}
+
+impl StepBreaks<'_> {
+    fn time_at(&self, x_front: f64) -> f64 {
+        self.t0 + (x_front - self.x0) / self.speed
+    }
+    fn next_listed(&self, t: f64) -> Option<f64> {
+        let p = self.plant;
+        p.offsets
+            .iter()
+            .flat_map(|off| p.listed.iter().map(move |xb| xb - off))
+            .map(|x| self.time_at(x))
+            .filter(|&tb| tb > t)
+            .min_by(f64::total_cmp)
+    }
+}
+
+impl Breakpoints for StepBreaks<'_> {
+    fn next_after(&self, t: f64) -> Option<f64> {
+        // Standing still (or NaN, refused at fmi2SetReal) reaches no new ground.
+        if self.speed.is_nan() || self.speed <= 0.0 {
+            return None;
+        }
+        let mut best = self.next_listed(t);
+        if let Some((g0, dx)) = self.plant.grid {
+            let front = self.x0 + self.speed * (t - self.t0);
+            for off in &self.plant.offsets {
+                let mut k = ((front + off - g0) / dx).floor() + 1.0;
+                let mut tb = self.time_at(g0 + k * dx - off);
+                while tb <= t {
+                    k += 1.0;
+                    tb = self.time_at(g0 + k * dx - off);
+                }
+                best = Some(best.map_or(tb, |b: f64| b.min(tb)));
+            }
+        }
+        best
+    }
+    fn jumps_at(&self, t: f64) -> bool {
+        // Listed edges may be steps; grid nodes are kinks unless tyre damping sees the slope.
+        self.plant.grid_jumps
+            || self.plant.grid.is_none()
+            || self.next_listed(t - 1e-9 * t.abs().max(1.0)) == Some(t)
+    }
+}
+
+/// Running state from initialisation on.
+#[derive(Debug, Clone)]
+struct Run {
+    plant: Arc<Plant>,
+    stepper: Stepper,
+    /// The inputs of the last step (or of the start).
+    held: Held,
+    /// Reused buffers of the model's inputs.
+    inputs: HeldInputs,
+    meter: ComfortMeter,
+    sum_sq: f64,
+    /// Comfort samples taken; the next is at start + samples/500 Hz.
+    samples: u64,
+    y: Vec<f64>,
+    dydt: Vec<f64>,
+    stations: Vec<StationState>,
+    warned_road_end: bool,
+}
+
+const STAT_DT: f64 = 1.0 / STATISTICS_RATE_HZ;
+
+impl Instance {
+    /// A fresh instance of `iface` (state Instantiated, every start value set).
+    pub fn new(iface: Arc<Interface>) -> Instance {
+        let sim = Sim::new(&iface);
+        Instance {
+            iface,
+            sim,
+            warnings: Vec::new(),
+        }
+    }
+
+    fn var(&self, vr: u32) -> Result<&crate::variables::Variable, String> {
+        self.iface.variable(vr).ok_or_else(|| {
+            format!(
+                "unknown value reference {vr}: this FMU has {} variables (0..{})",
+                self.iface.variables.len(),
+                self.iface.variables.len().saturating_sub(1)
+            )
+        })
+    }
+
+    /// `fmi2SetupExperiment`: start time and optional stop time \[s\].
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), String> {
+        if self.sim.phase != Phase::Instantiated {
+            return Err(format!(
+                "fmi2SetupExperiment is allowed only after fmi2Instantiate or fmi2Reset (now {:?})",
+                self.sim.phase
+            ));
+        }
+        if !start.is_finite() {
+            return Err(format!("startTime {start}: must be finite"));
+        }
+        if let Some(s) = stop {
+            if !(s.is_finite() && s >= start) {
+                return Err(format!("stopTime {s}: must be finite and >= startTime {start}"));
+            }
+        }
+        self.sim.start_time = start;
+        self.sim.stop_time = stop;
+        Ok(())
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization(&mut self) -> Result<(), String> {
+        if self.sim.phase != Phase::Instantiated {
+            return Err(format!(
+                "fmi2EnterInitializationMode is allowed only after fmi2Instantiate or fmi2Reset (now {:?})",
+                self.sim.phase
+            ));
+        }
+        self.sim.phase = Phase::Initialization;
+        Ok(())
+    }
+
+    /// `fmi2ExitInitializationMode`: builds the model from the parameters and starts
+    /// the integration from rest in static equilibrium.
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        if self.sim.phase != Phase::Initialization {
+            return Err(format!(
+                "fmi2ExitInitializationMode is allowed only in initialization mode (now {:?})",
+                self.sim.phase
+            ));
+        }
+        if self.sim.run.is_none() {
+            self.build()?;
+        }
+        self.sim.phase = Phase::Stepping;
+        Ok(())
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Result<(), String> {
+        match self.sim.phase {
+            Phase::Stepping | Phase::Failed => {
+                self.sim.phase = Phase::Terminated;
+                Ok(())
+            }
+            p => Err(format!(
+                "fmi2Terminate is allowed only while stepping (now {p:?})"
+            )),
+        }
+    }
+
+    /// `fmi2Reset`: back to the state after instantiation.
+    pub fn reset(&mut self) {
+        self.sim = Sim::new(&self.iface);
+    }
+
+    /// `fmi2SetReal` of one variable.
+    pub fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        let v = self.var(vr)?;
+        if v.is_string() {
+            return Err(format!(
+                "{} (value reference {vr}) is a String, not a Real",
+                v.name
+            ));
+        }
+        if !value.is_finite() {
+            return Err(format!("{} = {value}: must be a finite number", v.name));
+        }
+        match v.causality {
+            Causality::Output => Err(format!("{} is an output: it cannot be set", v.name)),
+            Causality::Parameter => {
+                self.check_parameter_phase(&v.name)?;
+                self.sim.values[vr as usize] = value;
+                // Outputs read during initialisation came from the old parameters.
+                self.sim.run = None;
+                Ok(())
+            }
+            Causality::Input => {
+                self.check_input_phase(&v.name)?;
+                if v.role == Role::Speed && value < 0.0 {
+                    return Err(format!(
+                        "speed = {value} m/s: must be >= 0 (the model drives forward)"
+                    ));
+                }
+                self.sim.values[vr as usize] = value;
+                Ok(())
+            }
+        }
+    }
+
+    /// `fmi2SetRealInputDerivatives` of one input, `order` 1 only.
+    pub fn set_input_derivative(&mut self, vr: u32, order: i32, value: f64) -> Result<(), String> {
+        let v = self.var(vr)?;
+        if v.causality != Causality::Input {
+            return Err(format!("{} is not an input: it has no input derivative", v.name));
+        }
+        self.check_input_phase(&v.name)?;
+        if order != 1 {
+            return Err(format!(
+                "derivative order {order} of {}: only order 1 is supported (linear inputs over a step)",
+                v.name
+            ));
+        }
+        if !value.is_finite() {
+            return Err(format!("derivative of {} = {value}: must be finite", v.name));
+        }
+        if v.role == Role::Speed && value != 0.0 {
+            return Err(format!(
+                "derivative of speed = {value} m/s²: the speed is held over each step (set a new speed at each communication point)"
+            ));
+        }
+        self.sim.derivatives[vr as usize] = value;
+        Ok(())
+    }
+
+    /// `fmi2SetString` of one variable (only `road.spec`).
+    pub fn set_string(&mut self, vr: u32, value: &str) -> Result<(), String> {
+        let v = self.var(vr)?;
+        if !v.is_string() {
+            return Err(format!(
+                "{} (value reference {vr}) is a Real, not a String",
+                v.name
+            ));
+        }
+        self.check_parameter_phase(&v.name)?;
+        let trimmed = value.trim();
+        if !trimmed.is_empty() {
+            let spec: RoadSpec = trimmed
+                .parse()
+                .map_err(|e| format!("road.spec = \"{value}\": {e}"))?;
+            if matches!(spec, RoadSpec::File { .. }) {
+                return Err(format!(
+                    "road.spec = \"{value}\": a file road is not read by the FMU: feed its heights \
+                     to road_height_i with road.spec empty"
+                ));
+            }
+        }
+        self.sim.road_spec = trimmed.to_owned();
+        self.sim.run = None;
+        Ok(())
+    }
+
+    /// `fmi2GetReal` of one variable; during initialisation outputs are computed from
+    /// the parameters set so far.
+    pub fn get_real(&mut self, vr: u32) -> Result<f64, String> {
+        let v = self.var(vr)?;
+        if v.is_string() {
+            return Err(format!(
+                "{} (value reference {vr}) is a String, not a Real",
+                v.name
+            ));
+        }
+        if v.causality == Causality::Output {
+            match self.sim.phase {
+                Phase::Instantiated => {
+                    return Err(format!(
+                        "output {} is computed from fmi2EnterInitializationMode on",
+                        v.name
+                    ))
+                }
+                Phase::Initialization if self.sim.run.is_none() => self.build()?,
+                _ => {}
+            }
+        }
+        Ok(self.sim.values[vr as usize])
+    }
+
+    /// `fmi2GetString` of one variable.
+    pub fn get_string(&self, vr: u32) -> Result<&str, String> {
+        let v = self.var(vr)?;
+        if !v.is_string() {
+            return Err(format!(
+                "{} (value reference {vr}) is a Real, not a String",
+                v.name
+            ));
+        }
+        Ok(&self.sim.road_spec)
+    }
+
+    fn check_parameter_phase(&self, name: &str) -> Result<(), String> {
+        match self.sim.phase {
+            Phase::Instantiated | Phase::Initialization => Ok(()),
+            p => Err(format!(
+                "parameter {name} is fixed: set it before fmi2ExitInitializationMode (now {p:?}; fmi2Reset starts over)"
+            )),
+        }
+    }
+
+    fn check_input_phase(&self, name: &str) -> Result<(), String> {
+        match self.sim.phase {
+            Phase::Terminated | Phase::Failed => Err(format!(
+                "input {name} cannot be set after fmi2Terminate or a failed step"
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The time of the last communication point \[s\].
+    pub fn time(&self) -> f64 {
+        self.sim
+            .run
+            .as_ref()
+            .map_or(self.sim.start_time, |r| r.stepper.time())
+    }
+
+    /// Builds the model from the parameters, solves the static equilibrium and starts
+    /// the stepper there, at rest.
+    fn build(&mut self) -> Result<(), String> {
+        let iface = Arc::clone(&self.iface);
+        let sim = &mut self.sim;
+        let mut vehicle = iface.vehicle.clone();
+        let mut edits: Vec<(String, KeyValue)> = Vec::new();
+        for v in &iface.variables {
+            let (Role::VehicleKey { key, index }, Start::Real(start)) = (&v.role, &v.start) else {
+                continue;
+            };
+            let value = sim.values[v.vr as usize];
+            if value.to_bits() == start.to_bits() {
+                continue;
+            }
+            match index {
+                None => edits.push((key.clone(), KeyValue::Number(value))),
+                Some(i) => {
+                    let pos = match edits.iter().position(|(k, _)| k == key) {
+                        Some(p) => p,
+                        None => {
+                            let current = vehicle.get(key).map_err(|e| e.to_string())?;
+                            edits.push((key.clone(), current));
+                            edits.len() - 1
+                        }
+                    };
+                    if let KeyValue::Numbers(vs) = &mut edits[pos].1 {
+                        if let Some(slot) = vs.get_mut(*i) {
+                            *slot = value;
+                        }
+                    }
+                }
+            }
+        }
+        vehicle
+            .set_all(edits.iter().map(|(k, v)| (k.as_str(), v.clone())))
+            .map_err(|e| format!("vehicle parameters: {e}"))?;
+        let rtol = self_real(&iface, sim, &Role::Rtol);
+        let atol = self_real(&iface, sim, &Role::Atol);
+        let settings = SolverSettings::dopri5(rtol, atol);
+        settings
+            .validate()
+            .map_err(|e| format!("solver.rtol = {rtol}, solver.atol = {atol}: {e}"))?;
+        let vr_speed = vr_of(&iface, &Role::Speed);
+        let speed = sim.values[vr_speed];
+        let internal = !sim.road_spec.is_empty();
+        let contact = vehicle.road_wheels.contact;
+        let mut warnings = Vec::new();
+        let (road, road_length, road_holds) = if internal {
+            let spec: RoadSpec = sim
+                .road_spec
+                .parse()
+                .map_err(|e| format!("road.spec = \"{}\": {e}", sim.road_spec))?;
+            let asked = self_real(&iface, sim, &Role::RoadLength);
+            let length = if asked > 0.0 {
+                asked
+            } else {
+                match sim.stop_time {
+                    Some(stop) => speed * (stop - sim.start_time) + 2.0,
+                    None => 1000.0,
+                }
+            };
+            let road = RoadProfile::from_spec(&spec, length)
+                .map_err(|e| format!("road.spec = \"{}\", road.length = {length} m: {e}", sim.road_spec))?;
+            let holds = spec.is_stochastic() || contact != Contact::Point;
+            if asked <= 0.0 && sim.stop_time.is_none() && holds {
+                warnings.push(format!(
+                    "road.length not set and no stop time: the internal road is built to {length} m and holds its last value beyond"
+                ));
+            }
+            (road, length, holds)
+        } else {
+            (
+                RoadProfile::from_spec(&RoadSpec::Flat, 0.0).map_err(|e| e.to_string())?,
+                0.0,
+                false,
+            )
+        };
+        let model = HalfVehicleModel::new(&vehicle, road, speed).map_err(|e| format!("model: {e}"))?;
+        let eq = model
+            .static_equilibrium()
+            .map_err(|e| format!("static equilibrium: {e}"))?;
+        let n = model.layout.wheels;
+        let x = &vehicle.road_wheels.x;
+        let plant = Plant {
+            listed: if internal && contact == Contact::Point {
+                model.input().breakpoints()
+            } else {
+                Vec::new()
+            },
+            grid: if internal && contact != Contact::RadialExact {
+                model.input().grid()
+            } else {
+                None
+            },
+            grid_jumps: vehicle.road_wheels.tire_damping > 0.0,
+            offsets: x.iter().map(|xi| xi - x[0]).collect(),
+            road_length,
+            road_holds,
+            internal,
+            vr_speed,
+            vr_road: (0..n).map(|i| vr_of(&iface, &Role::RoadHeight(i))).collect(),
+            vr_command: iface
+                .damped
+                .iter()
+                .map(|&i| (i, vr_of(&iface, &Role::DamperCommand(i))))
+                .collect(),
+            outputs: iface
+                .variables
+                .iter()
+                .filter_map(|v| match v.role {
+                    Role::Output(o) => Some((v.vr as usize, o)),
+                    _ => None,
+                })
+                .collect(),
+            model,
+            eq,
+        };
+        let plant = Arc::new(plant);
+        let mut y0 = plant.model.rest_state(&plant.eq);
+        y0.push(0.0);
+        let dim = y0.len();
+        let held = Held::read(&plant, &sim.values, &sim.derivatives, sim.start_time, n);
+        let mut inputs = HeldInputs::new(n);
+        if !internal {
+            inputs.road = Some(vec![0.0; n]);
+        }
+        let meter = ComfortMeter::new(STAT_DT, Weighting::Wk).map_err(|e| e.to_string())?;
+        let mut run = Run {
+            stepper: Stepper::new(settings, dim),
+            held,
+            inputs,
+            meter,
+            sum_sq: 0.0,
+            samples: 0,
+            y: y0.clone(),
+            dydt: vec![0.0; dim],
+            stations: vec![StationState::default(); n],
+            warned_road_end: false,
+            plant: Arc::clone(&plant),
+        };
+        {
+            let driven = Driven {
+                plant: &plant,
+                held: &run.held,
+                inputs: RefCell::new(std::mem::replace(&mut run.inputs, HeldInputs::new(0))),
+            };
+            run.stepper
+                .start(&driven, sim.start_time, &y0)
+                .map_err(|e| format!("start: {e}"))?;
+            // The comfort record starts at rest, at the start time.
+            driven.rhs(sim.start_time, &y0, &mut run.dydt);
+            let a = plant.model.seat_acceleration(&run.dydt);
+            run.meter.push(a);
+            run.sum_sq += a * a;
+            run.samples = 1;
+            let t0 = sim.start_time;
+            let comfort = Comfort::of(&run.meter, run.sum_sq, run.samples);
+            write_outputs(
+                &mut sim.values,
+                &driven,
+                &mut run.dydt,
+                &mut run.stations,
+                comfort,
+                t0,
+                &y0,
+            );
+            run.inputs = driven.inputs.into_inner();
+        }
+        sim.run = Some(run);
+        self.warnings.extend(warnings);
+        Ok(())
+    }
+
+    /// `fmi2DoStep(t, h)`: advances from t to t + h with the inputs set at t held (road
+    /// heights and commands moving with their derivatives), restarting the integrator's
+    /// controller only if the inputs do not continue those of the last step.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        if self.sim.phase != Phase::Stepping {
+            return Err(format!(
+                "fmi2DoStep is allowed only after fmi2ExitInitializationMode (now {:?})",
+                self.sim.phase
+            ));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("communicationStepSize {h} s: must be > 0 and finite"));
+        }
+        if !t.is_finite() {
+            return Err(format!("currentCommunicationPoint {t} s: must be finite"));
+        }
+        let sim = &mut self.sim;
+        let Some(run) = sim.run.as_mut() else {
+            return Err("no model: fmi2ExitInitializationMode did not succeed".into());
+        };
+        let now = run.stepper.time();
+        if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(format!(
+                "currentCommunicationPoint {t} s is not the FMU's time {now} s: step on from the last \
+                 communication point, or roll back with fmi2SetFMUstate"
+            ));
+        }
+        let t_end = t + h;
+        let plant = Arc::clone(&run.plant);
+        let n = plant.model.layout.wheels;
+        let held = Held::read(&plant, &sim.values, &sim.derivatives, now, n);
+        if !run.held.continued_by(&held) {
+            run.stepper.restart();
+        }
+        run.held = held;
+        let x0 = run.stepper.state()[plant.model.dim()];
+        let driven = Driven {
+            plant: &plant,
+            held: &run.held,
+            inputs: RefCell::new(std::mem::replace(&mut run.inputs, HeldInputs::new(0))),
+        };
+        let bps = StepBreaks {
+            plant: &plant,
+            t0: now,
+            x0,
+            speed: run.held.speed,
+        };
+        let Run {
+            stepper,
+            meter,
+            sum_sq,
+            samples,
+            y,
+            dydt,
+            stations,
+            ..
+        } = run;
+        let start = sim.start_time;
+        let result = stepper.advance_to(&driven, t_end, &bps, |step: &mut Step<'_>| {
+            // Comfort samples on the fixed 500 Hz grid, whatever the communication step.
+            loop {
+                let ts = start + *samples as f64 * STAT_DT;
+                if ts > step.end() {
+                    break;
+                }
+                step.interpolate(ts, y);
+                driven.rhs(ts, y, dydt);
+                let a = plant.model.seat_acceleration(dydt);
+                meter.push(a);
+                *sum_sq += a * a;
+                *samples += 1;
+            }
+            ControlFlow::Continue(())
+        });
+        if let Err(e) = result {
+            sim.phase = Phase::Failed;
+            return Err(format!("step from t = {now} s to {t_end} s failed: {e}"));
+        }
+        y.copy_from_slice(stepper.state());
+        let comfort = Comfort::of(meter, *sum_sq, *samples);
+        write_outputs(&mut sim.values, &driven, dydt, stations, comfort, t_end, y);
+        let x = y[plant.model.dim()];
+        run.inputs = driven.inputs.into_inner();
+        if plant.internal && plant.road_holds && !run.warned_road_end && x > plant.road_length {
+            run.warned_road_end = true;
+            self.warnings.push(format!(
+                "t = {t_end} s: the front wheel passed road.length = {} m; the internal road holds its last value beyond (set road.length or a stop time)",
+                plant.road_length
+            ));
+        }
+        Ok(())
+    }
+
+    /// A saved copy of the whole state (`fmi2GetFMUstate`).
+    pub fn save(&self) -> Sim {
+        self.sim.clone()
+    }
+
+    /// Restores a saved copy (`fmi2SetFMUstate`).
+    pub fn restore(&mut self, saved: &Sim) {
+        self.sim = saved.clone();
+    }
+}
+
+fn vr_of(iface: &Interface, role: &Role) -> usize {
+    iface
+        .variables
+        .iter()
+        .find(|v| &v.role == role)
+        .map_or(usize::MAX, |v| v.vr as usize)
+}
+
+fn self_real(iface: &Interface, sim: &Sim, role: &Role) -> f64 {
+    sim.values.get(vr_of(iface, role)).copied().unwrap_or(f64::NAN)
+}
+
+/// The running comfort figures.
+#[derive(Debug, Clone, Copy)]
+struct Comfort {
+    metrics: Option<trackride::ComfortMetrics>,
+    rms: f64,
+}
+
+impl Comfort {
+    fn of(meter: &ComfortMeter, sum_sq: f64, samples: u64) -> Comfort {
+        Comfort {
+            // The meter needs two samples; before that every figure is 0.
+            metrics: if samples >= 2 { meter.finish().ok() } else { None },
+            rms: (sum_sq / samples.max(1) as f64).sqrt(),
+        }
+    }
+}
+
+/// Writes every output at time t for state y.
+fn write_outputs(
+    values: &mut [f64],
+    driven: &Driven<'_>,
+    dydt: &mut [f64],
+    stations: &mut [StationState],
+    comfort: Comfort,
+    t: f64,
+    y: &[f64],
+) {
+    let plant = driven.plant;
+    let m = &plant.model;
+    let eq = &plant.eq;
+    let tension = driven.evaluate(t, y, dydt, stations);
+    let p = m.layout.positions();
+    let dy = &*dydt;
+    let c = comfort.metrics;
+    for &(vr, o) in &plant.outputs {
+        let s = |i: usize| &stations[i];
+        values[vr] = match o {
+            Out::ZHull => y[StateLayout::HULL] - eq.z_hull,
+            Out::Pitch => y[StateLayout::PITCH] - eq.pitch,
+            Out::VzHull => y[p + StateLayout::HULL],
+            Out::VPitch => y[p + StateLayout::PITCH],
+            Out::AccHull => dy[p + StateLayout::HULL],
+            Out::AccPitch => dy[p + StateLayout::PITCH],
+            Out::AccSeat => m.seat_acceleration(dy),
+            Out::Distance => y[m.dim()],
+            Out::Road(i) => s(i).road,
+            Out::ZWheel(i) => y[m.layout.wheel(i)] - eq.z_wheel[i],
+            Out::SuspDefl(i) => s(i).deflection - eq.susp_defl[i],
+            Out::SpringForce(i) => s(i).spring_force,
+            Out::DamperForce(i) => s(i).damper_force,
+            Out::TireForce(i) => s(i).tire_force,
+            Out::TrackTension => tension.unwrap_or(0.0),
+            Out::AwSeat => c.map_or(0.0, |c| c.a_w),
+            Out::Mtvv => c.map_or(0.0, |c| c.mtvv),
+            Out::Vdv => c.map_or(0.0, |c| c.vdv),
+            Out::AbsorbedPower => c.map_or(0.0, |c| c.absorbed_power),
+            Out::RmsAccSeat => comfort.rms,
+        };
+    }
+}
+
+impl Sim {
+    fn new(iface: &Interface) -> Sim {
+        let values = iface
+            .variables
+            .iter()
+            .map(|v| match v.start {
+                Start::Real(r) => r,
+                _ => 0.0,
+            })
+            .collect();
+        Sim {
+            phase: Phase::Instantiated,
+            values,
+            derivatives: vec![0.0; iface.variables.len()],
+            road_spec: String::new(),
+            start_time: 0.0,
+            stop_time: None,
+            run: None,
+        }
+    }
+}

@@ -1,0 +1,690 @@
+//! The FMU's variables and its `modelDescription.xml`, both made from the vehicle file,
+//! so that the description the CLI zips and the table the binary serves at run time
+//! are one and the same (their GUID is a hash of the description).
+
+use std::fmt::Write as _;
+
+use trackride::{KeyValue, ValueKind, Vehicle, SCHEMA};
+
+/// FMI `modelIdentifier`: the binary is `binaries/linux64/trackride.so`.
+pub const MODEL_IDENTIFIER: &str = "trackride";
+
+/// Default relative tolerance of the FMU's integrator [-], as `trackride simulate`'s.
+pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Default absolute tolerance of the FMU's integrator [m, rad, m/s, rad/s].
+pub const DEFAULT_ATOL: f64 = 1e-8;
+/// Forward speed at which an FMU starts if the master sets none \[m/s\] (the CLI's 20 km/h).
+pub const DEFAULT_SPEED: f64 = 20.0 / 3.6;
+
+/// What a variable stands for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Role {
+    /// A numeric vehicle-file key (`section.key`), or element `index` (0-based) of an
+    /// array key, in the key's own unit.
+    VehicleKey {
+        /// Dotted key.
+        key: String,
+        /// Element of an array key.
+        index: Option<usize>,
+    },
+    /// Relative tolerance of the integrator [-].
+    Rtol,
+    /// Absolute tolerance of the integrator [state units].
+    Atol,
+    /// Length of the internal road \[m\] (0: automatic).
+    RoadLength,
+    /// The internal road's spec (String; empty: the road comes from the inputs).
+    RoadSpec,
+    /// Forward speed input \[m/s\], ≥ 0.
+    Speed,
+    /// Road height input under wheel i (0-based) \[m\], up positive.
+    RoadHeight(usize),
+    /// Extra damper force command at station i (0-based) \[N\], rebound positive.
+    DamperCommand(usize),
+    /// An output.
+    Output(Out),
+}
+
+/// The outputs, named as the columns of `timeseries.csv` (DESIGN §3) where they have one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Out {
+    /// Hull bounce from static equilibrium \[m\], up positive.
+    ZHull,
+    /// Pitch from static equilibrium \[rad\], nose up positive.
+    Pitch,
+    /// Hull bounce rate \[m/s\].
+    VzHull,
+    /// Pitch rate \[rad/s\].
+    VPitch,
+    /// Hull bounce acceleration \[m/s²\].
+    AccHull,
+    /// Pitch acceleration \[rad/s²\].
+    AccPitch,
+    /// Seat acceleration z_b'' + seat_x·phi'' \[m/s²\].
+    AccSeat,
+    /// Distance travelled by the front wheel \[m\].
+    Distance,
+    /// Road under wheel i after the contact filter \[m\].
+    Road(usize),
+    /// Wheel height from static equilibrium \[m\].
+    ZWheel(usize),
+    /// Suspension deflection from static equilibrium \[m\], compression positive.
+    SuspDefl(usize),
+    /// Spring force \[N\], compression positive.
+    SpringForce(usize),
+    /// Damper force including the command \[N\], rebound positive.
+    DamperForce(usize),
+    /// Tyre force \[N\], pushing the wheel up.
+    TireForce(usize),
+    /// Track tension \[N\].
+    TrackTension,
+    /// Running ISO 2631-1 W_k-weighted RMS of the seat acceleration \[m/s²\].
+    AwSeat,
+    /// Running maximum transient vibration value (1 s running RMS) \[m/s²\].
+    Mtvv,
+    /// Running vibration dose value [m/s^1.75].
+    Vdv,
+    /// Running NRMM absorbed power at the seat \[W\].
+    AbsorbedPower,
+    /// Running unweighted RMS of the seat acceleration \[m/s²\].
+    RmsAccSeat,
+}
+
+/// FMI causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Fixed parameter: settable before the end of initialisation.
+    Parameter,
+    /// Continuous input, held (or interpolated with its derivative) over a step.
+    Input,
+    /// Continuous output, computed.
+    Output,
+}
+
+/// A start value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// A Real's.
+    Real(f64),
+    /// A String's.
+    Text(String),
+    /// None (calculated outputs).
+    None,
+}
+
+/// One scalar variable of the FMU.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// FMI name (structured naming convention).
+    pub name: String,
+    /// Value reference: the index in [`Interface::variables`].
+    pub vr: u32,
+    /// What it stands for.
+    pub role: Role,
+    /// Causality (variability follows: fixed, continuous, continuous).
+    pub causality: Causality,
+    /// Unit name, declared in `UnitDefinitions`.
+    pub unit: &'static str,
+    /// Description, with the sign convention.
+    pub description: String,
+    /// Start value.
+    pub start: Start,
+}
+
+impl Variable {
+    /// Whether it is a String variable (only the road spec is).
+    pub fn is_string(&self) -> bool {
+        matches!(self.start, Start::Text(_))
+    }
+}
+
+/// The FMU's interface for one vehicle: its variables, description and GUID.
+#[derive(Debug, Clone)]
+pub struct Interface {
+    /// The vehicle from the FMU's resources (the parameters' start values).
+    pub vehicle: Vehicle,
+    /// Every variable, indexed by value reference.
+    pub variables: Vec<Variable>,
+    /// Stations (0-based) that carry a damper, which take a force command.
+    pub damped: Vec<usize>,
+    /// The `modelDescription.xml`.
+    pub xml: String,
+    /// Its GUID.
+    pub guid: String,
+}
+
+/// Exponents of kg, m, s, rad and the factor to them.
+type BaseUnit = ([i32; 4], f64);
+
+/// Units: (name, base unit), `None` for a unit without base units.
+const UNITS: &[(&str, Option<BaseUnit>)] = &[
+    ("1", Some(([0, 0, 0, 0], 1.0))),
+    ("m", Some(([0, 1, 0, 0], 1.0))),
+    ("m/s", Some(([0, 1, -1, 0], 1.0))),
+    ("m/s2", Some(([0, 1, -2, 0], 1.0))),
+    ("rad", Some(([0, 0, 0, 1], 1.0))),
+    ("rad/s", Some(([0, 0, -1, 1], 1.0))),
+    ("rad/s2", Some(([0, 0, -2, 1], 1.0))),
+    ("deg", Some(([0, 0, 0, 1], std::f64::consts::PI / 180.0))),
+    ("kg", Some(([1, 0, 0, 0], 1.0))),
+    ("kg.m2", Some(([1, 2, 0, 0], 1.0))),
+    ("N", Some(([1, 1, -2, 0], 1.0))),
+    ("N/m", Some(([1, 0, -2, 0], 1.0))),
+    ("N.s/m", Some(([1, 0, -1, 0], 1.0))),
+    ("Pa", Some(([1, -1, -2, 0], 1.0))),
+    ("W", Some(([1, 2, -3, 0], 1.0))),
+    // FMI 2.0 base-unit exponents are integers: the VDV's m·s^-1.75 has none.
+    ("m/s1.75", None),
+];
+
+/// The FMI unit of a schema key, from the unit its help text starts with.
+fn key_unit(help: &str) -> &'static str {
+    let first = help.split([',', ' ']).next().unwrap_or("");
+    match first {
+        "kg" => "kg",
+        "kg·m²" => "kg.m2",
+        "m" => "m",
+        "m/s" => "m/s",
+        "N" => "N",
+        "N/m" => "N/m",
+        "N·s/m" => "N.s/m",
+        "Pa" => "Pa",
+        "deg" => "deg",
+        _ => "1",
+    }
+}
+
+impl Interface {
+    /// The interface of the vehicle in `vehicle_toml` (a vehicle file, validated).
+    ///
+    /// # Errors
+    /// The library's message for an invalid vehicle file.
+    pub fn new(vehicle_toml: &str) -> Result<Interface, String> {
+        let vehicle = Vehicle::from_toml(vehicle_toml, &[]).map_err(|e| e.to_string())?;
+        let n = vehicle.wheel_count();
+        let mut damped: Vec<usize> = vehicle
+            .shock_absorber
+            .wheels
+            .iter()
+            .map(|&w| (w - 1) as usize)
+            .collect();
+        damped.sort_unstable();
+        damped.dedup();
+        let mut vars: Vec<Variable> = Vec::new();
+        let mut push = |name: String, role: Role, causality, unit, description: String, start| {
+            let vr = vars.len() as u32;
+            vars.push(Variable {
+                name,
+                vr,
+                role,
+                causality,
+                unit,
+                description,
+                start,
+            });
+        };
+        use Causality::{Input, Output as O, Parameter as P};
+        for s in SCHEMA {
+            if !matches!(s.kind, ValueKind::Number | ValueKind::Numbers) || s.section.is_empty() {
+                continue;
+            }
+            let key = format!("{}.{}", s.section, s.key);
+            let Ok(value) = vehicle.get(&key) else {
+                continue;
+            };
+            // A key the models in effect do not read is refused by `Vehicle::set`: offering
+            // it as a parameter would only give an error at initialisation.
+            let mut probe = vehicle.clone();
+            if probe.set(&key, value.clone()).is_err() {
+                continue;
+            }
+            let unit = key_unit(s.help);
+            match value {
+                KeyValue::Number(v) => push(
+                    key.clone(),
+                    Role::VehicleKey {
+                        key: key.clone(),
+                        index: None,
+                    },
+                    P,
+                    unit,
+                    format!("vehicle key {key} [{}]", s.help),
+                    Start::Real(v),
+                ),
+                KeyValue::Numbers(vs) => {
+                    for (i, v) in vs.into_iter().enumerate() {
+                        push(
+                            format!("{key}[{}]", i + 1),
+                            Role::VehicleKey {
+                                key: key.clone(),
+                                index: Some(i),
+                            },
+                            P,
+                            unit,
+                            format!("vehicle key {key}, element {} [{}]", i + 1, s.help),
+                            Start::Real(v),
+                        );
+                    }
+                }
+                _ => {}
+            }
+        }
+        push(
+            "solver.rtol".into(),
+            Role::Rtol,
+            P,
+            "1",
+            "relative tolerance of the adaptive Dormand-Prince 5(4) integrator, in (0, 0.1]".into(),
+            Start::Real(DEFAULT_RTOL),
+        );
+        push(
+            "solver.atol".into(),
+            Role::Atol,
+            P,
+            "1",
+            "absolute tolerance of the integrator, in the states' units (m, rad, m/s, rad/s), > 0".into(),
+            Start::Real(DEFAULT_ATOL),
+        );
+        push(
+            "road.spec".into(),
+            Role::RoadSpec,
+            P,
+            "",
+            "internal road, a trackride road spec (e.g. sine:amplitude=0.02,wavelength=6 or \
+             random:seed=1); empty: the road heights come from the inputs road_height_i"
+                .into(),
+            Start::Text(String::new()),
+        );
+        push(
+            "road.length".into(),
+            Role::RoadLength,
+            P,
+            "m",
+            "length of the internal road from X = 0 (grid roads hold their last value beyond \
+             it); 0: the initial speed times the experiment's duration plus 2 m, or 1000 m \
+             without a stop time"
+                .into(),
+            Start::Real(0.0),
+        );
+        push(
+            "speed".into(),
+            Role::Speed,
+            Input,
+            "m/s",
+            "forward speed, >= 0, held over each communication step (it moves the internal road under the wheels)".into(),
+            Start::Real(DEFAULT_SPEED),
+        );
+        for i in 0..n {
+            push(
+                format!("road_height_{}", i + 1),
+                Role::RoadHeight(i),
+                Input,
+                "m",
+                format!(
+                    "road height under wheel {} (1 = front), up positive; used when road.spec is \
+                     empty; interpolated over a step with its derivative if the master sets one",
+                    i + 1
+                ),
+                Start::Real(0.0),
+            );
+        }
+        for &i in &damped {
+            push(
+                format!("damper_command_{}", i + 1),
+                Role::DamperCommand(i),
+                Input,
+                "N",
+                format!(
+                    "extra damper force at station {}, rebound (extension) positive, added to the \
+                     passive damper's; it pulls hull and wheel together with ratio times the force",
+                    i + 1
+                ),
+                Start::Real(0.0),
+            );
+        }
+        let mut out = |name: &str, o: Out, unit, description: String| {
+            push(
+                name.to_owned(),
+                Role::Output(o),
+                O,
+                unit,
+                description,
+                Start::None,
+            )
+        };
+        out(
+            "z_hull",
+            Out::ZHull,
+            "m",
+            "hull bounce from static equilibrium, up positive".into(),
+        );
+        out(
+            "pitch",
+            Out::Pitch,
+            "rad",
+            "hull pitch from static equilibrium, nose up positive".into(),
+        );
+        out(
+            "vz_hull",
+            Out::VzHull,
+            "m/s",
+            "hull bounce rate, up positive".into(),
+        );
+        out(
+            "vpitch",
+            Out::VPitch,
+            "rad/s",
+            "pitch rate, nose up positive".into(),
+        );
+        out(
+            "acc_hull",
+            Out::AccHull,
+            "m/s2",
+            "hull bounce acceleration, up positive".into(),
+        );
+        out(
+            "acc_pitch",
+            Out::AccPitch,
+            "rad/s2",
+            "pitch acceleration, nose up positive".into(),
+        );
+        out(
+            "acc_seat",
+            Out::AccSeat,
+            "m/s2",
+            "seat acceleration z_b'' + seat_x * phi'', up positive".into(),
+        );
+        out(
+            "x",
+            Out::Distance,
+            "m",
+            "distance travelled by the front wheel".into(),
+        );
+        for i in 0..n {
+            let w = i + 1;
+            out(
+                &format!("road_{w}"),
+                Out::Road(i),
+                "m",
+                format!("road under wheel {w} after the contact filter, up positive"),
+            );
+            out(
+                &format!("z_wheel_{w}"),
+                Out::ZWheel(i),
+                "m",
+                format!("wheel {w} height from static equilibrium, up positive"),
+            );
+            out(
+                &format!("susp_defl_{w}"),
+                Out::SuspDefl(i),
+                "m",
+                format!("suspension deflection at wheel {w} from static equilibrium, compression positive"),
+            );
+            out(
+                &format!("spring_force_{w}"),
+                Out::SpringForce(i),
+                "N",
+                format!("torsion-bar force at wheel {w}, compression positive"),
+            );
+            out(
+                &format!("damper_force_{w}"),
+                Out::DamperForce(i),
+                "N",
+                format!(
+                    "damper force at wheel {w} including the command, rebound positive (0 without a damper)"
+                ),
+            );
+            out(
+                &format!("tire_force_{w}"),
+                Out::TireForce(i),
+                "N",
+                format!("tyre force at wheel {w}, pushing the wheel up (0 off the ground)"),
+            );
+        }
+        if vehicle.track.is_some() {
+            out(
+                "track_tension",
+                Out::TrackTension,
+                "N",
+                "track belt tension".into(),
+            );
+        }
+        let running = "since the start, sampled at 500 Hz from the dense output";
+        out(
+            "a_w_seat",
+            Out::AwSeat,
+            "m/s2",
+            format!("ISO 2631-1 W_k-weighted RMS of acc_seat {running}"),
+        );
+        out(
+            "mtvv_seat",
+            Out::Mtvv,
+            "m/s2",
+            format!("maximum transient vibration value (largest 1 s running RMS of the W_k-weighted acc_seat) {running}"),
+        );
+        out(
+            "vdv_seat",
+            Out::Vdv,
+            "m/s1.75",
+            format!("vibration dose value of the W_k-weighted acc_seat {running}"),
+        );
+        out(
+            "absorbed_power_seat",
+            Out::AbsorbedPower,
+            "W",
+            format!("NRMM absorbed power of acc_seat {running}"),
+        );
+        out(
+            "rms_acc_seat",
+            Out::RmsAccSeat,
+            "m/s2",
+            format!("unweighted RMS of acc_seat {running}"),
+        );
+        let mut iface = Interface {
+            vehicle,
+            variables: vars,
+            damped,
+            xml: String::new(),
+            guid: String::new(),
+        };
+        let draft = iface.render("{GUID}");
+        iface.guid = guid_of(&draft);
+        iface.xml = iface.render(&iface.guid);
+        Ok(iface)
+    }
+
+    /// The variable of value reference `vr`.
+    pub fn variable(&self, vr: u32) -> Option<&Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// The value reference of the variable called `name`.
+    pub fn vr_of(&self, name: &str) -> Option<u32> {
+        self.variables.iter().find(|v| v.name == name).map(|v| v.vr)
+    }
+
+    fn render(&self, guid: &str) -> String {
+        let mut x = String::with_capacity(64 * 1024);
+        let name = xml_escape(&self.vehicle.name);
+        let _ = write!(
+            x,
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+             <fmiModelDescription fmiVersion=\"2.0\" modelName=\"trackride {name}\" guid=\"{guid}\"\n  \
+             description=\"Half-vehicle ride model of a tracked vehicle ({name}): hull bounce and pitch, \
+             {n} road wheels, torsion bars, dampers, tyres, track\"\n  \
+             generationTool=\"trackride {version}\" version=\"{version}\"\n  \
+             variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n  \
+             <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\"\n    \
+             canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"true\"\n    \
+             maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\"\n    \
+             canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\"\n    \
+             canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"false\" providesDirectionalDerivative=\"false\"/>\n",
+            n = self.vehicle.wheel_count(),
+            version = env!("CARGO_PKG_VERSION"),
+        );
+        x.push_str("  <UnitDefinitions>\n");
+        for (unit, base) in UNITS {
+            match base {
+                Some(([kg, m, s, rad], factor)) => {
+                    let _ = write!(x, "    <Unit name=\"{unit}\"><BaseUnit");
+                    for (attr, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+                        if *e != 0 {
+                            let _ = write!(x, " {attr}=\"{e}\"");
+                        }
+                    }
+                    if *factor != 1.0 {
+                        let _ = write!(x, " factor=\"{factor:?}\"");
+                    }
+                    x.push_str("/></Unit>\n");
+                }
+                None => {
+                    let _ = writeln!(x, "    <Unit name=\"{unit}\"/>");
+                }
+            }
+        }
+        x.push_str("  </UnitDefinitions>\n");
+        x.push_str(
+            "  <LogCategories>\n    <Category name=\"logStatusError\" description=\"bad use and failed steps\"/>\n    \
+             <Category name=\"logStatusWarning\" description=\"results that need care\"/>\n    \
+             <Category name=\"logAll\" description=\"every message\"/>\n  </LogCategories>\n",
+        );
+        x.push_str("  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.01\"/>\n");
+        x.push_str("  <ModelVariables>\n");
+        for v in &self.variables {
+            let (causality, variability, initial) = match v.causality {
+                Causality::Parameter => ("parameter", "fixed", Some("exact")),
+                Causality::Input => ("input", "continuous", None),
+                Causality::Output => ("output", "continuous", Some("calculated")),
+            };
+            let _ = write!(
+                x,
+                "    <!-- {} --><ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{causality}\" variability=\"{variability}\"",
+                v.vr + 1,
+                xml_escape(&v.name),
+                v.vr,
+                xml_escape(&v.description),
+            );
+            if let Some(i) = initial {
+                let _ = write!(x, " initial=\"{i}\"");
+            }
+            x.push('>');
+            match &v.start {
+                Start::Text(s) => {
+                    let _ = write!(x, "<String start=\"{}\"/>", xml_escape(s));
+                }
+                Start::Real(r) => {
+                    let _ = write!(x, "<Real unit=\"{}\" start=\"{r:?}\"/>", v.unit);
+                }
+                Start::None => {
+                    let _ = write!(x, "<Real unit=\"{}\"/>", v.unit);
+                }
+            }
+            x.push_str("</ScalarVariable>\n");
+        }
+        x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+        let outputs: Vec<u32> = self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| v.vr + 1)
+            .collect();
+        for i in &outputs {
+            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        }
+        x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+        for i in &outputs {
+            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        }
+        x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+        x
+    }
+}
+
+/// A GUID from two FNV-1a hashes of the text: the same description, the same GUID, so a
+/// binary that rebuilds the description from its resources can check that it matches.
+fn guid_of(text: &str) -> String {
+    let fnv = |basis: u64| {
+        text.bytes()
+            .fold(basis, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    };
+    let (a, b) = (fnv(0xcbf2_9ce4_8422_2325), fnv(0x6c62_272e_07bb_0142));
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
+
+fn xml_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_numeric_key_the_bmp1_reads_is_a_parameter_with_its_value() {
+        let iface = Interface::new(trackride::BMP1_TOML).unwrap();
+        let v = &iface.vehicle;
+        for (name, key) in [
+            ("hull.mass", "hull.mass"),
+            ("torsion_bar.diameter", "torsion_bar.diameter"),
+            ("road_wheels.tire_stiffness", "road_wheels.tire_stiffness"),
+            ("shock_absorber.ratio", "shock_absorber.ratio"),
+            ("track.tension", "track.tension"),
+        ] {
+            let vr = iface.vr_of(name).unwrap_or_else(|| panic!("{name}"));
+            let var = iface.variable(vr).unwrap();
+            assert_eq!(var.causality, Causality::Parameter);
+            assert_eq!(var.start, Start::Real(v.get(key).unwrap().as_number().unwrap()));
+        }
+        // Array keys by element; the table damper's coefficient is not read, so not offered.
+        assert!(iface.vr_of("road_wheels.x[6]").is_some());
+        assert!(iface.vr_of("shock_absorber.force[11]").is_some());
+        assert!(iface.vr_of("shock_absorber.coefficient").is_none());
+        assert_eq!(iface.damped, vec![0, 5]);
+        assert!(iface.vr_of("damper_command_1").is_some());
+        assert!(iface.vr_of("damper_command_6").is_some());
+        assert!(iface.vr_of("damper_command_2").is_none());
+        assert!(iface.vr_of("tire_force_6").is_some());
+        assert!(iface.vr_of("track_tension").is_some());
+    }
+
+    #[test]
+    fn the_guid_follows_the_description() {
+        let a = Interface::new(trackride::BMP1_TOML).unwrap();
+        let b = Interface::new(trackride::BMP1_TOML).unwrap();
+        let seed = Interface::new(trackride::BMP1_SEED_TOML).unwrap();
+        assert_eq!(a.guid, b.guid);
+        assert_ne!(a.guid, seed.guid);
+        assert!(a.xml.contains(&a.guid));
+        assert_eq!(a.guid.len(), 38);
+    }
+
+    #[test]
+    fn units_of_every_variable_are_declared() {
+        let iface = Interface::new(trackride::BMP1_TOML).unwrap();
+        for v in iface.variables.iter().filter(|v| !v.is_string()) {
+            assert!(UNITS.iter().any(|(u, _)| *u == v.unit), "{}: {}", v.name, v.unit);
+        }
+        assert_eq!(key_unit("kg·m²"), "kg.m2");
+        assert_eq!(key_unit("N·s/m"), "N.s/m");
+        assert_eq!(key_unit("deg, half-angle of the radial-spring arc"), "deg");
+        assert_eq!(key_unit("piston stroke per wheel travel"), "1");
+    }
+}
