@@ -100,18 +100,10 @@ fn log_to(
 ) {
     let Some(logger) = logger else { return };
     let category = c_string(category);
-    // The message goes through "%s": a '%' in it is printed, never interpreted.
-    let message = c_string(message);
-    unsafe {
-        logger(
-            env,
-            name.as_ptr(),
-            status,
-            category.as_ptr(),
-            c"%s".as_ptr(),
-            message.as_ptr(),
-        )
-    };
+    // The message is the format string, with no arguments, and '%' doubled: hosts
+    // format it (printf), and a stray '%' must not make them read arguments.
+    let message = c_string(&message.replace('%', "%%"));
+    unsafe { logger(env, name.as_ptr(), status, category.as_ptr(), message.as_ptr()) };
 }
 
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
