@@ -246,16 +246,20 @@ fn instantiate(fmu_type: c_int, guid: Option<&str>, resources: Option<&str>) -> 
     }
 }
 
+/// The platform of the fmi2 types: "default".
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// The FMI version: "2.0".
 #[no_mangle]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// A co-simulation instance of the vehicle in `fmuResourceLocation`/vehicle.toml, or
+/// NULL (with a logged message) for another FMU type or GUID or a missing resource.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
@@ -301,6 +305,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     result.unwrap_or(std::ptr::null_mut())
 }
 
+/// Frees an instance (NULL is ignored).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if !c.is_null() {
@@ -308,6 +313,8 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
 }
 
+/// Switches the informational messages on or off (errors and warnings are always
+/// logged).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -321,6 +328,8 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     })
 }
 
+/// Start time and optional stop time [s] (the stop time sizes an automatic internal
+/// road); the tolerance is `solver.rtol`'s job.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
@@ -337,6 +346,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     })
 }
 
+/// Enters initialisation: parameters may still be set, outputs may be read.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
     with(c, "fmi2EnterInitializationMode", |comp| {
@@ -345,6 +355,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
     })
 }
 
+/// Builds the model from the parameters and starts at rest in static equilibrium.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     with(c, "fmi2ExitInitializationMode", |comp| {
@@ -353,6 +364,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
     })
 }
 
+/// Ends the simulation (values stay readable).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     with(c, "fmi2Terminate", |comp| {
@@ -361,6 +373,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     })
 }
 
+/// Back to the state after instantiation, every start value restored.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     with(c, "fmi2Reset", |comp| {
@@ -369,6 +382,7 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     })
 }
 
+/// Values of Real variables in their units (outputs: at the last communication point).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -385,6 +399,8 @@ pub unsafe extern "C" fn fmi2GetReal(
     })
 }
 
+/// Sets parameters (before the end of initialisation) or inputs; finite values only,
+/// speed >= 0.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -410,6 +426,7 @@ fn no_such(kind: &str, vr: &[fmi2ValueReference]) -> Result<fmi2Status, String> 
     }
 }
 
+/// No Integer variables: fmi2Error for any value reference.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -420,6 +437,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
     with(c, "fmi2GetInteger", |_| no_such("Integer", slice(vr, nvr)?))
 }
 
+/// No Integer variables: fmi2Error for any value reference.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
@@ -430,6 +448,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     with(c, "fmi2SetInteger", |_| no_such("Integer", slice(vr, nvr)?))
 }
 
+/// No Boolean variables: fmi2Error for any value reference.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
@@ -440,6 +459,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     with(c, "fmi2GetBoolean", |_| no_such("Boolean", slice(vr, nvr)?))
 }
 
+/// No Boolean variables: fmi2Error for any value reference.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
@@ -450,6 +470,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     with(c, "fmi2SetBoolean", |_| no_such("Boolean", slice(vr, nvr)?))
 }
 
+/// The String variable (`road.spec`); the pointers are valid until the next call.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -471,6 +492,7 @@ pub unsafe extern "C" fn fmi2GetString(
     })
 }
 
+/// Sets `road.spec` (before the end of initialisation), a road spec that must parse.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
@@ -488,6 +510,8 @@ pub unsafe extern "C" fn fmi2SetString(
     })
 }
 
+/// Saves the whole state (integrator, controller, inputs, comfort meters); overwrites
+/// `*state` if it holds an earlier one.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with(c, "fmi2GetFMUstate", |comp| {
@@ -505,6 +529,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
     })
 }
 
+/// Restores a saved state: the steps after it repeat bit for bit.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     with(c, "fmi2SetFMUstate", |comp| {
@@ -516,6 +541,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
     })
 }
 
+/// Frees a saved state and sets `*state` to NULL.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     with(c, "fmi2FreeFMUstate", |_| {
@@ -527,6 +553,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUs
     })
 }
 
+/// Not supported (`canSerializeFMUstate = false`).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
@@ -538,6 +565,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     })
 }
 
+/// Not supported (`canSerializeFMUstate = false`).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
@@ -550,6 +578,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     })
 }
 
+/// Not supported (`canSerializeFMUstate = false`).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
@@ -562,6 +591,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
+/// Not supported (`providesDirectionalDerivative = false`).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -577,6 +607,8 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     })
 }
 
+/// First derivatives of inputs [unit/s] for the next step: road heights and commands
+/// move linearly over it; the speed's must be 0.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
@@ -594,6 +626,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     })
 }
 
+/// Not supported (`maxOutputDerivativeOrder = 0`).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
@@ -607,6 +640,8 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     })
 }
 
+/// Advances from `current_communication_point` (the FMU's time) by
+/// `communication_step_size` > 0 [s] with the inputs set.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
@@ -621,6 +656,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     })
 }
 
+/// No asynchronous steps: fmi2Error.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     with(c, "fmi2CancelStep", |_| {
@@ -628,11 +664,12 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     })
 }
 
-/// fmi2StatusKind values.
+// fmi2StatusKind values.
 const FMI2_DO_STEP_STATUS: c_int = 0;
 const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
 const FMI2_TERMINATED: c_int = 3;
 
+/// fmi2DoStepStatus: fmi2Error after a failed step, else fmi2OK.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, kind: c_int, value: *mut fmi2Status) -> fmi2Status {
     with(c, "fmi2GetStatus", |comp| {
@@ -648,6 +685,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, kind: c_int, value: *mu
     })
 }
 
+/// fmi2LastSuccessfulTime [s]: the last communication point reached.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: c_int, value: *mut f64) -> fmi2Status {
     with(c, "fmi2GetRealStatus", |comp| {
@@ -659,6 +697,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: c_int, value:
     })
 }
 
+/// No Integer status: fmi2Discard.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
@@ -668,6 +707,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     with(c, "fmi2GetIntegerStatus", |_| Ok(FMI2_DISCARD))
 }
 
+/// fmi2Terminated: always false (the model never asks to stop).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
@@ -684,6 +724,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     })
 }
 
+/// No String status: fmi2Discard.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,

@@ -13,6 +13,8 @@
 //! last step. Sign conventions as in the library: positions up positive, pitch nose-up
 //! positive, suspension deflection compression positive, damper force rebound positive.
 
+#![warn(missing_docs)]
+
 pub mod ffi;
 mod instance;
 pub mod variables;
