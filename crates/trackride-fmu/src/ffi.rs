@@ -329,19 +329,20 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 }
 
 /// Start time and optional stop time [s] (the stop time sizes an automatic internal
-/// road); the tolerance is `solver.rtol`'s job.
+/// road); a defined tolerance replaces the default of `solver.rtol`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: f64,
+    tolerance_defined: fmi2Boolean,
+    tolerance: f64,
     start_time: f64,
     stop_time_defined: fmi2Boolean,
     stop_time: f64,
 ) -> fmi2Status {
     with(c, "fmi2SetupExperiment", |comp| {
         let stop = (stop_time_defined != 0).then_some(stop_time);
-        comp.instance.setup_experiment(start_time, stop)?;
+        let tolerance = (tolerance_defined != 0).then_some(tolerance);
+        comp.instance.setup_experiment(start_time, stop, tolerance)?;
         Ok(FMI2_OK)
     })
 }

@@ -56,6 +56,8 @@ pub struct Sim {
     start_time: f64,
     /// Its stop time \[s\], if defined.
     stop_time: Option<f64>,
+    /// Its relative tolerance [-], if defined: the integrator's while `solver.rtol` has its default.
+    tolerance: Option<f64>,
     /// The running model, from initialisation on.
     run: Option<Run>,
 }
@@ -277,8 +279,14 @@ impl Instance {
         })
     }
 
-    /// `fmi2SetupExperiment`: start time and optional stop time \[s\].
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), String> {
+    /// `fmi2SetupExperiment`: start time and optional stop time \[s\], and the master's
+    /// relative tolerance [-], which replaces the default of `solver.rtol`.
+    pub fn setup_experiment(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), String> {
         if self.sim.phase != Phase::Instantiated {
             return Err(format!(
                 "fmi2SetupExperiment is allowed only after fmi2Instantiate or fmi2Reset (now {:?})",
@@ -295,6 +303,7 @@ impl Instance {
         }
         self.sim.start_time = start;
         self.sim.stop_time = stop;
+        self.sim.tolerance = tolerance;
         Ok(())
     }
 
@@ -530,12 +539,15 @@ impl Instance {
         vehicle
             .set_all(edits.iter().map(|(k, v)| (k.as_str(), v.clone())))
             .map_err(|e| format!("vehicle parameters: {e}"))?;
-        let rtol = self_real(&iface, sim, &Role::Rtol);
+        let mut rtol = self_real(&iface, sim, &Role::Rtol);
+        if let (Some(tol), true) = (sim.tolerance, rtol == crate::variables::DEFAULT_RTOL) {
+            rtol = tol;
+        }
         let atol = self_real(&iface, sim, &Role::Atol);
         let settings = SolverSettings::dopri5(rtol, atol);
-        settings
-            .validate()
-            .map_err(|e| format!("solver.rtol = {rtol}, solver.atol = {atol}: {e}"))?;
+        settings.validate().map_err(|e| {
+            format!("solver.rtol (or fmi2SetupExperiment's tolerance) = {rtol}, solver.atol = {atol}: {e}")
+        })?;
         let vr_speed = vr_of(&iface, &Role::Speed);
         let speed = sim.values[vr_speed];
         let internal = !sim.road_spec.is_empty();
@@ -861,6 +873,7 @@ impl Sim {
             road_spec: String::new(),
             start_time: 0.0,
             stop_time: None,
+            tolerance: None,
             run: None,
         }
     }

@@ -165,6 +165,13 @@ fn bad_use_is_an_error_with_a_message() {
         // None of it broke the instance.
         assert_eq!(fmi2DoStep(c, 0.0, 0.01, 0), FMI2_OK);
         fmi2FreeInstance(c);
+        // The master's tolerance is the integrator's, and checked as such.
+        let c = instantiate(&f, &cb);
+        assert_eq!(fmi2SetupExperiment(c, 1, 0.5, 0.0, 0, 0.0), FMI2_OK);
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        let log = logged(|| s = fmi2ExitInitializationMode(c));
+        expect_error(&log, s, "tolerance) = 0.5");
+        fmi2FreeInstance(c);
     }
 }
 
