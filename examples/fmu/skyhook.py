@@ -17,12 +17,18 @@ skyhook runs, and draws the seat acceleration of both into docs/img/fmu_skyhook.
 
     cargo build --release --workspace
     python3 -m venv target/ci-venv && target/ci-venv/bin/pip install fmpy
-    target/ci-venv/bin/python examples/fmu/skyhook.py
+    target/ci-venv/bin/python examples/fmu/skyhook.py            # print, draw
+    target/ci-venv/bin/python examples/fmu/skyhook.py --write    # and update README.md
+    target/ci-venv/bin/python examples/fmu/skyhook.py --check    # exit 1 if README.md or
+                                                                 # the figure disagree (CI)
 
-TRACKRIDE_BIN names the trackride executable (default target/release/trackride).
+The README's table sits between the markers <!-- skyhook-table --> and
+<!-- /skyhook-table -->. TRACKRIDE_BIN names the trackride executable (default target/release/trackride).
 """
 
+import argparse
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -34,6 +40,8 @@ from fmpy.fmi2 import FMU2Slave
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("TRACKRIDE_BIN", ROOT / "target" / "release" / "trackride"))
 FIGURE = ROOT / "docs" / "img" / "fmu_skyhook.svg"
+README = ROOT / "README.md"
+MARKER = re.compile(r"(<!-- skyhook-table -->\n)(.*?)(<!-- /skyhook-table -->)", re.S)
 
 ROAD = "random:rho=0.45,sigma=0.01732,seed=1,dx=0.02"  # the seed's random road
 SPEED = 20 / 3.6  # m/s
@@ -107,7 +115,24 @@ def svg(passive, skyhook, labels, path):
     path.write_text("\n".join(out) + "\n")
 
 
+def table(results):
+    """The README's table of the runs, in Markdown."""
+    passive = results[0.0]
+    rows = ["| c_sky [kN·s/m] | RMS acc_seat [m/s²] | a_w (W_k) [m/s²] | change of a_w |",
+            "|---|---|---|---|"]
+    for c, (_, rms, a_w) in results.items():
+        label = "passive" if c == 0 else f"{c / 1e3:g}"
+        change = "" if c == 0 else f"{(a_w / passive[2] - 1) * 100:.1f} %".replace("-", "−")
+        rows.append(f"| {label} | {rms:.3f} | {a_w:.3f} | {change} |")
+    return "\n".join(rows) + "\n"
+
+
 def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--write", action="store_true", help="also update the table in README.md")
+    mode.add_argument("--check", action="store_true", help="exit 1 if README.md or the figure disagree")
+    args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         fmu_path = Path(tmp) / "bmp1.fmu"
         subprocess.run([str(BIN), "fmu", "--vehicle", "bmp1", "--out", str(fmu_path)],
@@ -115,19 +140,34 @@ def main():
         md = read_model_description(str(fmu_path))
         fmu_dir = extract(str(fmu_path), unzipdir=str(Path(tmp) / "fmu"))
         results = {c: run(fmu_dir, md, c) for c in C_SKY}
-    passive = results[0.0]
-    print(f"BMP-1, {ROAD} at 20 km/h, {DURATION:g} s, skyhook at stations 1 and 6, steps of {H * 1e3:g} ms")
-    print(f"{'c_sky [kN*s/m]':>15} {'RMS acc_seat [m/s2]':>20} {'a_w W_k [m/s2]':>15} {'change of a_w':>14}")
-    for c, (_, rms, a_w) in results.items():
-        change = (a_w / passive[2] - 1) * 100
-        label = "passive" if c == 0 else f"{c / 1e3:g}"
-        print(f"{label:>15} {rms:>20.3f} {a_w:>15.3f} {change:>13.1f}%")
-    shown = results[SHOWN]
-    svg(passive[0], shown[0],
-        [f"passive: RMS {passive[1]:.2f} m/s², a_w {passive[2]:.2f} m/s²",
-         f"skyhook c_sky = {SHOWN / 1e3:g} kN·s/m: RMS {shown[1]:.2f} m/s², a_w {shown[2]:.2f} m/s²"],
-        FIGURE)
-    print(f"wrote {FIGURE.relative_to(ROOT)}")
+        passive = results[0.0]
+        print(f"BMP-1, {ROAD} at 20 km/h, {DURATION:g} s, skyhook at stations 1 and 6, steps of {H * 1e3:g} ms")
+        print(table(results), end="")
+        shown = results[SHOWN]
+        figure = Path(tmp) / FIGURE.name if args.check else FIGURE
+        svg(passive[0], shown[0],
+            [f"passive: RMS {passive[1]:.2f} m/s², a_w {passive[2]:.2f} m/s²",
+             f"skyhook c_sky = {SHOWN / 1e3:g} kN·s/m: RMS {shown[1]:.2f} m/s², a_w {shown[2]:.2f} m/s²"],
+            figure)
+        readme = README.read_text()
+        m = MARKER.search(readme)
+        if m is None:
+            sys.exit("README.md has no <!-- skyhook-table --> markers")
+        if args.check:
+            problems = []
+            if m.group(2) != table(results):
+                problems.append("README.md's skyhook table")
+            if not FIGURE.exists() or FIGURE.read_text() != figure.read_text():
+                problems.append(str(FIGURE.relative_to(ROOT)))
+            if problems:
+                sys.exit(f"out of date: {', '.join(problems)}: run examples/fmu/skyhook.py --write")
+            print("README.md and the figure agree with the runs")
+            return 0
+        print(f"wrote {FIGURE.relative_to(ROOT)}")
+        if args.write:
+            README.write_text(readme[:m.start(2)] + table(results) + readme[m.end(2):])
+            print("updated README.md")
+    return 0
 
 
 if __name__ == "__main__":
