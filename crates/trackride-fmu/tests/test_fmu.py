@@ -112,6 +112,29 @@ def test_internal_road_agrees_with_simulate(work, bmp1_fmu):
     assert all(d < 1e-6 for d in dev.values()), dev
 
 
+@pytest.mark.parametrize("h", [0.01, 0.1])
+def test_a_grid_road_under_point_contact_agrees_with_simulate(work, h):
+    # The seed's random road met by point contacts: its slope jumps at every grid node
+    # under every wheel, breakpoints the FMU computes from the distance travelled.
+    text = (ROOT / "vehicles" / "bmp1.toml").read_text().replace('contact = "radial"', 'contact = "point"')
+    (work / "point.toml").write_text(text)
+    trackride("fmu", "--vehicle", "point.toml", "--out", "point.fmu", cwd=work)
+    road, duration = "random:rho=0.45,sigma=0.01732,seed=1,dx=0.02", 4.0
+    out = work / f"sim-point-{h}"
+    trackride("simulate", "--vehicle", "point.toml", "--road", road, "--speed", "20km/h",
+              "--duration", f"{duration}s", "--dt-out", str(h), "--rtol", "1e-10", "--atol", "1e-12",
+              "--no-plots", "--out", str(out), cwd=work)
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.reader(f))
+    data = np.array(rows[1:], dtype=float)
+    ref = {n: data[:, i] for i, n in enumerate(rows[0])}
+    res = simulate_fmu(str(work / "point.fmu"), stop_time=duration, output_interval=h,
+                       start_values={**TIGHT, "road.spec": road}, output=["z_hull", "pitch"])
+    dev = deviation(res, ref)
+    print(f"point contact, random road, h = {h} s: deviation / range", dev)
+    assert dev["z_hull"] < 1e-6 and dev["pitch"] < 1e-6, dev
+
+
 def test_a_constant_damper_command_gives_the_closed_form_static_offset(work):
     # Two damped stations symmetric about the CG on linear springs of rate k: a rebound
     # command F pulls each hull point down and its wheel up by ratio·F, the springs take
