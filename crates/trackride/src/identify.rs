@@ -107,6 +107,7 @@ use serde::Serialize;
 use crate::bench::{run_test, GasForce, RigPeaks, RigTest};
 use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
+use crate::linalg;
 
 use std::f64::consts::{PI, TAU};
 
@@ -1278,16 +1279,12 @@ fn levenberg_marquardt(
         let mut moved = false;
         let mut step_size: f64 = 0.0;
         for _ in 0..4 {
-            let (a00, a11) = (a[0] * (1.0 + lambda), a[2] * (1.0 + lambda));
-            let det = a00 * a11 - a[1] * a[1];
-            if det.is_nan() || det <= 0.0 {
+            let damped = [a[0] * (1.0 + lambda), a[1], a[1], a[2] * (1.0 + lambda)];
+            let Some(x) = linalg::solve_spd(&damped, &g, 2) else {
                 lambda *= 4.0;
                 continue;
-            }
-            let mut step = [
-                -(a11 * g[0] - a[1] * g[1]) / det,
-                -(a00 * g[1] - a[1] * g[0]) / det,
-            ];
+            };
+            let mut step = [-x[0], -x[1]];
             let longest = step[0].abs().max(step[1].abs());
             if longest > 0.5 {
                 step = [0.5 * step[0] / longest, 0.5 * step[1] / longest];
@@ -1501,10 +1498,10 @@ impl Fourier {
     }
 }
 
-/// Solves the normal equations `a·x = b` (row-major n×n, symmetric) by Cholesky with a
-/// ridge of 10⁻¹² of the largest diagonal, so that a nearly rank-deficient basis still
-/// gives finite coefficients. None if the matrix is not positive.
-fn solve_normal(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
+/// Solves the normal equations `a·x = b` (row-major n×n, symmetric) with a ridge of 10⁻¹²
+/// of the largest diagonal, so that a nearly rank-deficient basis still gives finite
+/// coefficients. None if the matrix is not positive definite.
+fn solve_normal(mut a: Vec<f64>, b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
     let scale = (0..n).map(|i| a[i * n + i]).fold(0.0, f64::max);
     if !(scale > 0.0 && scale.is_finite()) {
         return None;
@@ -1512,39 +1509,7 @@ fn solve_normal(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> 
     for i in 0..n {
         a[i * n + i] += 1e-12 * scale;
     }
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return None;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    b.iter().all(|x| x.is_finite()).then_some(b)
+    linalg::solve_spd(&a, &b, n)
 }
 
 /// Minimum of a unimodal function on [lo, hi] by golden section.

@@ -1303,4 +1303,79 @@ mod tests {
             let _ = solve_complex(&m, &b, n);
         }
     }
+
+    #[test]
+    fn real_solve_needs_a_row_exchange() {
+        // Moved from the static equilibrium's former Gaussian elimination.
+        let a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let b = vec![3.0, 3.0, 7.0];
+        let x = solve(&a, &b, 3).unwrap();
+        let expected = [2.0, 1.0, 1.0];
+        for i in 0..3 {
+            assert!((x[i] - expected[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn real_solve_badly_scaled_singular_and_edge_cases() {
+        // Forces [N] and a moment [N·m] against displacements [m] and a rotation [rad].
+        let a = [2.0e5, -1.0e5, 3.0e4, -1.0e5, 3.0e5, -2.0e4, 3.0e4, -2.0e4, 9.0e6];
+        let x_true = [-0.12, 0.03, -0.004];
+        let b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|j| a[i * 3 + j] * x_true[j]).sum())
+            .collect();
+        let x = solve(&a, &b, 3).unwrap();
+        for j in 0..3 {
+            assert!((x[j] - x_true[j]).abs() < 1e-14 * x_true[j].abs(), "{x:?}");
+        }
+        assert_eq!(solve(&[1.0, 2.0, 2.0, 4.0], &[1.0, 1.0], 2), None, "singular");
+        assert_eq!(solve(&[1.0, 0.0, 0.0, 0.0], &[1.0, 1.0], 2), None, "zero row");
+        assert_eq!(solve(&[], &[], 0), Some(vec![]));
+        assert_eq!(solve(&[4.0], &[2.0], 1), Some(vec![0.5]));
+        assert_eq!(solve(&[1.0; 4], &[1.0], 2), None);
+        assert_eq!(solve(&[1.0; 3], &[1.0; 2], 2), None);
+        assert_eq!(solve(&[1.0], &[1.0], usize::MAX), None);
+        for bad in [f64::NAN, f64::INFINITY] {
+            assert_eq!(solve(&[bad], &[1.0], 1), None);
+            assert_eq!(solve(&[1.0], &[bad], 1), None);
+        }
+        assert_eq!(solve(&[1e-300], &[1e300], 1), None, "solution overflows");
+        let x = solve(&[1e-200, 0.0, 0.0, 1e200], &[1.0, 1.0], 2).unwrap();
+        assert!((x[0] / 1e200 - 1.0).abs() < 1e-15 && (x[1] / 1e-200 - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn spd_solve_and_refusals() {
+        // A Gram matrix BᵀB of a well-conditioned B; only its lower triangle is read.
+        let n = 6;
+        let mut rng = Lcg(77);
+        let b: Vec<f64> = (0..n * n)
+            .map(|k| rng.next() + if k % (n + 1) == 0 { 3.0 } else { 0.0 })
+            .collect();
+        let mut a = matmul(&transpose(&b, n), &b, n);
+        let x_true: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        let rhs: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[i * n + j] * x_true[j]).sum())
+            .collect();
+        for i in 0..n {
+            for j in i + 1..n {
+                a[i * n + j] = 1e9;
+            }
+        }
+        let x = solve_spd(&a, &rhs, n).unwrap();
+        for j in 0..n {
+            assert!((x[j] - x_true[j]).abs() < 1e-12, "{x:?} vs {x_true:?}");
+        }
+        assert_eq!(
+            solve_spd(&[1.0, 2.0, 2.0, 1.0], &[1.0, 1.0], 2),
+            None,
+            "indefinite"
+        );
+        assert_eq!(solve_spd(&[0.0], &[1.0], 1), None, "semidefinite");
+        assert_eq!(solve_spd(&[], &[], 0), Some(vec![]));
+        assert_eq!(solve_spd(&[4.0], &[2.0], 1), Some(vec![0.5]));
+        assert_eq!(solve_spd(&[1.0; 3], &[1.0; 2], 2), None);
+        assert_eq!(solve_spd(&[f64::NAN], &[1.0], 1), None);
+        assert_eq!(solve_spd(&[1.0], &[f64::INFINITY], 1), None);
+    }
 }

@@ -14,6 +14,7 @@
 use crate::contact::{effective_ground, ContactTerrain, LevelGround, LevelTerrain, RadialContact};
 use crate::damper::ShockAbsorber;
 use crate::error::{Error, Result};
+use crate::linalg;
 use crate::road::{HermiteCells, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
 use crate::solver::OdeSystem;
 use crate::suspension::Spring;
@@ -763,14 +764,14 @@ impl HalfVehicleModel {
                 });
             }
             iterations += 1;
-            let mut step: Vec<f64> = r.iter().map(|v| -v).collect();
-            if !solve_dense(&mut jac, &mut step, m) {
+            let minus_r: Vec<f64> = r.iter().map(|v| -v).collect();
+            let Some(step) = linalg::solve(&jac, &minus_r, m) else {
                 return Err(Error::EquilibriumNotConverged {
                     iterations,
                     residual: norm(&r),
                     hint: "singular stiffness matrix (a wheel station carries no load path)".into(),
                 });
-            }
+            };
             // Backtracking keeps Newton from overshooting across the stops' kinks.
             let mut lambda = 1.0;
             loop {
@@ -827,42 +828,6 @@ impl OdeSystem for HalfVehicleModel {
             None => self.layout.name(i),
         }
     }
-}
-
-/// Solves a·x = b in place (b becomes x) by Gaussian elimination with partial pivoting;
-/// `a` is row-major m×m. Returns false if singular. Hand-written: m ≤ 66 and this is the
-/// only dense solve, not worth a linear-algebra dependency's compile time.
-pub(crate) fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
-    for c in 0..m {
-        let piv = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()));
-        let Some(p) = piv else { return false };
-        if a[p * m + c].abs() < 1e-300 {
-            return false;
-        }
-        if p != c {
-            for k in 0..m {
-                a.swap(p * m + k, c * m + k);
-            }
-            b.swap(p, c);
-        }
-        for r in c + 1..m {
-            let f = a[r * m + c] / a[c * m + c];
-            if f != 0.0 {
-                for k in c..m {
-                    a[r * m + k] -= f * a[c * m + k];
-                }
-                b[r] -= f * b[c];
-            }
-        }
-    }
-    for c in (0..m).rev() {
-        let mut s = b[c];
-        for k in c + 1..m {
-            s -= a[c * m + k] * b[k];
-        }
-        b[c] = s / a[c * m + c];
-    }
-    true
 }
 
 #[cfg(test)]
@@ -958,16 +923,5 @@ mod tests {
         assert_eq!(l.name(15), "vz_wheel_6");
         assert_eq!(l.name(17), "damper_state_2");
         assert_eq!(l.dim(), 18);
-    }
-
-    #[test]
-    fn dense_solver_solves() {
-        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
-        let mut b = vec![3.0, 3.0, 7.0];
-        assert!(solve_dense(&mut a, &mut b, 3));
-        let x = [2.0, 1.0, 1.0];
-        for i in 0..3 {
-            assert!((b[i] - x[i]).abs() < 1e-12);
-        }
     }
 }
