@@ -66,7 +66,7 @@ const SYMMETRY_TOLERANCE: f64 = 1e-10;
 
 /// Largest relative residual ‖A·v − λ·v‖∞ / ((‖A‖∞ + |λ|)·‖v‖∞) of an eigenvector that
 /// [`eigen`] returns. Well-conditioned eigenpairs reach about 1e-15; anything above this
-/// means the vector belongs to a defective eigenvalue and is not to be trusted.
+/// means a defective eigenvalue or a matrix too badly graded for the vector to be trusted.
 const EIGENVECTOR_ACCEPT: f64 = 1e-6;
 
 /// Eigen-decomposition of a real symmetric matrix.
@@ -147,7 +147,8 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Option<Vec<Complex64>> {
     Some(values)
 }
 
-/// One eigenvalue of a general real matrix and, unless it is defective, its eigenvector.
+/// One eigenvalue of a general real matrix and its eigenvector, if that passed the residual
+/// test of [`eigen`].
 pub type EigenPair = (Complex64, Option<Vec<Complex64>>);
 
 /// Eigenvalues of a general real matrix with their eigenvectors.
@@ -158,7 +159,8 @@ pub type EigenPair = (Complex64, Option<Vec<Complex64>>);
 /// 1 + 0i; the vectors of a conjugate pair are conjugate. An eigenvector is `None` if its
 /// relative residual ‖A·v − λ·v‖∞ / ((‖A‖∞ + |λ|)·‖v‖∞) exceeds 1e-6, which happens for
 /// defective eigenvalues (a critically damped mode), whose eigenvector is not determined to
-/// working precision.
+/// working precision, and for some matrices whose entries span hundreds of orders of
+/// magnitude.
 ///
 /// Returns `None` if `a.len() != n * n`, if an entry is not finite, if an eigenvalue
 /// overflows, or if the QR iteration fails to converge.
