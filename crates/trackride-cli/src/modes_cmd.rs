@@ -11,6 +11,7 @@ use std::io::Write;
 use anyhow::Result;
 use clap::Args;
 use serde_json::json;
+use trackride::error::short_num;
 use trackride::linalg::Complex64;
 use trackride::linear::{EquivalentLinearisation, LinearModel, ResponseMargins};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, ShockAbsorber, Vehicle};
@@ -79,18 +80,32 @@ pub fn modes(a: &ModesArgs) -> Result<()> {
     let vehicle = load_vehicle(&a.vehicle)?;
     let lin = linearise(&vehicle, &a.vehicle.vehicle, 20.0 / 3.6)?;
     let analysis = lin.modes().map_err(anyhow::Error::new)?;
+    if analysis.modes.is_empty() {
+        // An empty table would look like a result; every eigenvalue is real instead.
+        anyhow::bail!(
+            "{}: no oscillatory mode: every eigenvalue of the linearised model is real (time constants {} s): \
+             the dampers overdamp every degree of freedom",
+            a.vehicle.vehicle,
+            analysis
+                .relaxation_time_constants_s
+                .iter()
+                .map(|t| format!("{t:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&analysis)?);
+        outln!("{}", serde_json::to_string_pretty(&analysis)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{}: modes of the model linearised about its static equilibrium",
         vehicle.name
     );
-    println!("(dampers linearised at zero velocity: mean of compression and rebound slopes)");
-    println!("  #  f_n[Hz]  f_d[Hz]  zeta    f_undamped[Hz]  label        energy bounce/pitch/wheels");
+    outln!("(dampers linearised at zero velocity: mean of compression and rebound slopes)");
+    outln!("  #  f_n[Hz]  f_d[Hz]  zeta    f_undamped[Hz]  label        energy bounce/pitch/wheels");
     for (i, m) in analysis.modes.iter().enumerate() {
-        println!(
+        outln!(
             "{:3}  {:7.3}  {:7.3}  {:6.3}  {:14.3}  {:<11}  {:4.0}% {:4.0}% {:4.0}%",
             i + 1,
             m.natural_frequency_hz,
@@ -103,10 +118,10 @@ pub fn modes(a: &ModesArgs) -> Result<()> {
             m.energy_share[2] * 100.0
         );
     }
-    println!("mode shapes (largest component 1): z_hull [m], pitch [rad], z_wheel 1..n [m]");
+    outln!("mode shapes (largest component 1): z_hull [m], pitch [rad], z_wheel 1..n [m]");
     for (i, m) in analysis.modes.iter().enumerate() {
         let shape: Vec<String> = m.shape.iter().map(|v| format!("{v:6.3}")).collect();
-        println!("{:3}  {}", i + 1, shape.join(" "));
+        outln!("{:3}  {}", i + 1, shape.join(" "));
     }
     if !analysis.relaxation_time_constants_s.is_empty() {
         let t: Vec<String> = analysis
@@ -114,7 +129,7 @@ pub fn modes(a: &ModesArgs) -> Result<()> {
             .iter()
             .map(|t| format!("{:.4}", t))
             .collect();
-        println!("non-oscillatory modes, time constants [s]: {}", t.join(", "));
+        outln!("non-oscillatory modes, time constants [s]: {}", t.join(", "));
     }
     Ok(())
 }
@@ -124,7 +139,8 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     if !(a.f_min.is_finite() && a.f_min > 0.0 && a.f_max.is_finite() && a.f_max > a.f_min) {
         return Err(input_error(format!(
             "--f-min {} --f-max {}: need 0 < f-min < f-max (Hz)",
-            a.f_min, a.f_max
+            short_num(a.f_min),
+            short_num(a.f_max)
         )));
     }
     if !(2..=100_000).contains(&a.points) {
@@ -180,9 +196,9 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
         let v = eq.damping.iter().map(|d| d.velocity_amplitudes.clone()).collect();
         (eq.response, c, v, eq.margins, eql.series_stiffness())
     };
-    let staging = Staging::new(&a.out.dir("frf"))?;
+    let staging = Staging::new(&a.out.dir("frf"), "frf")?;
     {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(staging.path("frf.csv"))?);
+        let mut w = staging.create("frf.csv")?;
         write!(w, "frequency_hz,bounce_m_per_m,bounce_phase_deg,pitch_rad_per_m,pitch_phase_deg,seat_acc_per_m,seat_acc_phase_deg,road_amplitude_m,tyre_load_ratio,stroke_ratio")?;
         for i in &stations {
             write!(
@@ -212,7 +228,7 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
             }
             writeln!(w)?;
         }
-        w.flush()?;
+        w.finish()?;
     }
     let amp = |v: &[Complex64], scale: f64| v.iter().map(|c| c.norm() * scale).collect::<Vec<_>>();
     let (bounce, pitch, seat) = (
@@ -342,10 +358,10 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     write_json(&staging.path("frf.json"), &summary)?;
     let out = staging.commit()?;
     if a.out.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{} at {:.1} km/h, {} frequencies {}–{} Hz",
         vehicle.name,
         a.speed * 3.6,
@@ -356,17 +372,17 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     let list: Vec<String> = stations.iter().map(|i| i.to_string()).collect();
     let list = list.join(", ");
     if stations.is_empty() {
-        println!("no dampers");
+        outln!("no dampers");
     } else if equivalent {
-        println!(
+        outln!(
             "dampers (stations {list}) linearised by their describing function at road amplitude {}, iterated per frequency",
             mm(a.amplitude)
         );
         if let Some(k) = series_stiffness {
-            println!("  series absorber: describing function on the valve; series stiffness {k:.4e} N/m (harmonic mean of its rates)");
+            outln!("  series absorber: describing function on the valve; series stiffness {k:.4e} N/m (harmonic mean of its rates)");
         }
     } else {
-        println!(
+        outln!(
             "dampers (stations {list}) linearised at zero velocity: {:.0} N·s/m, the small-motion limit (--amplitude for a road amplitude)",
             coefficients.first().and_then(|c| c.first()).unwrap_or(&0.0)
         );
@@ -382,19 +398,19 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
             String::new()
         }
     };
-    println!(
+    outln!(
         "bounce peak  {:8.3} m/m       at {:6.2} Hz{}",
         bounce[kb],
         freqs[kb],
         motion(bounce[kb], "mm", 1e3)
     );
-    println!(
+    outln!(
         "pitch peak   {:8.3} mrad/m    at {:6.2} Hz{}",
         pitch[kp],
         freqs[kp],
         motion(pitch[kp], "mrad", 1.0)
     );
-    println!(
+    outln!(
         "seat peak    {:8.1} (m/s²)/m  at {:6.2} Hz{}",
         seat[ks],
         freqs[ks],
@@ -413,7 +429,7 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
             })
             .collect();
         if !parts.is_empty() {
-            println!("equivalent damping [N·s/m]: {}", parts.join(", "));
+            outln!("equivalent damping [N·s/m]: {}", parts.join(", "));
         }
     }
     let show = |b: &[[f64; 2]]| {
@@ -423,20 +439,20 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
             .join(", ")
     };
     if !on_stops.is_empty() {
-        println!(
+        outln!(
             "at {} a station would reach a stop at {}: the nonlinear model differs there",
             mm(a.amplitude),
             show(&on_stops)
         );
     }
     if !lift_off.is_empty() {
-        println!(
+        outln!(
             "at {} a tyre would leave the ground at {}: the nonlinear model differs there",
             mm(a.amplitude),
             show(&lift_off)
         );
     }
-    println!(
+    outln!(
         "wrote {}/frf.csv, frf_amplitude.svg, frf_phase.svg, frf.json",
         out.display()
     );

@@ -27,17 +27,20 @@ pub fn parse_speed(text: &str) -> Result<f64, String> {
     let ms = match unit.as_str() {
         "km/h" | "kmh" | "kph" => v / 3.6,
         "m/s" => v,
-        "" => return Err(format!("a bare speed is ambiguous: write {v}km/h or {v}m/s")),
+        "" => {
+            let v = trackride::error::short_num(v);
+            return Err(format!("a bare speed is ambiguous: write {v}km/h or {v}m/s"));
+        }
         other => {
             return Err(format!(
                 "unknown speed unit `{other}`: use km/h or m/s, e.g. 20km/h"
             ))
         }
     };
-    if ms > 0.0 {
+    if ms.is_finite() && ms > 0.0 {
         Ok(ms)
     } else {
-        Err(format!("`{text}`: the speed must be > 0"))
+        Err(format!("`{text}`: the speed must be finite and > 0"))
     }
 }
 
@@ -55,10 +58,10 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
             ))
         }
     };
-    if s > 0.0 {
+    if s.is_finite() && s > 0.0 {
         Ok(s)
     } else {
-        Err(format!("`{text}`: the time must be > 0"))
+        Err(format!("`{text}`: the time must be finite and > 0"))
     }
 }
 
@@ -76,10 +79,10 @@ pub fn parse_length(text: &str) -> Result<f64, String> {
             ))
         }
     };
-    if m > 0.0 {
+    if m.is_finite() && m > 0.0 {
         Ok(m)
     } else {
-        Err(format!("`{text}`: the length must be > 0"))
+        Err(format!("`{text}`: the length must be finite and > 0"))
     }
 }
 
@@ -117,6 +120,29 @@ mod tests {
         assert!((parse_length("1e-2m").unwrap() - 0.01).abs() < 1e-15);
         assert!(parse_length("0").is_err());
         assert!(parse_duration("nan").is_err());
+        // Finite as written, infinite once converted to SI.
+        assert!(parse_length("1e308km").is_err());
+        assert!(parse_duration("1e308h").is_err());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 2000, failure_persistence: None, ..Default::default() })]
+
+        /// Whatever is typed, a quantity is refused or is finite and > 0.
+        #[test]
+        fn quantities_are_finite_and_positive_or_refused(text in "[-+0-9.eE]{0,8}(km/h|m/s|kph|s|ms|min|h|mm|cm|m|km|Hz|hz|x)?(,[-+0-9.eE]{0,6}){0,3}") {
+            let ok = |v: f64| v.is_finite() && v > 0.0;
+            for parse in [parse_speed, parse_duration, parse_length, parse_positive] {
+                if let Ok(v) = parse(&text) {
+                    proptest::prop_assert!(ok(v), "{text} -> {v}");
+                }
+            }
+            for parse in [parse_speed_list, parse_length_list, parse_frequency_list] {
+                if let Ok(QuantityList(v)) = parse(&text) {
+                    proptest::prop_assert!(!v.is_empty() && v.iter().all(|&x| ok(x)), "{text} -> {v:?}");
+                }
+            }
+        }
     }
 
     #[test]
@@ -195,7 +221,8 @@ pub fn parse_frequency_list(text: &str) -> Result<QuantityList, String> {
             let (v, unit) = split_number(s)?;
             match unit.as_str() {
                 "hz" if v > 0.0 && v <= 1000.0 => Ok(v),
-                "hz" => Err(format!("`{s}`: a frequency in (0, 1000] Hz")),
+                "hz" if v <= 0.0 => Err(format!("`{s}`: a frequency must be > 0 Hz")),
+                "hz" => Err(format!("`{s}`: a frequency must be at most 1000 Hz")),
                 other => Err(format!("unknown frequency unit `{other}`: use Hz")),
             }
         })

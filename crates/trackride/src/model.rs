@@ -133,6 +133,12 @@ trait WheelInputs {
     /// Wheel i's ground coordinate \[m\] and the forward speed [m/s], when the inputs
     /// come from a road moving under the wheels (`None` when they are given directly).
     fn travelling(&self, i: usize) -> Option<(f64, f64)>;
+    /// An extra damper force commanded at damped station i \[N\], rebound positive (a
+    /// semi-active controller's), if the inputs carry one.
+    #[inline(always)]
+    fn damper_command(&self, _i: usize) -> Option<f64> {
+        None
+    }
 }
 
 /// The road profile under wheels moving forward at `speed`.
@@ -221,6 +227,155 @@ impl WheelInputs for GivenInputs<'_> {
     }
 }
 
+/// Inputs held over a co-simulation step: the forward speed, the road under each wheel
+/// (or the model's own road, travelled at that speed) and extra damper force commands.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldInputs {
+    /// Forward speed [m/s], ≥ 0.
+    pub speed: f64,
+    /// Road height under each wheel \[m\], up positive (radial contact: a level terrain
+    /// under the whole arc); `None` to drive on the model's own road at the distance
+    /// travelled.
+    pub road: Option<Vec<f64>>,
+    /// Rate of change of each given road height [m/s] (for tyre damping); zeros when the
+    /// heights are held constant. Unused with the model's own road.
+    pub road_rate: Vec<f64>,
+    /// Extra damper force per station \[N\], rebound positive, added to the damper's own
+    /// at the stations that carry a damper (ignored at the others).
+    pub damper_command: Vec<f64>,
+}
+
+impl HeldInputs {
+    /// Standing still on the model's own road, with no commands, for `wheels` stations.
+    pub fn new(wheels: usize) -> HeldInputs {
+        HeldInputs {
+            speed: 0.0,
+            road: None,
+            road_rate: vec![0.0; wheels],
+            damper_command: vec![0.0; wheels],
+        }
+    }
+}
+
+/// The model driven by [`HeldInputs`], as an ODE: the model's state and, last, the
+/// distance travelled by the front wheel X \[m\] (dX/dt = speed), which places the
+/// model's own road under the wheels when the speed varies.
+#[derive(Debug, Clone, Copy)]
+pub struct DrivenModel<'m> {
+    model: &'m HalfVehicleModel,
+    inputs: &'m HeldInputs,
+}
+
+impl<'m> DrivenModel<'m> {
+    /// The model with these inputs held.
+    pub fn new(model: &'m HalfVehicleModel, inputs: &'m HeldInputs) -> DrivenModel<'m> {
+        DrivenModel { model, inputs }
+    }
+
+    /// The right-hand side plus each station's forces (for outputs); returns the track's
+    /// load, if any.
+    pub fn rhs_with_stations(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        stations: &mut [StationState],
+    ) -> Option<BeltLoad> {
+        let n = self.model.dim();
+        dydt[n] = self.inputs.speed;
+        self.evaluate(y, &mut dydt[..n], |i, s| stations[i] = *s)
+    }
+
+    #[inline]
+    fn evaluate<F: FnMut(usize, &StationState)>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        station: F,
+    ) -> Option<BeltLoad> {
+        let m = self.model;
+        let commands = &self.inputs.damper_command;
+        match &self.inputs.road {
+            Some(road) => {
+                let given = Commanded {
+                    inner: GivenInputs {
+                        road,
+                        rate: &self.inputs.road_rate,
+                    },
+                    commands,
+                };
+                m.evaluate(&y[..m.dim()], dydt, &given, station)
+            }
+            None => {
+                let x = y[m.dim()];
+                let own = Commanded {
+                    inner: RoadInputs {
+                        position: m.track.at(x),
+                        speed: self.inputs.speed,
+                        ceiling: match &m.contact {
+                            TireContact::RadialExact(rc) => Some(&rc.1),
+                            TireContact::Point | TireContact::Radial(_) => None,
+                        },
+                    },
+                    commands,
+                };
+                m.evaluate(&y[..m.dim()], dydt, &own, station)
+            }
+        }
+    }
+}
+
+impl OdeSystem for DrivenModel<'_> {
+    fn dim(&self) -> usize {
+        self.model.dim() + 1
+    }
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64], dydt: &mut [f64]) {
+        let n = self.model.dim();
+        dydt[n] = self.inputs.speed;
+        self.evaluate(y, &mut dydt[..n], |_, _| {});
+    }
+    fn state_name(&self, i: usize) -> String {
+        if i == self.model.dim() {
+            "distance".into()
+        } else {
+            self.model.state_name(i)
+        }
+    }
+}
+
+/// Wheel inputs with damper force commands added.
+struct Commanded<'c, W> {
+    inner: W,
+    commands: &'c [f64],
+}
+
+impl<W: WheelInputs> WheelInputs for Commanded<'_, W> {
+    type Under<'s>
+        = W::Under<'s>
+    where
+        Self: 's;
+    #[inline]
+    fn height(&self, i: usize) -> f64 {
+        self.inner.height(i)
+    }
+    #[inline]
+    fn height_and_rate(&self, i: usize) -> (f64, f64) {
+        self.inner.height_and_rate(i)
+    }
+    #[inline]
+    fn under(&self, i: usize) -> Self::Under<'_> {
+        self.inner.under(i)
+    }
+    #[inline]
+    fn travelling(&self, i: usize) -> Option<(f64, f64)> {
+        self.inner.travelling(i)
+    }
+    #[inline]
+    fn damper_command(&self, i: usize) -> Option<f64> {
+        Some(self.commands.get(i).copied().unwrap_or(0.0))
+    }
+}
+
 /// What damps a wheel station.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum StationDamper {
@@ -300,6 +455,20 @@ impl HalfVehicleModel {
         // One tyre for all stations, calibrated at the mean static wheel load (the
         // track's forces are internal, so it is the weight shared equally).
         let mean_load = (vehicle.hull.mass / n as f64 + wheels.mass) * GRAVITY;
+        if wheels.contact != Contact::Point && mean_load / wheels.tire_stiffness >= 0.5 * radius {
+            let short = crate::error::short_num;
+            return Err(Error::invalid(
+                "hull.mass",
+                short(vehicle.hull.mass),
+                format!(
+                    "a mass the tyres carry: its mean wheel load of {} N sinks the tyres {} m, beyond \
+                     half the contact radius of {} m",
+                    short(mean_load),
+                    short(mean_load / wheels.tire_stiffness),
+                    short(radius)
+                ),
+            ));
+        }
         let radial = || {
             RadialContact::calibrated(
                 radius,
@@ -495,6 +664,11 @@ impl HalfVehicleModel {
                         damper_force = sd.force(y[k]);
                         d_internal[k - 2 * p] = sd.deflection_rate(y[k], piston_velocity);
                     }
+                }
+            }
+            if dampers[i] != StationDamper::None {
+                if let Some(command) = inputs.damper_command(i) {
+                    damper_force += command;
                 }
             }
             u -= self.ratio * damper_force;
@@ -755,8 +929,23 @@ impl HalfVehicleModel {
         let norm = |r: &[f64]| r.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         let mut iterations = 0;
         residual(&q, &mut r, Some(&mut jac));
+        let at = |q: &[f64], iterations: usize| {
+            let susp_defl: Vec<f64> = (0..n).map(|i| q[2 + i] - q[0] - self.x[i] * q[1]).collect();
+            StaticEquilibrium {
+                z_hull: q[0],
+                pitch: q[1],
+                z_wheel: q[2..].to_vec(),
+                tire_force: (0..n)
+                    .map(|i| self.level_ground_tire_force(-q[2 + i], 0.0))
+                    .collect(),
+                susp_defl,
+                iterations,
+            }
+        };
         while norm(&r) > 1e-12 * scale {
             if iterations >= 100 {
+                // Newton lost where the load takes the model beyond its validity: say so.
+                self.check_static_validity(&at(&q, iterations))?;
                 return Err(Error::EquilibriumNotConverged {
                     iterations,
                     residual: norm(&r),
@@ -787,17 +976,76 @@ impl HalfVehicleModel {
             q.copy_from_slice(&trial);
             residual(&q, &mut r, Some(&mut jac));
         }
-        let susp_defl: Vec<f64> = (0..n).map(|i| q[2 + i] - q[0] - self.x[i] * q[1]).collect();
-        Ok(StaticEquilibrium {
-            z_hull: q[0],
-            pitch: q[1],
-            z_wheel: q[2..].to_vec(),
-            tire_force: (0..n)
-                .map(|i| self.level_ground_tire_force(-q[2 + i], 0.0))
-                .collect(),
-            susp_defl,
-            iterations,
-        })
+        let eq = at(&q, iterations);
+        self.check_static_validity(&eq)?;
+        Ok(eq)
+    }
+
+    /// Refuses a static equilibrium outside the model's validity, naming the key that
+    /// puts it there: a station on its bump stop or hanging on its rebound stop under the
+    /// static load, a wheel off the ground at rest, or a pitch beyond small angles.
+    fn check_static_validity(&self, eq: &StaticEquilibrium) -> Result<()> {
+        let short = crate::error::short_num;
+        let full = self.spring.bump_stop_deflection();
+        for (i, d) in eq.susp_defl.iter().enumerate() {
+            if *d > full {
+                return Err(Error::invalid(
+                    "hull.mass",
+                    short(self.hull_mass),
+                    format!(
+                        "a mass the suspension carries: at rest station {} is beyond full bump \
+                         ({} m > {} m of travel); lighten the hull or stiffen the torsion bars",
+                        i + 1,
+                        short(*d),
+                        short(full)
+                    ),
+                ));
+            }
+            if *d < self.spring.rebound_stop_deflection() {
+                return Err(Error::invalid(
+                    "road_wheels.x",
+                    format!(
+                        "[{}]",
+                        self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
+                    ),
+                    format!(
+                        "stations that the hull loads: at rest station {} hangs on its rebound stop \
+                         (extended {} m)",
+                        i + 1,
+                        short(-*d)
+                    ),
+                ));
+            }
+        }
+        if let Some(i) = eq.tire_force.iter().position(|f| *f <= 0.0) {
+            return Err(Error::invalid(
+                "road_wheels.x",
+                format!(
+                    "[{}]",
+                    self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
+                ),
+                format!(
+                    "stations that carry load: at rest wheel {} is off the ground",
+                    i + 1
+                ),
+            ));
+        }
+        if eq.pitch.abs() > crate::simulation::SMALL_ANGLE_LIMIT_RAD {
+            return Err(Error::invalid(
+                "road_wheels.x",
+                format!(
+                    "[{}]",
+                    self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
+                ),
+                format!(
+                    "wheels placed about the CG so that the static pitch ({} rad) stays within \
+                     the model's small angles ({} rad)",
+                    short(eq.pitch),
+                    crate::simulation::SMALL_ANGLE_LIMIT_RAD
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The state vector at rest in the given equilibrium.

@@ -1,0 +1,355 @@
+//! Time integration of the vehicle's equations of motion.
+//!
+//! # Why an in-house integrator
+//!
+//! The ride model needs, all at once:
+//!
+//! * no heap allocation per step: every work buffer is allocated once, when the
+//!   [`Integrator`] or [`Stepper`] is built or first sized, so long runs and
+//!   parameter sweeps pay nothing per step but arithmetic and right-hand-side
+//!   calls;
+//! * exact stops at known breakpoint times (road discontinuities such as steps
+//!   and kerbs), where a step that straddled the jump would waste many rejected
+//!   steps and still smear the jump over the order conditions;
+//! * output at exactly the requested sample times, t0 + k·dt_out, taken from a
+//!   dense output so that sampling never shortens a step;
+//! * a stepping interface for co-simulation (an FMI co-simulation FMU's
+//!   `doStep`), which continues its step-size controller from one
+//!   communication step to the next and whose state is a plain clone;
+//! * later, event location on the same dense output.
+//!
+//! No available crate gives all of these cleanly, so this module implements two
+//! well-known methods in a few hundred lines:
+//!
+//! * [`Method::Dopri5`]: the adaptive Dormand–Prince 5(4) pair exactly as in
+//!   Hairer's `dopri5.f` (Hairer, Nørsett & Wanner, *Solving Ordinary
+//!   Differential Equations I*, 2nd ed., 1993, §II.4–II.6): the same
+//!   coefficients, the RMS error norm with sc_i = atol + rtol·max(|y_i|, |y1_i|),
+//!   the step-size controller (safety 0.9, factor limits 0.2 and 10, Lund
+//!   stabilisation with β = 0.04, no growth right after a rejection), the
+//!   initial step guess `hinit`, first-same-as-last reuse of the last stage and
+//!   Shampine's fifth-order-continuous dense output `contd5`.
+//! * [`Method::Rk4`]: the classical fixed-step Runge–Kutta method, as a simple,
+//!   predictable reference and for models with rough inputs where error control
+//!   would only fight the roughness.
+//!
+//! # Breakpoints and the side of a discontinuity
+//!
+//! A step never crosses a breakpoint tb: it ends exactly on tb and the
+//! integration restarts there. So that the right-hand side sees each side of the
+//! jump whatever comparison it uses (`t < tb` or `t <= tb`), the stages of the
+//! step that ends on tb are evaluated at the largest float below tb, and the
+//! restart evaluates f at the smallest float above tb. The one-ulp time shift is
+//! far below any physical effect.
+//!
+//! # Layout
+//!
+//! [`Stepper`] (`stepper.rs`) advances an integration from one end time to the
+//! next; [`Integrator`] (`integrator.rs`) runs a whole one with output on sample
+//! grids (`samples.rs`), in one call of a `Stepper`. The methods are in
+//! `dopri5.rs` and `rk4.rs`, the Dormand–Prince coefficients in `tableau.rs`, its
+//! step-size controller in `controller.rs`, the interpolants in `dense.rs`.
+
+mod controller;
+mod dense;
+mod dopri5;
+mod integrator;
+mod rk4;
+mod samples;
+mod stepper;
+mod tableau;
+#[cfg(test)]
+mod testing;
+
+pub use dense::Step;
+pub use dopri5::dopri5_fixed_step;
+pub use integrator::Integrator;
+pub use samples::OnGrids;
+pub use stepper::Stepper;
+
+use crate::error::{Error, Result};
+
+/// A first-order ODE system y' = f(t, y) of fixed dimension.
+///
+/// Time t is in seconds; the units of the states are the system's own.
+pub trait OdeSystem {
+    /// Number of states.
+    fn dim(&self) -> usize;
+    /// Writes f(t, y) into dydt (len = dim). Must not allocate.
+    ///
+    /// `t` \[s\]; `dydt` in state units per second.
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]);
+    /// Name of state i for error messages (default `y[i]`).
+    fn state_name(&self, i: usize) -> String {
+        format!("y[{i}]")
+    }
+}
+
+/// Which integrator and its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Adaptive Dormand–Prince 5(4) with error control per component:
+    /// sc_i = atol + rtol·max(|y_i|, |y_new_i|).
+    Dopri5 {
+        /// Relative tolerance [-], in (0, 0.1].
+        rtol: f64,
+        /// Absolute tolerance, in state units, > 0.
+        atol: f64,
+    },
+    /// Classical fixed-step Runge–Kutta 4 with step dt \[s\].
+    Rk4 {
+        /// Step \[s\], > 0.
+        dt: f64,
+    },
+}
+
+/// Integrator choice and limits, validated by [`SolverSettings::validate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Method and its tolerances or step.
+    pub method: Method,
+    /// Largest step \[s\] (Dopri5); f64::INFINITY for none.
+    pub max_step: f64,
+    /// Initial step \[s\], 0 = automatic (Hairer's hinit).
+    pub initial_step: f64,
+    /// Step budget: attempted steps (accepted + rejected) per integration, or per
+    /// [`Stepper::advance_to`] call.
+    pub max_steps: u64,
+}
+
+impl SolverSettings {
+    /// Adaptive Dormand–Prince 5(4) with relative tolerance `rtol` [-] and
+    /// absolute tolerance `atol` [state units]; other fields as in [`Default`].
+    pub fn dopri5(rtol: f64, atol: f64) -> Self {
+        SolverSettings {
+            method: Method::Dopri5 { rtol, atol },
+            ..Self::default()
+        }
+    }
+
+    /// Classical Runge–Kutta 4 with fixed step `dt` \[s\]; other fields as in [`Default`].
+    pub fn rk4(dt: f64) -> Self {
+        SolverSettings {
+            method: Method::Rk4 { dt },
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field: rtol in (0, 0.1], atol > 0, dt > 0, all finite;
+    /// max_step > 0 (may be infinite), initial_step ≥ 0 and finite, max_steps ≥ 1.
+    pub fn validate(&self) -> Result<()> {
+        match self.method {
+            Method::Dopri5 { rtol, atol } => {
+                // Above 0.1 the error estimate no longer bounds anything useful.
+                if !(rtol.is_finite() && rtol > 0.0 && rtol <= 0.1) {
+                    return Err(Error::invalid(
+                        "solver.rtol",
+                        rtol,
+                        "a finite relative tolerance in (0, 0.1]",
+                    ));
+                }
+                if !(atol.is_finite() && atol > 0.0) {
+                    return Err(Error::invalid(
+                        "solver.atol",
+                        atol,
+                        "a finite absolute tolerance > 0",
+                    ));
+                }
+            }
+            Method::Rk4 { dt } => {
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(Error::invalid("solver.dt", dt, "a finite step > 0 s"));
+                }
+            }
+        }
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
+            return Err(Error::invalid(
+                "solver.max_step",
+                self.max_step,
+                "a step > 0 s (inf for no limit)",
+            ));
+        }
+        if !(self.initial_step.is_finite() && self.initial_step >= 0.0) {
+            return Err(Error::invalid(
+                "solver.initial_step",
+                self.initial_step,
+                "a finite step ≥ 0 s (0 for automatic)",
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(Error::invalid(
+                "solver.max_steps",
+                self.max_steps,
+                "at least 1 step",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for SolverSettings {
+    /// Dopri5 with rtol 1e-6, atol 1e-8, no step limit, automatic initial step,
+    /// a budget of 50 000 000 steps.
+    fn default() -> Self {
+        SolverSettings {
+            method: Method::Dopri5 {
+                rtol: 1e-6,
+                atol: 1e-8,
+            },
+            max_step: f64::INFINITY,
+            initial_step: 0.0,
+            max_steps: 50_000_000,
+        }
+    }
+}
+
+/// Times \[s\] where the right-hand side is discontinuous, asked for one at a time so
+/// that a long run's breakpoints (a grid road's node crossings) need not be stored.
+pub trait Breakpoints {
+    /// The first breakpoint strictly after `t`, if any.
+    fn next_after(&self, t: f64) -> Option<f64>;
+
+    /// Whether the right-hand side itself jumps at the breakpoint `t` (a step edge),
+    /// rather than only its time derivative (a kink in the road, where the road height is
+    /// continuous). After a jump Dormand–Prince evaluates f again on the right and
+    /// restarts its step-size controller; after a kink it keeps the last stage (FSAL) and
+    /// the controller, which saves an evaluation at every grid-node crossing. The default,
+    /// true, is always safe.
+    fn jumps_at(&self, _t: f64) -> bool {
+        true
+    }
+}
+
+impl Breakpoints for [f64] {
+    /// A sorted list: binary search.
+    fn next_after(&self, t: f64) -> Option<f64> {
+        self.get(self.partition_point(|&b| b <= t)).copied()
+    }
+}
+
+/// Counters of one integration, or of a [`Stepper`] since its start.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct SolverStats {
+    /// Steps that were kept.
+    pub accepted_steps: u64,
+    /// Steps thrown away by the error control (Dopri5 only), including the first.
+    pub rejected_steps: u64,
+    /// Calls of [`OdeSystem::rhs`].
+    pub rhs_evaluations: u64,
+}
+
+/// The tolerances of Dormand–Prince: relative [-] and absolute [state units].
+#[derive(Debug, Clone, Copy)]
+struct Tolerances {
+    rtol: f64,
+    atol: f64,
+}
+
+impl Tolerances {
+    /// The error scale sc = atol + rtol·max(|a|, |b|) of a state that went from a to b.
+    #[inline(always)]
+    fn scale(&self, a: f64, b: f64) -> f64 {
+        self.atol + self.rtol * a.abs().max(b.abs())
+    }
+}
+
+fn next_up(x: f64) -> f64 {
+    // f64::next_up needs Rust 1.86; the workspace supports 1.85.
+    if x.is_nan() || x == f64::INFINITY {
+        return x;
+    }
+    if x == 0.0 {
+        return f64::from_bits(1);
+    }
+    let b = x.to_bits();
+    if x > 0.0 {
+        f64::from_bits(b + 1)
+    } else {
+        f64::from_bits(b - 1)
+    }
+}
+
+fn next_down(x: f64) -> f64 {
+    -next_up(-x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::*;
+    use super::*;
+
+    /// (expected key, t0, y0, t_end, dt_out, breakpoints)
+    type BadCall<'a> = (&'a str, f64, &'a [f64], f64, f64, &'a [f64]);
+
+    fn key_of(e: Error) -> String {
+        match e {
+            Error::InvalidValue { key, .. } => key,
+            e => panic!("{e:?}"),
+        }
+    }
+
+    #[test]
+    fn bad_settings_are_rejected_with_their_key() {
+        let ok = SolverSettings::default();
+        assert_eq!(ok.validate(), Ok(()));
+        assert_eq!(SolverSettings::rk4(1e-3).validate(), Ok(()));
+        let cases = [
+            (SolverSettings::dopri5(0.0, 1e-8), "solver.rtol"),
+            (SolverSettings::dopri5(-1e-6, 1e-8), "solver.rtol"),
+            (SolverSettings::dopri5(0.2, 1e-8), "solver.rtol"),
+            (SolverSettings::dopri5(f64::NAN, 1e-8), "solver.rtol"),
+            (SolverSettings::dopri5(1e-6, 0.0), "solver.atol"),
+            (SolverSettings::dopri5(1e-6, f64::INFINITY), "solver.atol"),
+            (SolverSettings::rk4(0.0), "solver.dt"),
+            (SolverSettings::rk4(-1.0), "solver.dt"),
+            (SolverSettings::rk4(f64::INFINITY), "solver.dt"),
+            (SolverSettings { max_step: 0.0, ..ok }, "solver.max_step"),
+            (
+                SolverSettings {
+                    max_step: f64::NAN,
+                    ..ok
+                },
+                "solver.max_step",
+            ),
+            (
+                SolverSettings {
+                    initial_step: -1.0,
+                    ..ok
+                },
+                "solver.initial_step",
+            ),
+            (SolverSettings { max_steps: 0, ..ok }, "solver.max_steps"),
+        ];
+        for (s, key) in cases {
+            assert_eq!(key_of(s.validate().unwrap_err()), key, "{s:?}");
+            // integrate checks them too.
+            let err = run(s, &Logistic, 0.0, &[0.1], 1.0, 0.1, &[]).unwrap_err();
+            assert_eq!(key_of(err), key);
+        }
+        assert!(SolverSettings::dopri5(0.1, 1e-8).validate().is_ok());
+        let bad_calls: [BadCall; 8] = [
+            ("solver.dt_out", 0.0, &[0.1], 1.0, 0.0, &[]),
+            ("solver.dt_out", 0.0, &[0.1], 1.0, f64::NAN, &[]),
+            ("solver.t_end", 1.0, &[0.1], 0.5, 0.1, &[]),
+            ("solver.t_end", 0.0, &[0.1], f64::INFINITY, 0.1, &[]),
+            ("solver.t0", f64::NAN, &[0.1], 1.0, 0.1, &[]),
+            ("solver.y0", 0.0, &[0.1, 0.2], 1.0, 0.1, &[]),
+            ("solver.breakpoints", 0.0, &[0.1], 1.0, 0.1, &[0.5, 0.2]),
+            ("solver.breakpoints", 0.0, &[0.1], 1.0, 0.1, &[f64::NAN]),
+        ];
+        for (key, t0, y0, t_end, dt_out, bps) in bad_calls {
+            let err = run(ok, &Logistic, t0, y0, t_end, dt_out, bps).unwrap_err();
+            assert_eq!(key_of(err), key);
+        }
+    }
+    #[test]
+    fn next_float_helpers() {
+        for x in [0.37, -0.37, 1.0, -1.0, 1e300, 5e-324] {
+            assert!(next_up(x) > x && next_down(x) < x);
+            assert_eq!(next_down(next_up(x)), x);
+        }
+        assert_eq!(next_up(0.0), 5e-324);
+        assert_eq!(next_down(0.0), -5e-324);
+        assert_eq!(next_up(-0.0), 5e-324);
+    }
+}
