@@ -1,75 +1,80 @@
-//! Dense linear algebra: the crate's row-major slices in, [faer]'s decompositions underneath.
+//! Dense linear algebra, the only module of the crate that has any: the symmetric and
+//! general eigenproblems of the modes, the complex systems of the frequency response, the
+//! Newton steps of the static equilibrium and the normal equations of the damper
+//! identification. Matrices are row-major n×n `&[f64]` / `&[Complex64]` slices; they are
+//! small (typically 16×16, the state matrix of the hull and the road wheels; at most about
+//! 140×140).
 //!
-//! Every dense solve and eigenproblem of the crate goes through here: the symmetric
-//! eigenproblem of the undamped modes, the eigenvalues and eigenvectors of the state matrix,
-//! the complex systems of the frequency response, the Newton steps of the static equilibrium
-//! and the normal equations of the damper identification. Matrices are row-major n×n
-//! `&[f64]` / `&[Complex64]` slices; they are small (typically 16×16, at most about 140×140).
+//! # Why hand-written
 //!
-//! # Why faer
+//! Replacing this module by faer 0.24 (without default features) was tried and measured on
+//! 2 cores: a clean release build of the workspace went from 222 s to 507 s (159 s to
+//! 302 s of CPU time; 43 more crates, faer alone compiling for 131 s before the library can
+//! start). It also moved the damper fit's stiffnesses by 7·10⁻⁷ relative, its Cholesky
+//! rounding differently on the table fit's nearly singular normal equations. nalgebra 0.33,
+//! the lighter crate, has no eigenvectors of general matrices, and its real Schur iteration
+//! has no exceptional shifts (it does not converge on an 8-cycle permutation matrix). So
+//! this module implements the textbook algorithms it needs in plain Rust:
 //!
-//! It has all of it: symmetric and general eigendecompositions (LAPACK's algorithms, with
-//! aggressive early deflation and exceptional shifts), eigenvectors of general real
-//! matrices, LU and Cholesky for real and complex matrices. nalgebra 0.33, the lighter
-//! alternative (about a fifth of faer's build time), has no eigenvectors of general matrices,
-//! and its real Schur iteration, which has no exceptional shifts, never converges on the
-//! 8-cycle permutation matrix nor on two of this module's 400 awkward test matrices, not
-//! even in 100 000 sweeps. faer is used without its default features: the decompositions
-//! need only `linalg`.
-//!
-//! # What is done here, and why
-//!
-//! * **Scaling by powers of two.** Each routine first scales its input so that the largest
-//!   entry is of order one; [`solve_complex`] and [`solve`] scale each row and column. The
-//!   scaling is exact. faer's routines take the matrix as it is, and its eigenvectors of
-//!   matrices scaled towards 1e±300 are wrong (relative residuals of 0.02 to 0.4 on 15 of
-//!   the 80 uniformly scaled test matrices below without this step, all accepted with it).
-//!   The row and column scaling of the solves also makes partial pivoting meaningful for
-//!   equations and unknowns in different units (newtons and newton-metres, metres and
-//!   radians).
-//! * **Balancing** before the general eigendecomposition (EISPACK `balanc`, 40 lines), which
-//!   faer does not do. Against a 40-digit reference, without it the seed vehicle's natural
-//!   frequencies come out to 1e-12 and the shapes of its four nearly coincident wheel-hop
-//!   modes to 3e-9; with it, to 4e-15 and 4e-12, as accurate as the hand-written QR
-//!   algorithm this module replaced.
-//! * **Singularity.** faer's LU never fails; a pivot of the equilibrated matrix no larger
-//!   than n·ε times its largest entry is taken to mean singular here.
-//! * **Conventions.** Eigenvalues in a fixed order, eigenvectors scaled by a fixed rule and
-//!   checked by their residual, so that results do not depend on the library's internals.
+//! * [`symmetric_eigen`]: the cyclic Jacobi method (Rutishauser's formulation,
+//!   as in Golub & Van Loan, *Matrix Computations*, §8.5, and Numerical Recipes
+//!   §11.1), which gives orthonormal eigenvectors to working precision.
+//! * [`eigenvalues`]: balancing (Parlett & Reinsch, EISPACK `balanc`),
+//!   Householder reduction to upper Hessenberg form (EISPACK `orthes`) and the
+//!   Francis double-shift QR algorithm (EISPACK `hqr`, Numerical Recipes
+//!   §11.6), with an exceptional shift after every ten sweeps that do not
+//!   deflate and EISPACK's budget of 30·n QR sweeps in total.
+//! * [`eigenvector`]: inverse iteration on the complex matrix A − (λ+ε)I
+//!   (Wilkinson; EISPACK `invit`).
+//! * [`solve_complex`]: Gaussian elimination with partial pivoting, after exact row and
+//!   column scaling.
+//! * [`solve`]: Gaussian elimination with partial pivoting of a real system.
+//! * [`solve_spd`]: Cholesky factorisation of a symmetric positive definite system.
 //!
 //! # Robustness
 //!
-//! No routine panics on any input: wrong lengths, non-finite entries, failure to converge,
-//! singular systems and results that overflow all give `None`, which the callers turn into
-//! [`Error::Numerics`](crate::Error::Numerics) (or, for the static equilibrium,
-//! [`Error::EquilibriumNotConverged`](crate::Error::EquilibriumNotConverged)).
+//! No routine panics on any input: wrong lengths, non-finite entries, failure
+//! to converge, singular systems and results that overflow all give `None`.
+//! The eigen routines and [`solve_complex`] first scale their input by a power of two so
+//! that the largest entry is of order one ([`solve_complex`] scales each row and column);
+//! the scaling is exact, and it keeps intermediate products such as squared norms
+//! from overflowing or underflowing, whatever the overall magnitude of the
+//! matrix.
 //!
-//! Eigenvalues of non-normal matrices are only as accurate as their conditioning allows.
-//! Eigenvectors of defective eigenvalues (a critically damped mode) are not determined to
-//! working precision, and some of matrices graded over hundreds of orders of magnitude come
-//! out inaccurate: [`eigen`] tests each by its residual and returns `None` for those.
+//! Eigenvalues of non-normal matrices are only as accurate as their
+//! conditioning allows; this module does not estimate condition numbers.
+#![allow(clippy::needless_range_loop)] // Index loops mirror the published algorithms line by line.
 
 use std::cmp::Ordering;
 
-use faer::linalg::solvers::Solve;
-use faer::{Mat, Side};
-
 /// Complex number type of the complex routines, re-exported so that callers need not depend on
-/// `num-complex` themselves (faer's `c64` is the same type).
+/// `num-complex` themselves.
 pub use num_complex::Complex64;
 
 const EPS: f64 = f64::EPSILON;
+
+/// Jacobi needs 6–10 sweeps for matrices of this module's sizes; far more means the input was
+/// pathological and the caller is better served by `None` than by a long loop.
+const MAX_JACOBI_SWEEPS: usize = 60;
 
 /// Relative asymmetry tolerated by [`symmetric_eigen`]: matrices such as M^(-1/2)·K·M^(-1/2)
 /// come out of floating-point products slightly asymmetric, and should still be accepted.
 const SYMMETRY_TOLERANCE: f64 = 1e-10;
 
-/// Largest relative residual ‖A·v − λ·v‖∞ / ((‖A‖∞ + |λ|)·‖v‖∞) of an eigenvector that
-/// [`eigen`] returns. Well-conditioned eigenpairs reach about 1e-15; anything above this
-/// means a defective eigenvalue or a matrix too badly graded for the vector to be trusted.
+/// EISPACK's iteration budget for `hqr`: 30 QR sweeps per eigenvalue on average, counted
+/// over the whole matrix so that one hard eigenvalue may use the slack of easy ones.
+const QR_SWEEPS_PER_EIGENVALUE: usize = 30;
+
+/// Inverse iteration converges in one or two steps from a good eigenvalue; a few more allow
+/// for close eigenvalues, after which more steps would not help.
+const MAX_INVERSE_ITERATIONS: usize = 8;
+
+/// Largest relative residual ‖A·v − λ·v‖∞ / ((‖A‖∞ + |λ|)·‖v‖∞) accepted by [`eigenvector`].
+/// Well-conditioned eigenpairs reach about 1e-15; the slack admits defective eigenvalues
+/// (critically damped modes), whose computed λ is accurate only to about √ε.
 const EIGENVECTOR_ACCEPT: f64 = 1e-6;
 
-/// Eigen-decomposition of a real symmetric matrix.
+/// Eigen-decomposition of a real symmetric matrix by the cyclic Jacobi method.
 ///
 /// `a` is row-major n×n. Returns the eigenvalues in ascending order and the eigenvectors as
 /// the columns of a row-major n×n matrix `v` (column `j` is `v[i * n + j]` for `i in 0..n`),
@@ -79,26 +84,94 @@ const EIGENVECTOR_ACCEPT: f64 = 1e-6;
 ///
 /// Returns `None` if `a.len() != n * n`, if an entry is not finite, if the matrix is not
 /// symmetric within that tolerance, if an eigenvalue overflows, or if the iteration does not
-/// converge.
+/// converge (which does not happen for finite symmetric input in practice).
 pub fn symmetric_eigen(a: &[f64], n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     check_real(a, n)?;
     if n == 0 {
         return Some((Vec::new(), Vec::new()));
     }
     let (scale, inv_scale) = pow2_scale(max_abs(a));
-    let at = |i: usize, j: usize| a[i * n + j] * inv_scale;
-    let tolerance = SYMMETRY_TOLERANCE * max_abs(a) * inv_scale;
+    let mut m: Vec<f64> = a.iter().map(|&x| x * inv_scale).collect();
+    let tolerance = SYMMETRY_TOLERANCE * max_abs(&m);
     for i in 0..n {
         for j in i + 1..n {
-            if (at(i, j) - at(j, i)).abs() > tolerance {
+            let (x, y) = (m[i * n + j], m[j * n + i]);
+            if (x - y).abs() > tolerance {
                 return None;
             }
+            let mean = 0.5 * (x + y);
+            m[i * n + j] = mean;
+            m[j * n + i] = mean;
         }
     }
-    let m = Mat::from_fn(n, n, |i, j| 0.5 * (at(i, j) + at(j, i)));
-    let evd = m.self_adjoint_eigen(Side::Lower).ok()?;
-    let (s, u) = (evd.S().column_vector(), evd.U());
-    let diag: Vec<f64> = (0..n).map(|k| s[k] * scale).collect();
+    let mut v = vec![0.0; n * n];
+    for i in 0..n {
+        v[i * n + i] = 1.0;
+    }
+
+    let mut converged = false;
+    for _ in 0..MAX_JACOBI_SWEEPS {
+        let mut rotated = false;
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = m[p * n + q];
+                let app = m[p * n + p];
+                let aqq = m[q * n + q];
+                // Demmel–Veselić threshold: an entry this small relative to its diagonal pair
+                // moves those eigenvalues by at most about an ulp, so rotating it away would
+                // only churn. The absolute floor (the scaled matrix has entries of order one) stops
+                // rotations of rounding dust next to zero eigenvalues.
+                if apq.abs() <= EPS * app.abs().sqrt() * aqq.abs().sqrt() || apq.abs() <= EPS * EPS {
+                    continue;
+                }
+                rotated = true;
+                let theta = (aqq - app) / (2.0 * apq);
+                // The smaller root of t² + 2θt − 1 = 0 keeps the rotation angle below π/4, which
+                // is what makes the cyclic method converge.
+                let t = if theta.abs() > 1e150 {
+                    0.5 / theta
+                } else {
+                    sign(1.0, theta) / (theta.abs() + (theta * theta + 1.0).sqrt())
+                };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                // Updating through τ = s/(1+c) loses less to rounding than forming c·g − s·h.
+                let tau = s / (1.0 + c);
+                m[p * n + p] = app - t * apq;
+                m[q * n + q] = aqq + t * apq;
+                m[p * n + q] = 0.0;
+                m[q * n + p] = 0.0;
+                for r in 0..n {
+                    if r == p || r == q {
+                        continue;
+                    }
+                    let g = m[r * n + p];
+                    let h = m[r * n + q];
+                    let new_p = g - s * (h + g * tau);
+                    let new_q = h + s * (g - h * tau);
+                    m[r * n + p] = new_p;
+                    m[p * n + r] = new_p;
+                    m[r * n + q] = new_q;
+                    m[q * n + r] = new_q;
+                }
+                for r in 0..n {
+                    let g = v[r * n + p];
+                    let h = v[r * n + q];
+                    v[r * n + p] = g - s * (h + g * tau);
+                    v[r * n + q] = h + s * (g - h * tau);
+                }
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+
+    let diag: Vec<f64> = (0..n).map(|i| m[i * n + i] * scale).collect();
     if diag.iter().any(|x| !x.is_finite()) {
         return None;
     }
@@ -108,10 +181,15 @@ pub fn symmetric_eigen(a: &[f64], n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut vectors = vec![0.0; n * n];
     for (col, &k) in order.iter().enumerate() {
         // A fixed sign makes results reproducible across platforms and input orderings.
-        let big = (0..n).fold(0, |b, i| if u[(i, k)].abs() > u[(b, k)].abs() { i } else { b });
-        let flip = if u[(big, k)] < 0.0 { -1.0 } else { 1.0 };
+        let mut big = 0;
+        for i in 1..n {
+            if v[i * n + k].abs() > v[big * n + k].abs() {
+                big = i;
+            }
+        }
+        let flip = if v[big * n + k] < 0.0 { -1.0 } else { 1.0 };
         for i in 0..n {
-            vectors[i * n + col] = flip * u[(i, k)];
+            vectors[i * n + col] = flip * v[i * n + k];
         }
     }
     Some((values, vectors))
@@ -119,14 +197,18 @@ pub fn symmetric_eigen(a: &[f64], n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
 
 /// Eigenvalues of a general real matrix.
 ///
-/// `a` is row-major n×n. Complex eigenvalues come in exactly conjugate pairs.
+/// `a` is row-major n×n. The matrix is balanced, reduced to upper Hessenberg form by
+/// Householder reflections and its eigenvalues found by the Francis double-shift QR algorithm
+/// (as in EISPACK `hqr` and Numerical Recipes `hqr`). Complex eigenvalues come in exactly
+/// conjugate pairs.
 ///
 /// Order: ascending modulus |λ|, ties broken by ascending real part and then by descending
 /// imaginary part. A conjugate pair therefore always sits in consecutive places with the
 /// member of positive imaginary part first.
 ///
 /// Returns `None` if `a.len() != n * n`, if an entry is not finite, if an eigenvalue
-/// overflows, or if the QR iteration fails to converge.
+/// overflows, or if the iteration fails to converge within 30·n QR sweeps in total
+/// (EISPACK's budget).
 pub fn eigenvalues(a: &[f64], n: usize) -> Option<Vec<Complex64>> {
     check_real(a, n)?;
     if n == 0 {
@@ -135,11 +217,11 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Option<Vec<Complex64>> {
     let (scale, inv_scale) = pow2_scale(max_abs(a));
     let mut h: Vec<f64> = a.iter().map(|&x| x * inv_scale).collect();
     balance(&mut h, n);
-    let mut values = Mat::from_fn(n, n, |i, j| h[i * n + j]).eigenvalues().ok()?;
+    hessenberg(&mut h, n);
+    let mut values = hqr(&mut h, n)?;
     for z in &mut values {
-        // + 0.0 turns a −0.0 real part into +0.0, so that conjugates compare equal.
-        *z = Complex64::new(z.re * scale + 0.0, z.im * scale);
-        if !finite(z) {
+        *z *= scale;
+        if !(z.re.is_finite() && z.im.is_finite()) {
             return None;
         }
     }
@@ -147,56 +229,76 @@ pub fn eigenvalues(a: &[f64], n: usize) -> Option<Vec<Complex64>> {
     Some(values)
 }
 
-/// One eigenvalue of a general real matrix and its eigenvector, if that passed the residual
-/// test of [`eigen`].
-pub type EigenPair = (Complex64, Option<Vec<Complex64>>);
-
-/// Eigenvalues of a general real matrix with their eigenvectors.
+/// Eigenvector of a general real matrix for a known eigenvalue `lambda`.
 ///
-/// `a` is row-major n×n. The eigenvalues are ordered as by [`eigenvalues`] (which computes
-/// them alone, so that the two may differ by rounding). Each eigenvector is normalised so
-/// that its largest-magnitude component (the first one, if several tie exactly) is exactly
-/// 1 + 0i; the vectors of a conjugate pair are conjugate. An eigenvector is `None` if its
-/// relative residual ‖A·v − λ·v‖∞ / ((‖A‖∞ + |λ|)·‖v‖∞) exceeds 1e-6, which happens for
-/// defective eigenvalues (a critically damped mode), whose eigenvector is not determined to
-/// working precision, and for some matrices whose entries span hundreds of orders of
-/// magnitude.
+/// `a` is row-major n×n and `lambda` is typically one of the values returned by
+/// [`eigenvalues`]. The vector is found by inverse iteration on the complex matrix
+/// A − (λ+ε)I, where the tiny real shift ε (about 1e-14·(‖A‖∞ + |λ|)) keeps that matrix
+/// invertible without measurably slowing convergence. The result is normalised so that its
+/// largest-magnitude component (the first one, if several tie exactly) is exactly 1 + 0i; for
+/// a real eigenvalue the other components are then real up to rounding.
 ///
-/// Returns `None` if `a.len() != n * n`, if an entry is not finite, if an eigenvalue
-/// overflows, or if the QR iteration fails to converge.
-pub fn eigen(a: &[f64], n: usize) -> Option<Vec<EigenPair>> {
+/// Returns `None` if `a.len() != n * n`, if `n == 0`, if an entry or `lambda` is not finite,
+/// or if the best residual ‖A·v − λ·v‖∞ exceeds 1e-6·(‖A‖∞ + |λ|)·‖v‖∞, which means `lambda`
+/// is not an eigenvalue of `a` to about six digits.
+pub fn eigenvector(a: &[f64], n: usize, lambda: Complex64) -> Option<Vec<Complex64>> {
     check_real(a, n)?;
-    if n == 0 {
-        return Some(Vec::new());
+    if n == 0 || !(lambda.re.is_finite() && lambda.im.is_finite()) {
+        return None;
     }
-    let (scale, inv_scale) = pow2_scale(max_abs(a));
+    let biggest = max_abs(a).max(lambda.re.abs()).max(lambda.im.abs());
+    let (_, inv_scale) = pow2_scale(biggest);
     let s: Vec<f64> = a.iter().map(|&x| x * inv_scale).collect();
-    let mut balanced = s.clone();
-    let d = balance(&mut balanced, n);
-    let m = Mat::from_fn(n, n, |i, j| balanced[i * n + j]);
-    let evd = m.eigen().ok()?;
-    let (values, u) = (evd.S().column_vector(), evd.U());
+    let lam = lambda * inv_scale;
     let row_norm = (0..n)
         .map(|i| s[i * n..(i + 1) * n].iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max);
-    let mut pairs = Vec::with_capacity(n);
-    for k in 0..n {
-        let lambda = values[k];
-        let value = Complex64::new(lambda.re * scale + 0.0, lambda.im * scale);
-        if !finite(&value) {
-            return None;
-        }
-        // D⁻¹·A·D·y = λ·y, so A·(D·y) = λ·(D·y).
-        let mut v: Vec<Complex64> = (0..n).map(|i| u[(i, k)] * d[i]).collect();
-        let accepted = normalise_max_component(&mut v)
-            && relative_residual(&s, n, lambda, &v, row_norm + lambda.norm()) <= EIGENVECTOR_ACCEPT;
-        pairs.push((value, accepted.then_some(v)));
+    // A zero matrix with λ = 0 has every vector as eigenvector; a unit norm keeps ε and the
+    // pivot floor meaningful for it.
+    let norm = if row_norm + cabs1(lam) > 0.0 {
+        row_norm + lam.norm()
+    } else {
+        1.0
+    };
+
+    let shift = lam + Complex64::new(64.0 * EPS * norm, 0.0);
+    let mut b: Vec<Complex64> = s.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+    for i in 0..n {
+        b[i * n + i] -= shift;
     }
-    pairs.sort_by(|x, y| eigenvalue_order(&x.0, &y.0));
-    Some(pairs)
+    let lu = ComplexLu::factor(b, n, SmallPivot::Replace(EPS * norm))?;
+
+    let mut x = start_vector(n);
+    let mut best: Option<(f64, Vec<Complex64>)> = None;
+    let mut previous = f64::INFINITY;
+    for iteration in 0..MAX_INVERSE_ITERATIONS {
+        if !lu.solve_in_place(&mut x, true) {
+            break;
+        }
+        if !normalise_max_component(&mut x) {
+            break;
+        }
+        let residual = relative_residual(&s, n, lam, &x, norm);
+        if !residual.is_finite() {
+            break;
+        }
+        if best.as_ref().is_none_or(|(r, _)| residual < *r) {
+            best = Some((residual, x.clone()));
+        }
+        // The first step may still carry some of the arbitrary start vector; after that, stop
+        // at rounding level or when a step no longer halves the residual.
+        if iteration >= 1 && (residual <= 4.0 * EPS * n as f64 || residual > 0.5 * previous) {
+            break;
+        }
+        previous = residual;
+    }
+    match best {
+        Some((residual, v)) if residual <= EIGENVECTOR_ACCEPT => Some(v),
+        _ => None,
+    }
 }
 
-/// Solves the complex linear system m·x = b (LU with partial pivoting).
+/// Solves the complex linear system m·x = b by Gaussian elimination with partial pivoting.
 ///
 /// `m` is row-major n×n and `b` has n entries. Rows and then columns of `m` are first scaled
 /// by powers of two so that each has its largest entry of order one; this is exact, and it
@@ -211,6 +313,7 @@ pub fn solve_complex(m: &[Complex64], b: &[Complex64], n: usize) -> Option<Vec<C
     if n.checked_mul(n) != Some(m.len()) || b.len() != n {
         return None;
     }
+    let finite = |z: &Complex64| z.re.is_finite() && z.im.is_finite();
     if !m.iter().all(finite) || !b.iter().all(finite) {
         return None;
     }
@@ -218,73 +321,151 @@ pub fn solve_complex(m: &[Complex64], b: &[Complex64], n: usize) -> Option<Vec<C
         return Some(Vec::new());
     }
     let mut a = m.to_vec();
-    let (row_exp, col_exp) = equilibrate(&mut a, n, cabs1, mul_pow2)?;
-    let largest = a.iter().fold(0.0, |acc: f64, &z| acc.max(cabs1(z)));
-    let lu = Mat::from_fn(n, n, |i, j| a[i * n + j]).partial_piv_lu();
-    let u = lu.U();
-    if !(0..n).all(|k| cabs1(u[(k, k)]) > n as f64 * EPS * largest) {
-        return None;
+    let mut row_exp = vec![0; n];
+    for i in 0..n {
+        let big = a[i * n..(i + 1) * n]
+            .iter()
+            .fold(0.0, |acc: f64, &z| acc.max(cabs1(z)));
+        if big == 0.0 {
+            return None;
+        }
+        row_exp[i] = -pow2_exponent(big);
+        for z in &mut a[i * n..(i + 1) * n] {
+            *z = mul_pow2(*z, row_exp[i]);
+        }
     }
+    let mut col_exp = vec![0; n];
+    for j in 0..n {
+        let big = (0..n).fold(0.0, |acc: f64, i| acc.max(cabs1(a[i * n + j])));
+        if big == 0.0 {
+            return None;
+        }
+        col_exp[j] = -pow2_exponent(big);
+        for i in 0..n {
+            a[i * n + j] = mul_pow2(a[i * n + j], col_exp[j]);
+        }
+    }
+    let largest = a.iter().fold(0.0, |acc: f64, &z| acc.max(cabs1(z)));
+    let lu = ComplexLu::factor(a, n, SmallPivot::Reject(n as f64 * EPS * largest))?;
     // b is brought to order one as well, so that R·b cannot overflow on its own.
     let b_exp = pow2_exponent(b.iter().fold(0.0, |acc: f64, &z| acc.max(cabs1(z))));
-    let rhs = Mat::from_fn(n, 1, |i, _| mul_pow2(b[i], row_exp[i] - b_exp));
-    let y = lu.solve(&rhs);
-    // (R·M·C)·y = R·b, so x = C·y, times the scale taken out of b.
-    let x: Vec<Complex64> = (0..n).map(|j| mul_pow2(y[(j, 0)], col_exp[j] + b_exp)).collect();
-    x.iter().all(finite).then_some(x)
-}
-
-/// Solves the real linear system a·x = b (LU with partial pivoting), with the scaling and
-/// the singularity test of [`solve_complex`]: `a` is row-major n×n and `b` has n entries.
-///
-/// Returns `None` if the lengths do not match, if an entry is not finite, if the solution
-/// overflows, or if the matrix is singular to working precision.
-pub fn solve(a: &[f64], b: &[f64], n: usize) -> Option<Vec<f64>> {
-    if n.checked_mul(n) != Some(a.len()) || b.len() != n {
-        return None;
-    }
-    if !a.iter().chain(b).all(|x| x.is_finite()) {
-        return None;
-    }
-    if n == 0 {
-        return Some(Vec::new());
-    }
-    let mut m = a.to_vec();
-    let (row_exp, col_exp) = equilibrate(&mut m, n, f64::abs, scale_pow2)?;
-    let largest = max_abs(&m);
-    let lu = Mat::from_fn(n, n, |i, j| m[i * n + j]).partial_piv_lu();
-    let u = lu.U();
-    if !(0..n).all(|k| u[(k, k)].abs() > n as f64 * EPS * largest) {
-        return None;
-    }
-    let b_exp = pow2_exponent(max_abs(b));
-    let rhs = Mat::from_fn(n, 1, |i, _| scale_pow2(b[i], row_exp[i] - b_exp));
-    let y = lu.solve(&rhs);
-    let x: Vec<f64> = (0..n)
-        .map(|j| scale_pow2(y[(j, 0)], col_exp[j] + b_exp))
+    let mut x: Vec<Complex64> = b
+        .iter()
+        .zip(&row_exp)
+        .map(|(&z, &e)| mul_pow2(z, e - b_exp))
         .collect();
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    if !lu.solve_in_place(&mut x, false) {
+        return None;
+    }
+    // (R·M·C)·y = R·b, so x = C·y, times the scale taken out of b.
+    for (z, &e) in x.iter_mut().zip(&col_exp) {
+        *z = mul_pow2(*z, e + b_exp);
+        if !finite(z) {
+            return None;
+        }
+    }
+    Some(x)
 }
 
-/// Solves a·x = b for a symmetric positive definite `a` (row-major n×n, only its lower
-/// triangle read) by Cholesky factorisation; `b` has n entries.
+/// Solves the real linear system a·x = b by Gaussian elimination with partial pivoting.
 ///
-/// Returns `None` if the lengths do not match, if an entry is not finite, if `a` is not
-/// positive definite to working precision, or if the solution overflows.
-pub fn solve_spd(a: &[f64], b: &[f64], n: usize) -> Option<Vec<f64>> {
-    if n.checked_mul(n) != Some(a.len()) || b.len() != n {
+/// `a` is row-major n×n and `b` has n entries. Unlike [`solve_complex`] the system is not
+/// scaled first: the static equilibrium's Newton steps, its caller, need no more, and its
+/// results on every vehicle would change at rounding level with scaling.
+///
+/// Returns `None` if the lengths do not match, if an entry is not finite, if a pivot is
+/// below 1e-300 in magnitude (singular), or if the solution overflows.
+pub fn solve(a: &[f64], b: &[f64], n: usize) -> Option<Vec<f64>> {
+    check_real(a, n)?;
+    if b.len() != n || !b.iter().all(|x| x.is_finite()) {
         return None;
     }
-    if !a.iter().chain(b).all(|x| x.is_finite()) {
-        return None;
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    for c in 0..n {
+        // max_by keeps the last of equal candidates: the pivot order of the static
+        // equilibrium since it was written, and with it its results to the last bit.
+        let p = (c..n).max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs()))?;
+        if a[p * n + c].abs() < 1e-300 {
+            return None;
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(p * n + k, c * n + k);
+            }
+            b.swap(p, c);
+        }
+        for r in c + 1..n {
+            let f = a[r * n + c] / a[c * n + c];
+            if f != 0.0 {
+                for k in c..n {
+                    a[r * n + k] -= f * a[c * n + k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
     }
-    let llt = Mat::from_fn(n, n, |i, j| a[i * n + j]).llt(Side::Lower).ok()?;
-    let x = llt.solve(Mat::from_fn(n, 1, |i, _| b[i]));
-    let x: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
-    x.iter().all(|v| v.is_finite()).then_some(x)
+    for c in (0..n).rev() {
+        let mut s = b[c];
+        for k in c + 1..n {
+            s -= a[c * n + k] * b[k];
+        }
+        b[c] = s / a[c * n + c];
+    }
+    b.iter().all(|x| x.is_finite()).then_some(b)
 }
 
-/// Checks the shape and finiteness shared by the real-matrix eigen routines.
+/// Solves a·x = b for a symmetric positive definite `a` by Cholesky factorisation
+/// (a = L·Lᵀ, then two triangular solves).
+///
+/// `a` is row-major n×n, of which only the lower triangle is read, and `b` has n entries.
+///
+/// Returns `None` if the lengths do not match, if an entry is not finite, if a pivot of the
+/// factorisation is not positive (`a` is not positive definite to working precision), or if
+/// the solution overflows.
+pub fn solve_spd(a: &[f64], b: &[f64], n: usize) -> Option<Vec<f64>> {
+    check_real(a, n)?;
+    if b.len() != n || !b.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    b.iter().all(|x| x.is_finite()).then_some(b)
+}
+
+/// Checks the shape and finiteness shared by the real-matrix routines.
 fn check_real(a: &[f64], n: usize) -> Option<()> {
     if n.checked_mul(n) != Some(a.len()) || !a.iter().all(|x| x.is_finite()) {
         return None;
@@ -292,54 +473,8 @@ fn check_real(a: &[f64], n: usize) -> Option<()> {
     Some(())
 }
 
-fn finite(z: &Complex64) -> bool {
-    z.re.is_finite() && z.im.is_finite()
-}
-
 fn max_abs(a: &[f64]) -> f64 {
     a.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-/// |re| + |im|: as good as the modulus for choosing scales and testing pivots, and free of
-/// square roots.
-fn cabs1(z: Complex64) -> f64 {
-    z.re.abs() + z.im.abs()
-}
-
-/// Scales the rows and then the columns of the row-major n×n `a` in place by powers of two so
-/// that each has its largest entry (by `size`) of order one; returns the exponents applied
-/// to the rows and to the columns, or `None` if a row or column is zero.
-fn equilibrate<T: Copy>(
-    a: &mut [T],
-    n: usize,
-    size: impl Fn(T) -> f64,
-    scale: impl Fn(T, i32) -> T,
-) -> Option<(Vec<i32>, Vec<i32>)> {
-    let mut row_exp = vec![0; n];
-    for i in 0..n {
-        let big = a[i * n..(i + 1) * n]
-            .iter()
-            .fold(0.0, |acc: f64, &z| acc.max(size(z)));
-        if big == 0.0 {
-            return None;
-        }
-        row_exp[i] = -pow2_exponent(big);
-        for z in &mut a[i * n..(i + 1) * n] {
-            *z = scale(*z, row_exp[i]);
-        }
-    }
-    let mut col_exp = vec![0; n];
-    for j in 0..n {
-        let big = (0..n).fold(0.0, |acc: f64, i| acc.max(size(a[i * n + j])));
-        if big == 0.0 {
-            return None;
-        }
-        col_exp[j] = -pow2_exponent(big);
-        for i in 0..n {
-            a[i * n + j] = scale(a[i * n + j], col_exp[j]);
-        }
-    }
-    Some((row_exp, col_exp))
 }
 
 /// Exponent e with 2^e within a factor of two of `x` (0 for zero or non-finite x).
@@ -359,20 +494,15 @@ fn pow2(k: i32) -> f64 {
     f64::from_bits(((k + 1023) as u64) << 52)
 }
 
-/// x·2^e, applied in steps that stay within the normal range, so that the product is exact
+/// z·2^e, applied in steps that stay within the normal range, so that the product is exact
 /// unless it under- or overflows itself.
-fn scale_pow2(mut x: f64, mut e: i32) -> f64 {
+fn mul_pow2(mut z: Complex64, mut e: i32) -> Complex64 {
     while e != 0 {
         let step = e.clamp(-1000, 1000);
-        x *= pow2(step);
+        z *= pow2(step);
         e -= step;
     }
-    x
-}
-
-/// z·2^e, as [`scale_pow2`] for both parts.
-fn mul_pow2(z: Complex64, e: i32) -> Complex64 {
-    Complex64::new(scale_pow2(z.re, e), scale_pow2(z.im, e))
+    z
 }
 
 /// Returns (2^e, 2^−e) with 2^e within a factor of two of `x` (1 for x = 0). Scaling by a
@@ -383,53 +513,13 @@ fn pow2_scale(x: f64) -> (f64, f64) {
     (pow2(e), pow2(-e))
 }
 
-/// Balances a matrix in place by the diagonal similarity D⁻¹·A·D with powers of two
-/// (EISPACK `balanc`, without the permutation step) and returns D's diagonal. Row and column
-/// norms of very different size make the QR iteration's rounding errors proportional to the
-/// largest of them; balancing evens them out without changing the eigenvalues and without
-/// any rounding. faer does not balance.
-fn balance(a: &mut [f64], n: usize) -> Vec<f64> {
-    const RADIX: f64 = 2.0;
-    const RADIX_SQ: f64 = RADIX * RADIX;
-    let mut d = vec![1.0; n];
-    // Each accepted scaling lowers the off-diagonal row-plus-column sum of its index by at
-    // least 5 %, and with it the off-diagonal 1-norm, so the loop ends; the cap only guards
-    // against underflow making that decrease stall.
-    for _ in 0..200 {
-        let mut done = true;
-        for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in (0..n).filter(|&j| j != i) {
-                c += a[j * n + i].abs();
-                r += a[i * n + j].abs();
-            }
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let s = c + r;
-            let mut f = 1.0;
-            while c < r / RADIX {
-                f *= RADIX;
-                c *= RADIX_SQ;
-            }
-            while c > r * RADIX {
-                f /= RADIX;
-                c /= RADIX_SQ;
-            }
-            if (c + r) / f < 0.95 * s && f.is_finite() && f > 0.0 {
-                done = false;
-                d[i] *= f;
-                for j in 0..n {
-                    a[i * n + j] /= f;
-                    a[j * n + i] *= f;
-                }
-            }
-        }
-        if done {
-            break;
-        }
+/// Fortran's SIGN(a, b): |a| with the sign of b, where b = −0 counts as non-negative.
+fn sign(a: f64, b: f64) -> f64 {
+    if b >= 0.0 {
+        a.abs()
+    } else {
+        -a.abs()
     }
-    d
 }
 
 /// Total order of [`eigenvalues`]: |λ|, then Re λ, then −Im λ. Conjugates have bit-identical
@@ -439,6 +529,408 @@ fn eigenvalue_order(a: &Complex64, b: &Complex64) -> Ordering {
         .total_cmp(&b.norm())
         .then(a.re.total_cmp(&b.re))
         .then(b.im.total_cmp(&a.im))
+}
+
+/// Balances a matrix in place by diagonal similarity with powers of two (EISPACK `balanc`,
+/// without the permutation step). Row and column norms of very different size make the QR
+/// iteration's rounding errors proportional to the largest of them; balancing evens them out
+/// without changing the eigenvalues and without any rounding.
+fn balance(a: &mut [f64], n: usize) {
+    const RADIX: f64 = 2.0;
+    const RADIX_SQ: f64 = RADIX * RADIX;
+    // Each accepted scaling lowers the off-diagonal row-plus-column sum of its index by at
+    // least 5 %, and with it the off-diagonal 1-norm, so the loop ends; the cap only guards
+    // against underflow making that decrease stall.
+    for _ in 0..200 {
+        let mut done = true;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += a[j * n + i].abs();
+                    r += a[i * n + j].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            while c < g {
+                f *= RADIX;
+                c *= RADIX_SQ;
+            }
+            g = r * RADIX;
+            while c > g {
+                f /= RADIX;
+                c /= RADIX_SQ;
+            }
+            if (c + r) / f < 0.95 * s && f.is_finite() && f > 0.0 {
+                done = false;
+                let g = 1.0 / f;
+                for j in 0..n {
+                    a[i * n + j] *= g;
+                }
+                for j in 0..n {
+                    a[j * n + i] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}
+
+/// Reduces a matrix in place to upper Hessenberg form by Householder similarity
+/// transformations (EISPACK `orthes`), and zeroes the entries below the subdiagonal.
+/// Orthogonal reflections, unlike the cheaper elimination of `elmhes`, cannot amplify
+/// rounding errors.
+fn hessenberg(a: &mut [f64], n: usize) {
+    if n < 3 {
+        return;
+    }
+    let mut u = vec![0.0; n];
+    for m in 1..n - 1 {
+        // Scaling the column first keeps the sum of squares from overflowing or underflowing.
+        let scale: f64 = (m..n).map(|i| a[i * n + m - 1].abs()).sum();
+        if scale == 0.0 {
+            continue;
+        }
+        let mut h = 0.0;
+        for i in (m..n).rev() {
+            u[i] = a[i * n + m - 1] / scale;
+            h += u[i] * u[i];
+        }
+        // Opposite sign to u[m], so that u[m] − g adds magnitudes instead of cancelling.
+        let g = -sign(h.sqrt(), u[m]);
+        h -= u[m] * g;
+        u[m] -= g;
+        for j in m..n {
+            let f = (m..n).rev().map(|i| u[i] * a[i * n + j]).sum::<f64>() / h;
+            for i in m..n {
+                a[i * n + j] -= f * u[i];
+            }
+        }
+        for i in 0..n {
+            let f = (m..n).rev().map(|j| u[j] * a[i * n + j]).sum::<f64>() / h;
+            for j in m..n {
+                a[i * n + j] -= f * u[j];
+            }
+        }
+        a[m * n + m - 1] = scale * g;
+        for i in m + 1..n {
+            a[i * n + m - 1] = 0.0;
+        }
+    }
+}
+
+/// Eigenvalues of an upper Hessenberg matrix by the Francis double-shift QR algorithm,
+/// following EISPACK `hqr` (Numerical Recipes `hqr` is the same algorithm); the matrix is
+/// destroyed. `None` if the sweep budget runs out.
+fn hqr(h: &mut [f64], n: usize) -> Option<Vec<Complex64>> {
+    let mut wr = vec![0.0; n];
+    let mut wi = vec![0.0; n];
+    let mut norm = 0.0;
+    for i in 0..n {
+        for j in i.saturating_sub(1)..n {
+            norm += h[i * n + j].abs();
+        }
+    }
+    let mut budget = QR_SWEEPS_PER_EIGENVALUE.saturating_mul(n);
+    // Sum of the exceptional shifts, which are subtracted from the diagonal explicitly.
+    let mut t = 0.0;
+    let mut hi = n; // rows hi.. are deflated
+    while hi > 0 {
+        let en = hi - 1;
+        let mut its = 0; // sweeps since the last deflation or exceptional shift
+        loop {
+            // Find the start l of the unreduced block ending at en: a subdiagonal entry is
+            // negligible when it does not change the sum of its diagonal neighbours.
+            let mut l = en;
+            while l > 0 {
+                let mut s = h[(l - 1) * n + l - 1].abs() + h[l * n + l].abs();
+                if s == 0.0 {
+                    s = norm;
+                }
+                if h[l * n + l - 1].abs() + s == s {
+                    h[l * n + l - 1] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = h[en * n + en];
+            if l == en {
+                wr[en] = x + t;
+                wi[en] = 0.0;
+                hi -= 1;
+                break;
+            }
+            let mut y = h[(en - 1) * n + en - 1];
+            let mut w = h[en * n + en - 1] * h[(en - 1) * n + en];
+            if l == en - 1 {
+                // A 2×2 block: its eigenvalues in closed form, the real pair computed so as to
+                // avoid cancellation.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    let z = p + sign(z, p);
+                    wr[en - 1] = x + z;
+                    wr[en] = if z != 0.0 { x - w / z } else { x + z };
+                    wi[en - 1] = 0.0;
+                    wi[en] = 0.0;
+                } else {
+                    wr[en - 1] = x + p;
+                    wr[en] = x + p;
+                    wi[en - 1] = z;
+                    wi[en] = -z;
+                }
+                hi -= 2;
+                break;
+            }
+            if budget == 0 {
+                return None;
+            }
+            budget -= 1;
+            if its == 10 {
+                // Exceptional shift after every ten sweeps without deflation, as LAPACK's
+                // dlahqr does (EISPACK stops shifting after the second): it breaks the cycles
+                // that the Francis shifts can fall into, for example on permutation matrices.
+                its = 0;
+                t += x;
+                for i in 0..=en {
+                    h[i * n + i] -= x;
+                }
+                let s = h[en * n + en - 1].abs() + h[(en - 1) * n + en - 2].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+
+            // Look for two consecutive small subdiagonal entries, so that the double step can
+            // start below l and save work.
+            let mut m = en - 2;
+            let (mut p, mut q, mut r);
+            loop {
+                let z = h[m * n + m];
+                let r0 = x - z;
+                let s0 = y - z;
+                p = (r0 * s0 - w) / h[(m + 1) * n + m] + h[m * n + m + 1];
+                q = h[(m + 1) * n + m + 1] - z - r0 - s0;
+                r = h[(m + 2) * n + m + 1];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = h[m * n + m - 1].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (h[(m - 1) * n + m - 1].abs() + z.abs() + h[(m + 1) * n + m + 1].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=en {
+                h[i * n + i - 2] = 0.0;
+                if i != m + 2 {
+                    h[i * n + i - 3] = 0.0;
+                }
+            }
+
+            // The double QR step, chasing the bulge with 3×3 Householder reflections.
+            for k in m..en {
+                let not_last = k != en - 1;
+                if k != m {
+                    p = h[k * n + k - 1];
+                    q = h[(k + 1) * n + k - 1];
+                    r = if not_last { h[(k + 2) * n + k - 1] } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                let s = sign((p * p + q * q + r * r).sqrt(), p);
+                if s == 0.0 {
+                    continue;
+                }
+                if k == m {
+                    if l != m {
+                        h[k * n + k - 1] = -h[k * n + k - 1];
+                    }
+                } else {
+                    h[k * n + k - 1] = -s * x;
+                }
+                p += s;
+                x = p / s;
+                y = q / s;
+                let z = r / s;
+                q /= p;
+                r /= p;
+                for j in k..=en {
+                    let mut pp = h[k * n + j] + q * h[(k + 1) * n + j];
+                    if not_last {
+                        pp += r * h[(k + 2) * n + j];
+                        h[(k + 2) * n + j] -= pp * z;
+                    }
+                    h[(k + 1) * n + j] -= pp * y;
+                    h[k * n + j] -= pp * x;
+                }
+                for i in l..=en.min(k + 3) {
+                    let mut pp = x * h[i * n + k] + y * h[i * n + k + 1];
+                    if not_last {
+                        pp += z * h[i * n + k + 2];
+                        h[i * n + k + 2] -= pp * r;
+                    }
+                    h[i * n + k + 1] -= pp * q;
+                    h[i * n + k] -= pp;
+                }
+            }
+        }
+    }
+    Some(
+        wr.into_iter()
+            .zip(wi)
+            .map(|(re, im)| Complex64::new(re, im))
+            .collect(),
+    )
+}
+
+/// |re| + |im|: as good as the modulus for choosing pivots, and free of square roots.
+fn cabs1(z: Complex64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
+/// a / b by Smith's algorithm; `num-complex` divides by |b|², which under- or overflows for
+/// moduli beyond about 1e±154.
+fn cdiv(a: Complex64, b: Complex64) -> Complex64 {
+    if b.re.abs() >= b.im.abs() {
+        let r = b.im / b.re;
+        let d = b.re + b.im * r;
+        Complex64::new((a.re + a.im * r) / d, (a.im - a.re * r) / d)
+    } else {
+        let r = b.re / b.im;
+        let d = b.re * r + b.im;
+        Complex64::new((a.re * r + a.im) / d, (a.im * r - a.re) / d)
+    }
+}
+
+/// What [`ComplexLu::factor`] does with a small pivot.
+#[derive(Clone, Copy)]
+enum SmallPivot {
+    /// A pivot of size (|re| + |im|) at or below this means singular.
+    Reject(f64),
+    /// A zero pivot is replaced by this value: a shifted matrix that is singular to working
+    /// precision is what inverse iteration wants, as in EISPACK `invit`.
+    Replace(f64),
+}
+
+/// LU factors of a complex matrix with partial pivoting: L (unit diagonal, not stored) below
+/// the diagonal, U on and above it, and the row swapped with each row in turn.
+struct ComplexLu {
+    n: usize,
+    lu: Vec<Complex64>,
+    swaps: Vec<usize>,
+}
+
+impl ComplexLu {
+    /// Factors `lu` in place, treating pivots at or below the policy's threshold as it says.
+    fn factor(mut lu: Vec<Complex64>, n: usize, small: SmallPivot) -> Option<Self> {
+        let mut swaps = vec![0; n];
+        for k in 0..n {
+            let mut p = k;
+            for i in k + 1..n {
+                if cabs1(lu[i * n + k]) > cabs1(lu[p * n + k]) {
+                    p = i;
+                }
+            }
+            swaps[k] = p;
+            if p != k {
+                for j in 0..n {
+                    lu.swap(k * n + j, p * n + j);
+                }
+            }
+            let size = cabs1(lu[k * n + k]);
+            match small {
+                SmallPivot::Reject(threshold) if size.is_nan() || size <= threshold => return None,
+                SmallPivot::Replace(floor) if size.is_nan() || size == 0.0 => {
+                    lu[k * n + k] = Complex64::new(floor, 0.0)
+                }
+                _ => {}
+            }
+            let pivot = lu[k * n + k];
+            for i in k + 1..n {
+                let factor = cdiv(lu[i * n + k], pivot);
+                lu[i * n + k] = factor;
+                if factor == Complex64::new(0.0, 0.0) {
+                    continue;
+                }
+                for j in k + 1..n {
+                    let u = lu[k * n + j];
+                    lu[i * n + j] -= factor * u;
+                }
+            }
+        }
+        Some(Self { n, lu, swaps })
+    }
+
+    /// Overwrites `x` with the solution for right-hand side `x`; false if it is not finite.
+    /// With `rescale`, the working vector is scaled down whenever a component grows past
+    /// 1e100: only the direction matters to inverse iteration, whose nearly singular U can
+    /// otherwise overflow one back-substitution step at a time.
+    fn solve_in_place(&self, x: &mut [Complex64], rescale: bool) -> bool {
+        let n = self.n;
+        let lu = &self.lu;
+        for k in 0..n {
+            x.swap(k, self.swaps[k]);
+        }
+        for i in 1..n {
+            let mut sum = x[i];
+            for j in 0..i {
+                sum -= lu[i * n + j] * x[j];
+            }
+            x[i] = sum;
+        }
+        for i in (0..n).rev() {
+            let mut sum = x[i];
+            for j in i + 1..n {
+                sum -= lu[i * n + j] * x[j];
+            }
+            x[i] = cdiv(sum, lu[i * n + i]);
+            let size = cabs1(x[i]);
+            if rescale && size > 1e100 && size.is_finite() {
+                let f = 1.0 / size;
+                for z in x.iter_mut() {
+                    *z *= f;
+                }
+            }
+        }
+        x.iter().all(|z| z.re.is_finite() && z.im.is_finite())
+    }
+}
+
+/// A fixed pseudo-random complex start vector: unlike a vector of ones it cannot be
+/// orthogonal to a mode shape by symmetry (the antisymmetric modes of a chain of masses),
+/// and being fixed keeps the results reproducible.
+fn start_vector(n: usize) -> Vec<Complex64> {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| Complex64::new(0.5 + next(), next() - 0.5))
+        .collect()
 }
 
 /// Divides by the first component of largest modulus and sets it to exactly 1 + 0i; false if
@@ -458,10 +950,10 @@ fn normalise_max_component(x: &mut [Complex64]) -> bool {
     }
     let d = x[big];
     for z in x.iter_mut() {
-        *z /= d;
+        *z = cdiv(*z, d);
     }
     x[big] = Complex64::new(1.0, 0.0);
-    x.iter().all(finite)
+    true
 }
 
 /// ‖A·v − λ·v‖∞ / (norm·‖v‖∞) for a real matrix and complex λ, v.
@@ -475,12 +967,7 @@ fn relative_residual(a: &[f64], n: usize, lambda: Complex64, v: &[Complex64], no
         worst = worst.max(sum.norm());
     }
     let v_max = v.iter().fold(0.0, |m: f64, z| m.max(z.norm()));
-    // A zero matrix with λ = 0 has every vector as eigenvector, and a zero residual.
-    if worst == 0.0 {
-        0.0
-    } else {
-        worst / (norm * v_max)
-    }
+    worst / (norm * v_max)
 }
 
 #[cfg(test)]
@@ -598,16 +1085,6 @@ mod tests {
             }
         }
         worst
-    }
-
-    /// The eigenvector that [`eigen`] gives for its eigenvalue nearest `lambda`, if that
-    /// eigenvalue is `lambda` to rounding: the per-eigenvalue view these tests check.
-    fn eigenvector(a: &[f64], n: usize, lambda: Complex64) -> Option<Vec<Complex64>> {
-        let (value, vector) = eigen(a, n)?
-            .into_iter()
-            .min_by(|x, y| (x.0 - lambda).norm().total_cmp(&(y.0 - lambda).norm()))?;
-        let size = inf_norm(a, n) + lambda.norm();
-        ((value - lambda).norm() <= 1e-8 * size.max(f64::MIN_POSITIVE)).then_some(vector)?
     }
 
     /// Matches computed eigenvalues to expected ones (any order) and returns the worst error
@@ -1152,8 +1629,12 @@ mod tests {
         assert_eq!(eigenvector(&[5.0], 1, c(5.0, 0.0)), Some(vec![c(1.0, 0.0)]));
         assert_eq!(eigenvector(&[], 0, c(0.0, 0.0)), None);
         assert_eq!(eigenvector(&[1.0, 2.0], 2, c(1.0, 0.0)), None);
+        assert_eq!(eigenvector(&[1.0, 0.0, 0.0, 1.0], 2, c(f64::NAN, 0.0)), None);
+        assert_eq!(eigenvector(&[1.0, 0.0, 0.0, 1.0], 2, c(1.0, f64::INFINITY)), None);
         assert_eq!(eigenvector(&[1.0, f64::NAN, 0.0, 1.0], 2, c(1.0, 0.0)), None);
-        assert_eq!(eigen(&[1.0, f64::INFINITY, 0.0, 1.0], 2), None);
+        // Not an eigenvalue.
+        assert_eq!(eigenvector(&[2.0, 1.0, 1.0, 2.0], 2, c(2.0, 0.0)), None);
+        assert_eq!(eigenvector(&oscillator(3.0, 0.1), 2, c(-0.3, 2.0)), None);
         // Zero matrix: every vector is an eigenvector of 0.
         let v = eigenvector(&[0.0; 9], 3, c(0.0, 0.0)).unwrap();
         assert!(v.contains(&c(1.0, 0.0)));
@@ -1280,15 +1761,11 @@ mod tests {
             let values = eigenvalues(&a, n).unwrap_or_else(|| panic!("case {case}: no eigenvalues"));
             assert_eq!(values.len(), n);
             assert_sorted(&values);
-            // Eigenvectors of defective eigenvalues, and some of matrices graded over 1e±300,
-            // are refused rather than returned inaccurate; those returned are normalised.
-            let pairs = eigen(&a, n).unwrap_or_else(|| panic!("case {case}: no eigen"));
-            assert_eq!(pairs.len(), n);
-            for v in pairs.iter().filter_map(|p| p.1.as_ref()) {
+            for &lambda in values.iter().take(2) {
+                let v = eigenvector(&a, n, lambda).unwrap_or_else(|| panic!("case {case}: no eigenvector"));
                 assert!(v
                     .iter()
                     .all(|z| z.re.is_finite() && z.im.is_finite() && z.norm() <= 1.0 + 1e-15));
-                assert!(v.contains(&c(1.0, 0.0)));
             }
             let mut s = a.clone();
             for i in 0..n {

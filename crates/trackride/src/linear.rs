@@ -19,7 +19,7 @@ use serde::Serialize;
 
 use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
-use crate::linalg::{eigen, solve_complex, symmetric_eigen, Complex64};
+use crate::linalg::{eigenvalues, eigenvector, solve_complex, symmetric_eigen, Complex64};
 use crate::model::{HalfVehicleModel, StaticEquilibrium};
 use crate::road::{RoadProfile, RoadSpec};
 use crate::solver::OdeSystem;
@@ -211,11 +211,12 @@ impl LinearModel {
     /// Modes with damping (eigenvalues of A) matched to the undamped modes by shape.
     pub fn modes(&self) -> Result<ModalAnalysis> {
         let (w2, undamped) = self.undamped()?;
-        let pairs = eigen(&self.a, self.dim).ok_or_else(|| numerics("eigenvalues did not converge"))?;
+        let lambdas =
+            eigenvalues(&self.a, self.dim).ok_or_else(|| numerics("eigenvalues did not converge"))?;
         let p = self.positions;
         let mut modes = Vec::new();
         let mut relaxation = Vec::new();
-        for (lambda, vector) in pairs {
+        for lambda in lambdas {
             let scale = lambda.norm().max(1e-12);
             if lambda.im.abs() <= 1e-9 * scale {
                 if lambda.re < 0.0 {
@@ -226,7 +227,7 @@ impl LinearModel {
             if lambda.im < 0.0 {
                 continue; // the conjugate carries the same mode
             }
-            let v = vector.ok_or_else(|| numerics("eigenvector failed"))?;
+            let v = eigenvector(&self.a, self.dim, lambda).ok_or_else(|| numerics("eigenvector failed"))?;
             // Rotate so the largest position component is real and positive.
             let pos = &v[..p];
             let big = pos
