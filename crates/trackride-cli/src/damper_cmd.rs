@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
 use trackride::error::short_num;
+use trackride::rig::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
 use trackride::ShockAbsorber;
 
 use crate::common::{input_error, load_vehicle, write_json};

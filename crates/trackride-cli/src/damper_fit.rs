@@ -4,11 +4,11 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigTest};
 use trackride::error::short_num;
 use trackride::identify::{
     analyse, fit as fit_records, to_shock_absorber_toml, GasForceOption, MeasuredRecord, RecordAnalysis,
 };
+use trackride::rig::{run_test, GasForce, RigTest};
 use trackride::{ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, read_csv_input, write_json};

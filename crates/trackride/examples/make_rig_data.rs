@@ -7,7 +7,7 @@
 //! The reference damper is a `SeriesDamper` whose valve is the BMP-1 table of
 //! `vehicles/bmp1.toml`, with series stiffnesses invented for this sample (4.0e6 N/m in
 //! rebound, 1.5e6 N/m in compression). It is driven on the virtual rig
-//! (`bench::run_test`) at 1–5 Hz × 10–50 mm, a gas force is added, and Gaussian noise
+//! (`rig::run_test`) at 1–5 Hz × 10–50 mm, a gas force is added, and Gaussian noise
 //! from a seeded portable generator. Same program, same files, on every platform.
 
 use std::fmt::Write as _;
@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use rand::{RngCore, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
-use trackride::bench::{run_test, GasForce, RigTest};
+use trackride::rig::{run_test, GasForce, RigTest};
 use trackride::{SeriesDamper, ShockAbsorber, Vehicle};
 
 /// Series stiffness in rebound [N/m] (invented for the sample).
@@ -108,7 +108,7 @@ fn readme(files: &[String]) -> String {
 \n\
 **These data are synthetic.** No damper was measured: the program\n\
 `crates/trackride/examples/make_rig_data.rs` made every file here from the documented\n\
-reference damper below, on trackride's virtual rig (`bench::run_test`). They exist to\n\
+reference damper below, on trackride's virtual rig (`rig::run_test`). They exist to\n\
 exercise and demonstrate damper identification (`trackride::identify`) with a known\n\
 answer. Regenerate them (bit for bit) with\n\
 \n\

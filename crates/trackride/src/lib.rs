@@ -22,7 +22,6 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod bench;
 pub mod comfort;
 pub mod contact;
 pub mod damper;
@@ -31,6 +30,7 @@ pub mod identify;
 pub mod linalg;
 pub mod linear;
 pub mod model;
+pub mod rig;
 pub mod road;
 pub mod simulation;
 pub mod solver;

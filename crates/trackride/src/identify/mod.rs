@@ -73,7 +73,7 @@
 //!     the valve is its inverse. No derivative of the noisy force is needed, and the fast
 //!     change of the force right after it changes sign (on the relaxation time c/k, a
 //!     few milliseconds, where k jumps) is followed sample by sample.
-//!   - *Score.* [`bench::run_test`] at each record's frequency and amplitude (no gas
+//!   - *Score.* [`rig::run_test`] at each record's frequency and amplitude (no gas
 //!     force, one cycle after its settling cycles, 256 samples) against the measured
 //!     hydraulic force aligned by the stroke's phase, each record weighted equally. A gas
 //!     rate shared by all records (times the stroke: the gas spring is in parallel and
@@ -100,7 +100,7 @@
 //!     frequency-dependent damper with [`GasForceOption::Auto`]): give the gas force
 //!     measured statically with [`GasForceOption::Known`] instead.
 //!
-//! [`bench::run_test`]: crate::bench::run_test
+//! [`rig::run_test`]: crate::rig::run_test
 //!
 //! # Layout
 //!

@@ -4,8 +4,8 @@
 use serde::Serialize;
 
 use super::numerics::{golden_min, solve_normal, wrap_angle, Fourier};
-use crate::bench::RigPeaks;
 use crate::error::{Error, Result};
+use crate::rig::RigPeaks;
 
 use std::f64::consts::TAU;
 

@@ -3,10 +3,10 @@
 
 use super::record::RecordAnalysis;
 use super::table::{knots_for, PiecewiseLsq};
-use crate::bench::{run_test, GasForce, RigTest};
 use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::Result;
 use crate::linalg;
+use crate::rig::{run_test, GasForce, RigTest};
 
 use std::f64::consts::TAU;
 

@@ -37,21 +37,21 @@ impl RigTest {
     fn validate(&self) -> Result<()> {
         if !(self.frequency.is_finite() && self.frequency > 0.0 && self.frequency <= 1000.0) {
             return Err(Error::invalid(
-                "bench.frequency",
+                "rig.frequency",
                 self.frequency,
                 "a frequency in (0, 1000] Hz",
             ));
         }
         if !(self.amplitude.is_finite() && self.amplitude > 0.0 && self.amplitude <= 1.0) {
             return Err(Error::invalid(
-                "bench.amplitude",
+                "rig.amplitude",
                 self.amplitude,
                 "an amplitude in (0, 1] m",
             ));
         }
         if self.cycles == 0 || self.samples_per_cycle < 8 {
             return Err(Error::invalid(
-                "bench.samples_per_cycle",
+                "rig.samples_per_cycle",
                 self.samples_per_cycle,
                 "at least 1 cycle of at least 8 samples",
             ));
@@ -193,7 +193,7 @@ pub fn run_test(absorber: &ShockAbsorber, test: &RigTest, gas: GasForce) -> Resu
             f.truncate(n);
             if f.len() != n {
                 return Err(Error::invalid(
-                    "bench.samples_per_cycle",
+                    "rig.samples_per_cycle",
                     test.samples_per_cycle,
                     "a sampling the rig can resolve",
                 ));
