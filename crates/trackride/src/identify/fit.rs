@@ -34,6 +34,9 @@ pub struct RecordResidual {
     /// A few newtons for a good gas force; hundreds, growing with frequency, flag a
     /// biased turning-point estimate ([`GasForceOption::Auto`] on a frequency-dependent
     /// damper): give [`GasForceOption::Known`] then.
+    ///
+    /// [`GasForceOption::Auto`]: super::GasForceOption::Auto
+    /// [`GasForceOption::Known`]: super::GasForceOption::Known
     pub series_offset: f64,
 }
 

@@ -101,6 +101,8 @@
 //!     measured statically with [`GasForceOption::Known`] instead.
 //!
 //! [`rig::run_test`]: crate::rig::run_test
+//! [`Error::InvalidValue`]: crate::error::Error::InvalidValue
+//! [`SeriesDamper`]: crate::damper::SeriesDamper
 //!
 //! # Layout
 //!
