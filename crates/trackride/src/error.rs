@@ -87,6 +87,14 @@ pub enum Error {
         /// The bound it passed (same unit).
         bound: f64,
     },
+    /// A variant of a sweep (the base vehicle with some keys changed) was refused.
+    #[error("variant {overrides}: {error}")]
+    Variant {
+        /// The variant's overrides, `section.key=value` separated by spaces.
+        overrides: String,
+        /// Why it was refused.
+        error: Box<Error>,
+    },
     /// Newton's method for the static equilibrium did not converge.
     #[error(
         "static equilibrium not found after {iterations} Newton iterations (residual {} N): {hint}",
@@ -130,8 +138,12 @@ impl Error {
         }
     }
 
-    /// True for errors caused by the input (exit status 2), false for failed runs (1).
+    /// True for errors caused by the input, false for runs that failed on valid input
+    /// (a front end may map them to different exit statuses).
     pub fn is_input_error(&self) -> bool {
+        if let Error::Variant { error, .. } = self {
+            return error.is_input_error();
+        }
         !matches!(
             self,
             Error::NonFiniteState { .. }
@@ -141,6 +153,37 @@ impl Error {
                 | Error::EquilibriumNotConverged { .. }
                 | Error::Numerics { .. }
         )
+    }
+}
+
+/// Refuses non-positive or non-finite values.
+pub(crate) fn positive(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number > 0 ({unit})")))
+    }
+}
+
+/// Refuses negative or non-finite values.
+pub(crate) fn non_negative(key: &str, v: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(key, v, format!("a finite number ≥ 0 ({unit})")))
+    }
+}
+
+/// Refuses values outside [lo, hi].
+pub(crate) fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            key,
+            v,
+            format!("a number from {lo} to {hi} ({unit})"),
+        ))
     }
 }
 

@@ -21,7 +21,7 @@ use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
 use crate::linalg::{eigenvalues, eigenvector, solve_complex, symmetric_eigen, Complex64};
 use crate::model::{HalfVehicleModel, StaticEquilibrium};
-use crate::road::{RoadProfile, RoadSpec};
+use crate::road::RoadProfile;
 use crate::solver::OdeSystem;
 use crate::vehicle::Vehicle;
 
@@ -94,6 +94,25 @@ pub struct FrequencyResponse {
 }
 
 impl LinearModel {
+    /// Linearises `vehicle` about its static equilibrium on level ground, at rest: modes
+    /// need neither a road nor a speed (the speed enters only the frequency response, as
+    /// the delay between the wheels).
+    ///
+    /// ```
+    /// use trackride::{LinearModel, Vehicle};
+    /// let modes = LinearModel::for_vehicle(&Vehicle::bmp1()).unwrap().modes().unwrap();
+    /// let bounce = modes.modes.iter().find(|m| m.label == "hull bounce").unwrap();
+    /// assert!((1.0..2.5).contains(&bounce.natural_frequency_hz));
+    /// ```
+    ///
+    /// # Errors
+    /// Those of [`HalfVehicleModel::new`] and [`HalfVehicleModel::static_equilibrium`].
+    pub fn for_vehicle(vehicle: &Vehicle) -> Result<LinearModel> {
+        let model = HalfVehicleModel::new(vehicle, RoadProfile::level(), 0.0)?;
+        let eq = model.static_equilibrium()?;
+        Ok(LinearModel::about_equilibrium(&model, &eq))
+    }
+
     /// Linearises `model` about `eq` (flat road, at rest).
     pub fn about_equilibrium(model: &HalfVehicleModel, eq: &StaticEquilibrium) -> LinearModel {
         let dim = model.dim();
@@ -377,7 +396,7 @@ pub const EQUIVALENT_MAX_ITERATIONS: usize = 500;
 /// asymmetric damper produces and the torsion bars' nonlinearity over the stroke.
 ///
 /// ```
-/// use trackride::linear::EquivalentLinearisation;
+/// use trackride::EquivalentLinearisation;
 /// use trackride::Vehicle;
 /// let speed = 30.0 / 3.6; // a 6 m wavelength at 1.39 Hz
 /// let eql = EquivalentLinearisation::new(&Vehicle::bmp1(), speed).unwrap();
@@ -468,8 +487,7 @@ impl EquivalentLinearisation {
         stations.dedup();
         let mut bare = vehicle.clone();
         bare.shock_absorber.wheels.clear();
-        let flat = RoadProfile::from_spec(&RoadSpec::Flat, 1.0)?;
-        let model = HalfVehicleModel::new(&bare, flat, speed)?;
+        let model = HalfVehicleModel::new(&bare, RoadProfile::level(), speed)?;
         let eq = model.static_equilibrium()?;
         let (bump, rebound) = (
             model.spring().bump_stop_deflection(),
