@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
+use trackride::rig::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
 use trackride::short_num;
 use trackride::ShockAbsorber;
 

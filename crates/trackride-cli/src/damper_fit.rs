@@ -4,10 +4,10 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigTest};
 use trackride::identify::{
     analyse, fit as fit_records, to_shock_absorber_toml, GasForceOption, MeasuredRecord, RecordAnalysis,
 };
+use trackride::rig::{run_test, GasForce, RigTest};
 use trackride::short_num;
 use trackride::{ShockAbsorber, Vehicle};
 

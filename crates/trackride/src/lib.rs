@@ -29,10 +29,8 @@
 #![warn(missing_docs)]
 
 // The modules are private: the API is the set re-exported below, grouped by what a user
-// does with it. Two are public namespaces for their many small items while they are
-// being split into folders: the damper rig (`bench`) and damper identification
-// (`identify`).
-pub mod bench;
+// does with it. Two are public namespaces for their many small items: the damper rig
+// (`rig`) and damper identification (`identify`).
 mod comfort;
 mod contact;
 mod damper;
@@ -42,6 +40,7 @@ mod linalg;
 mod linear;
 mod model;
 mod report;
+pub mod rig;
 mod road;
 mod simulation;
 mod solver;
