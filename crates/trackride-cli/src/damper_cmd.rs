@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use serde_json::json;
-use trackride::rig::{run_test, GasForce, RigPeaks, RigRecord, RigTest};
 use trackride::short_num;
 use trackride::ShockAbsorber;
+use trackride::{run_rig_test as run_test, GasForce, RigPeaks, RigRecord, RigTest};
 
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::{check_space, Staging};

@@ -4,12 +4,13 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde_json::json;
-use trackride::identify::{
-    analyse, fit as fit_records, to_shock_absorber_toml, GasForceOption, MeasuredRecord, RecordAnalysis,
-};
-use trackride::rig::{run_test, GasForce, RigTest};
 use trackride::short_num;
-use trackride::{ShockAbsorber, Vehicle};
+use trackride::{
+    analyse_record as analyse, fit_damper as fit_records, to_shock_absorber_toml, GasForceOption,
+    MeasuredRecord, RecordAnalysis,
+};
+use trackride::{run_rig_test as run_test, GasForce, RigTest};
+use trackride::{DamperModel, ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, read_csv_input, write_json};
 use crate::damper_cmd::{peak_lines, FitArgs};
@@ -122,12 +123,17 @@ pub fn fit(a: &FitArgs) -> Result<()> {
             )));
         }
     }
-    if !["table", "bilinear", "series", "linear"].contains(&a.model.as_str()) {
-        return Err(input_error(format!(
-            "--model {}: one of table, bilinear, series, linear",
-            a.model
-        )));
-    }
+    let model = match a.model.as_str() {
+        "table" => DamperModel::Table,
+        "bilinear" => DamperModel::Bilinear,
+        "series" => DamperModel::Series,
+        "linear" => DamperModel::Linear,
+        other => {
+            return Err(input_error(format!(
+                "--model {other}: one of table, bilinear, series, linear"
+            )))
+        }
+    };
     let vehicle = load_vehicle(&VehicleArgs {
         vehicle: a.vehicle.clone(),
         set: Vec::new(),
@@ -145,13 +151,19 @@ pub fn fit(a: &FitArgs) -> Result<()> {
         true => input_error(format!("damper fit: {e}")),
         false => anyhow::Error::new(e),
     })?;
-    let section = to_shock_absorber_toml(&fitted, &a.model).map_err(anyhow::Error::new)?;
+    let (wheels, ratio) = (&vehicle.shock_absorber.wheels, vehicle.shock_absorber.ratio);
+    let section = to_shock_absorber_toml(&fitted, model, wheels, ratio);
     let fitted_vehicle = vehicle_with_section(&vehicle, &section)?;
 
     let staging = Staging::new(&a.out.dir("damper-fit"), "damper fit")?;
     staging.write("damper.toml", section.as_bytes())?;
-    for m in ["table", "bilinear", "series", "linear"] {
-        let text = to_shock_absorber_toml(&fitted, m).map_err(anyhow::Error::new)?;
+    for (m, kind) in [
+        ("table", DamperModel::Table),
+        ("bilinear", DamperModel::Bilinear),
+        ("series", DamperModel::Series),
+        ("linear", DamperModel::Linear),
+    ] {
+        let text = to_shock_absorber_toml(&fitted, kind, wheels, ratio);
         staging.write(&format!("damper_{m}.toml"), text.as_bytes())?;
     }
     staging.write("vehicle_fitted.toml", fitted_vehicle.to_toml().as_bytes())?;
@@ -248,8 +260,8 @@ fn vehicle_with_section(vehicle: &Vehicle, section: &str) -> Result<Vehicle> {
 
 fn write_fit_plots(
     staging: &Staging,
-    analyses: &[trackride::identify::RecordAnalysis],
-    fitted: &trackride::identify::DamperFit,
+    analyses: &[trackride::RecordAnalysis],
+    fitted: &trackride::DamperFit,
 ) -> Result<()> {
     let mut freqs: Vec<f64> = analyses
         .iter()

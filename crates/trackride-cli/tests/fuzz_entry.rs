@@ -3,7 +3,7 @@
 //! one kind of input. None may panic, hang or allocate without bound; what they accept
 //! must satisfy the checks below. Included with `#[path]` beside `input.rs`.
 
-use trackride::identify::{analyse, GasForceOption, MeasuredRecord};
+use trackride::{analyse_record as analyse, GasForceOption, MeasuredRecord};
 use trackride::{comfort_metrics, Weighting};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, Vehicle};
 
@@ -119,7 +119,7 @@ pub fn rig_record(data: &[u8]) {
     };
     for gas in [GasForceOption::Auto, GasForceOption::Known(-250.0)] {
         if let Ok(an) = analyse(&record, gas) {
-            let _ = trackride::identify::fit(std::slice::from_ref(&an), an.frequency);
+            let _ = trackride::fit_damper(std::slice::from_ref(&an), an.frequency);
         }
     }
 }

@@ -29,18 +29,17 @@
 #![warn(missing_docs)]
 
 // The modules are private: the API is the set re-exported below, grouped by what a user
-// does with it. Two are public namespaces for their many small items: the damper rig
-// (`rig`) and damper identification (`identify`).
+// does with it.
 mod comfort;
 mod contact;
 mod damper;
 mod error;
-pub mod identify;
+mod identify;
 mod linalg;
 mod linear;
 mod model;
 mod report;
-pub mod rig;
+mod rig;
 mod road;
 mod simulation;
 mod solver;
@@ -81,6 +80,13 @@ pub use linear::{
     EquivalentDamping, EquivalentFrequencyResponse, EquivalentLinearisation, FrequencyResponse, LinearModel,
     ModalAnalysis, Mode, ResponseMargins, EQUIVALENT_MAX_ITERATIONS, EQUIVALENT_TOLERANCE,
 };
+
+// Dampers on the test rig, and their identification from its records.
+pub use identify::{
+    analyse as analyse_record, fit as fit_damper, to_shock_absorber_toml, DamperFit, GasForceOption,
+    MeasuredRecord, RecordAnalysis, RecordResidual,
+};
+pub use rig::{run_test as run_rig_test, GasForce, RigPeaks, RigRecord, RigTest};
 
 // Ride comfort (ISO 2631-1, absorbed power).
 pub use comfort::{

@@ -2,23 +2,23 @@
 
 use super::fit::DamperFit;
 use super::numerics::round_sig;
-use crate::damper::Damper;
-use crate::error::{Error, Result};
+use crate::damper::{Damper, DamperModel};
 
-/// A `[shock_absorber]` section of a vehicle file with the fitted `model`: `"table"`
-/// (`velocity`, `force`), `"bilinear"` (`compression`, `rebound`), `"series"` (valve
-/// `velocity`, `force`, `stiffness_rebound`, `stiffness_compression`) or `"linear"`
-/// (`coefficient` = the average coefficient). Stations `wheels = [1, 6]` and
-/// `ratio = 1.0` are the BMP-1's; edit them for another vehicle. Units: m/s, N, N·s/m,
-/// N/m, rebound positive. An unknown model is an error naming the allowed ones.
-pub fn to_shock_absorber_toml(fit: &DamperFit, model: &str) -> Result<String> {
+/// A `[shock_absorber]` section of a vehicle file with the fitted `model`: `Table`
+/// (`velocity`, `force`), `Bilinear` (`compression`, `rebound`), `Series` (valve
+/// `velocity`, `force`, `stiffness_rebound`, `stiffness_compression`) or `Linear`
+/// (`coefficient` = the average coefficient), on the 1-based stations `wheels` with the
+/// installation `ratio` [-] of the vehicle it is for. Units: m/s, N, N·s/m, N/m, rebound
+/// positive.
+pub fn to_shock_absorber_toml(fit: &DamperFit, model: DamperModel, wheels: &[i64], ratio: f64) -> String {
     let mut s = String::from("[shock_absorber]\n");
     s += &format!(
         "# identified from {} rig records; gas force removed {} N (mean)\n",
         fit.residuals.len(),
         fmt_num(fit.gas_force, 4)
     );
-    s += "wheels = [1, 6]\nratio = 1.0\n";
+    let wheels: Vec<String> = wheels.iter().map(i64::to_string).collect();
+    s += &format!("wheels = [{}]\nratio = {ratio:?}\n", wheels.join(", "));
     let table = |d: &Damper, s: &mut String| {
         if let Damper::Table { velocity, force } = d {
             *s += &format!("velocity = {}  # m/s, rebound positive\n", fmt_array(velocity, 4));
@@ -26,16 +26,16 @@ pub fn to_shock_absorber_toml(fit: &DamperFit, model: &str) -> Result<String> {
         }
     };
     match model {
-        "table" => {
+        DamperModel::Table => {
             s += "model = \"table\"\n";
             table(&fit.table, &mut s);
         }
-        "bilinear" => {
+        DamperModel::Bilinear => {
             s += "model = \"bilinear\"\n";
             s += &format!("compression = {}  # N·s/m\n", fmt_num(fit.bilinear.0, 5));
             s += &format!("rebound = {}  # N·s/m\n", fmt_num(fit.bilinear.1, 5));
         }
-        "linear" => {
+        DamperModel::Linear => {
             s += "model = \"linear\"\n";
             s += &format!(
                 "coefficient = {}  # N·s/m, average at {} Hz\n",
@@ -43,7 +43,7 @@ pub fn to_shock_absorber_toml(fit: &DamperFit, model: &str) -> Result<String> {
                 fmt_num(fit.trend_frequency, 3)
             );
         }
-        "series" => {
+        DamperModel::Series => {
             s += "model = \"series\"\n";
             table(&fit.series.valve, &mut s);
             s += &format!(
@@ -55,15 +55,8 @@ pub fn to_shock_absorber_toml(fit: &DamperFit, model: &str) -> Result<String> {
                 fmt_num(fit.series.stiffness_compression, 4)
             );
         }
-        other => {
-            return Err(Error::invalid(
-                "model",
-                other,
-                "one of table, bilinear, series, linear",
-            ));
-        }
     }
-    Ok(s)
+    s
 }
 
 /// A TOML float with `sig` significant digits ({:?} always writes a '.' or an exponent).

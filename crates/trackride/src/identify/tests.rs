@@ -2,7 +2,7 @@ use super::numerics::round_sig;
 use super::section::{fmt_array, fmt_num};
 use super::table::pool_adjacent_violators;
 use super::*;
-use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
+use crate::damper::{Damper, DamperModel, SeriesDamper, ShockAbsorber};
 use crate::error::Error;
 use crate::rig::{run_test, GasForce, RigRecord, RigTest};
 use crate::vehicle::Vehicle;
@@ -340,10 +340,18 @@ fn toml_section_parses_as_the_vehicle_shock_absorber_for_every_model() {
     let (_, fit) = static_fit();
     let base = Vehicle::bmp1().to_toml();
     let at = base.find("[shock_absorber]").unwrap();
-    for model in ["table", "bilinear", "series", "linear"] {
-        let section = to_shock_absorber_toml(fit, model).unwrap();
+    for (model, kind) in [
+        ("table", DamperModel::Table),
+        ("bilinear", DamperModel::Bilinear),
+        ("series", DamperModel::Series),
+        ("linear", DamperModel::Linear),
+    ] {
+        let section = to_shock_absorber_toml(fit, kind, &[2, 5], 0.9);
         let text = format!("{}{}", &base[..at], section);
         let v = Vehicle::from_toml(&text, &[]).unwrap_or_else(|e| panic!("{model}: {e}\n{section}"));
+        // The vehicle's stations and ratio, not the BMP-1's.
+        assert_eq!(v.shock_absorber.wheels, vec![2, 5], "{model}");
+        assert_eq!(v.shock_absorber.ratio, 0.9, "{model}");
         let absorber = ShockAbsorber::try_from_spec(&v.shock_absorber).unwrap();
         match (model, &absorber) {
             ("series", ShockAbsorber::Series(s)) => {
@@ -365,7 +373,6 @@ fn toml_section_parses_as_the_vehicle_shock_absorber_for_every_model() {
             _ => panic!("{model}: {absorber:?}"),
         }
     }
-    assert!(to_shock_absorber_toml(fit, "magic").is_err());
 }
 
 #[test]
