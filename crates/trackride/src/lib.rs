@@ -49,3 +49,13 @@ pub use simulation::{
 pub use solver::{Method, OnGrids, SolverSettings, SolverStats};
 pub use suspension::{Spring, TorsionBar};
 pub use vehicle::{Contact, Vehicle};
+
+// Items the Python bindings (crates/trackride-py) use, reachable from the crate root
+// while the modules become private.
+pub use bench::{run_test, GasForce, RigRecord, RigTest};
+pub use comfort::{comfort_metrics, ComfortMetrics, Weighting, ABSORBED_POWER_LIMIT_W};
+pub use identify::{analyse, fit, to_shock_absorber_toml, DamperFit, GasForceOption, MeasuredRecord};
+pub use linear::{EquivalentLinearisation, LinearModel, ModalAnalysis, ResponseMargins};
+pub use simulation::WheelStats;
+pub use sweep::{cases, speed_at_limit, speed_key_kmh, LimitKind, SpeedLimit, SweepCase};
+pub use vehicle::{KeyValue, BMP1_SEED_TOML, BMP1_TOML};

@@ -1,0 +1,538 @@
+"""trackride: ride dynamics of tracked vehicles, from Python.
+
+A half-vehicle model (hull bounce and pitch plus n road wheels) with nonlinear
+torsion-bar springs and stops, hydraulic shock absorbers, rubber tyres that can lift
+off and the track, run over sinusoidal, random (Ornstein–Uhlenbeck, ISO 8608),
+obstacle or measured roads. The built-in vehicle is the BMP-1.
+
+Units are SI throughout: speeds in m/s (``20 / 3.6`` for 20 km/h), lengths in m,
+times in s, forces in N. Sign conventions: positions up positive, pitch nose-up
+positive, suspension deflection compression positive, damper velocity and force
+rebound positive. Displacements are measured from the static equilibrium.
+
+>>> import trackride
+>>> run = trackride.simulate(trackride.Vehicle.bmp1(), trackride.Road("sine"), speed=20 / 3.6, duration=2.0)
+>>> run["z_hull"].shape
+(201,)
+
+Bad input raises ``ValueError`` with the library's message (naming the key, the value
+and what is allowed); a run that fails raises ``trackride.SimulationError``.
+Studies on a Dask cluster: ``trackride.dask.sweep``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _trackride
+from ._table import SimulationResult, SweepTable, Table
+from ._trackride import (
+    ABSORBED_POWER_LIMIT_W,
+    BMP1_SEED_TOML,
+    BMP1_TOML,
+    STATISTICS_RATE_HZ,
+    Road,
+    SimulationError,
+    Vehicle,
+)
+
+__all__ = [
+    "Vehicle",
+    "Road",
+    "SimulationError",
+    "Table",
+    "SimulationResult",
+    "SweepTable",
+    "DamperBench",
+    "Modes",
+    "simulate",
+    "modes",
+    "frf",
+    "comfort",
+    "damper_bench",
+    "damper_fit",
+    "ride_limit",
+    "sweep",
+    "KMH",
+    "ABSORBED_POWER_LIMIT_W",
+    "STATISTICS_RATE_HZ",
+    "BMP1_TOML",
+    "BMP1_SEED_TOML",
+]
+
+#: One km/h in m/s: ``30 * trackride.KMH`` is 30 km/h.
+KMH = 1 / 3.6
+
+RoadLike = Union[Road, str]
+
+
+def _vehicle(vehicle: Optional[Vehicle]) -> Vehicle:
+    if vehicle is None:
+        return Vehicle.bmp1()
+    if not isinstance(vehicle, Vehicle):
+        raise ValueError(f"vehicle: expected a trackride.Vehicle, got {type(vehicle).__name__}")
+    return vehicle
+
+
+def _road(road: RoadLike) -> Road:
+    if isinstance(road, Road):
+        return road
+    if isinstance(road, str):
+        return Road(road)
+    raise ValueError(f"road: expected a trackride.Road or a road spec string, got {type(road).__name__}")
+
+
+def _float(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name} = {value!r}: expected a number")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r}: expected a number") from None
+
+
+def _array(name: str, values: Any) -> np.ndarray:
+    """A 1-D float64 array of `values`, or a ValueError naming the argument."""
+    try:
+        a = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of numbers") from None
+    if a.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D array, got shape {a.shape}")
+    return a
+
+
+def simulate(
+    vehicle: Optional[Vehicle] = None,
+    road: RoadLike = "random",
+    speed: float = 20 / 3.6,
+    duration: float = 30.0,
+    *,
+    dt_out: float = 0.01,
+    solver: str = "dopri5",
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
+    dt: float = 0.0005,
+) -> SimulationResult:
+    """Simulates one run of `vehicle` over `road` at constant `speed`.
+
+    The vehicle starts at rest in its static equilibrium with its front wheel at
+    X = 0 and runs forward; every built-in road is flat before X = 0.
+
+    Args:
+        vehicle: the vehicle (default: ``Vehicle.bmp1()``).
+        road: a ``Road`` or a road spec string (default: the seed's random road).
+        speed: forward speed [m/s] (default 20 km/h = 5.556 m/s), in (0, 100].
+        duration: simulated time [s].
+        dt_out: output sample interval [s]; the summary's figures are sampled at
+            500 Hz internally whatever it is.
+        solver: ``"dopri5"`` (adaptive, `rtol`, `atol` [m, rad, m/s, rad/s]) or
+            ``"rk4"`` (fixed step `dt` [s]).
+
+    Returns:
+        A ``SimulationResult``: the columns of the CLI's ``timeseries.csv`` as numpy
+        arrays (``result["acc_seat"]``), ``.summary`` (a dict, the CLI's
+        ``summary.json``), ``.comfort`` and ``.to_pandas()``.
+
+    Raises:
+        ValueError: a bad speed, duration, solver setting, vehicle or road.
+        SimulationError: the run failed (tolerance not met, divergence, no equilibrium).
+    """
+    names, arrays, summary = _trackride.simulate(
+        _vehicle(vehicle),
+        _road(road),
+        _float("speed", speed),
+        _float("duration", duration),
+        _float("dt_out", dt_out),
+        solver,
+        _float("rtol", rtol),
+        _float("atol", atol),
+        _float("dt", dt),
+    )
+    return SimulationResult(dict(zip(names, arrays)), summary)
+
+
+class Modes(Table):
+    """Modes of the linearised vehicle, one row per oscillatory mode, by frequency.
+
+    Columns: ``natural_frequency_hz`` (|λ|/2π), ``damped_frequency_hz``,
+    ``damping_ratio``, ``undamped_frequency_hz`` (all damping removed), ``label``
+    (``hull pitch``, ``hull bounce``, ``wheel hop``), ``energy_bounce``,
+    ``energy_pitch``, ``energy_wheels`` (shares of the kinetic energy).
+    ``shapes`` holds the mode shapes (rows: modes; columns: z_hull [m], pitch [rad],
+    z_wheel 1..n [m]; largest component 1) and ``relaxation_time_constants_s`` the
+    time constants of the real eigenvalues [s].
+    """
+
+    def __init__(self, analysis: Dict[str, Any]):
+        modes = analysis["modes"]
+        super().__init__(
+            {
+                "natural_frequency_hz": [m["natural_frequency_hz"] for m in modes],
+                "damped_frequency_hz": [m["damped_frequency_hz"] for m in modes],
+                "damping_ratio": [m["damping_ratio"] for m in modes],
+                "undamped_frequency_hz": [m["undamped_frequency_hz"] for m in modes],
+                "label": np.array([m["label"] for m in modes], dtype=object),
+                "energy_bounce": [m["energy_share"][0] for m in modes],
+                "energy_pitch": [m["energy_share"][1] for m in modes],
+                "energy_wheels": [m["energy_share"][2] for m in modes],
+            }
+        )
+        self.shapes: np.ndarray = np.array([m["shape"] for m in modes], dtype=np.float64)
+        self.relaxation_time_constants_s: np.ndarray = np.array(
+            analysis["relaxation_time_constants_s"], dtype=np.float64
+        )
+        self.raw: Dict[str, Any] = analysis
+        """The analysis as the CLI's ``modes --json`` prints it."""
+
+
+def modes(vehicle: Optional[Vehicle] = None) -> Modes:
+    """Modes of `vehicle` linearised about its static equilibrium on flat ground, the
+    dampers at zero velocity (mean of their compression and rebound slopes), as the
+    CLI's ``modes``. The BMP-1: pitch near 0.81 Hz, bounce near 1.30 Hz, wheel hop
+    near 18 Hz."""
+    return Modes(_trackride.modes(_vehicle(vehicle)))
+
+
+def frf(
+    vehicle: Optional[Vehicle] = None,
+    speed: float = 20 / 3.6,
+    frequencies: Optional[Any] = None,
+    *,
+    f_min: float = 0.1,
+    f_max: float = 30.0,
+    points: int = 400,
+    amplitude: float = 0.0,
+) -> Table:
+    """Frequency response of the linearised vehicle to a sinusoidal road, each wheel
+    delayed by (x_1 − x_i)/speed, as the CLI's ``frf``.
+
+    Args:
+        speed: forward speed [m/s]; sets the delay between the wheels.
+        frequencies: frequencies [Hz]; default `points` log-spaced from `f_min` to
+            `f_max` (the CLI's grid).
+        amplitude: road amplitude [m] at which each damper is linearised
+            (describing function, per frequency); 0 linearises at zero velocity.
+
+    Returns:
+        A ``Table`` with the columns of the CLI's ``frf.csv`` (``frequency_hz``,
+        ``bounce_m_per_m``, ``bounce_phase_deg``, ``pitch_rad_per_m``,
+        ``pitch_phase_deg``, ``seat_acc_per_m``, ``seat_acc_phase_deg``,
+        ``road_amplitude_m``, ``tyre_load_ratio``, ``stroke_ratio``, per damped station
+        i ``damper_coefficient_i_n_s_per_m`` and ``damper_velocity_amplitude_i_m_per_s``)
+        and the complex responses per metre of road amplitude ``bounce`` [m/m],
+        ``pitch`` [rad/m], ``seat_acceleration`` [(m/s²)/m], phases against the road
+        under the front wheel.
+    """
+    f = None if frequencies is None else _array("frequencies", frequencies)
+    names, arrays = _trackride.frf(
+        _vehicle(vehicle),
+        _float("speed", speed),
+        f,
+        _float("f_min", f_min),
+        _float("f_max", f_max),
+        int(points),
+        _float("amplitude", amplitude),
+    )
+    cols = dict(zip(names, arrays))
+    for name in ("bounce", "pitch", "seat_acceleration"):
+        cols[name] = cols.pop(name + "_re") + 1j * cols.pop(name + "_im")
+    return Table(cols)
+
+
+def comfort(acc: Any, dt: float, weighting: str = "Wk") -> Dict[str, Any]:
+    """ISO 2631-1 and NRMM ride-comfort figures of an acceleration record, as the CLI's
+    ``comfort``.
+
+    Args:
+        acc: acceleration samples, uniformly spaced: m/s² for ``Wk`` (vertical, seated)
+            and ``Wd`` (horizontal), rad/s² for ``We`` (rotational).
+        dt: sample interval [s] (at least 200 Hz resolves the weightings' 80 Hz band).
+
+    Returns:
+        A dict: ``a_w`` (weighted RMS), ``crest_factor``, ``mtvv`` (largest 1 s running
+        RMS), ``vdv`` [m/s^1.75 or rad/s^1.75]; for Wk and Wd also ``absorbed_power``
+        [W] (NRMM, 6 W is the ride limit) and ``comfort`` (the ISO 2631-1 Annex C label).
+    """
+    return _trackride.comfort(_array("acc", acc), _float("dt", dt), weighting)
+
+
+class DamperBench:
+    """Result of the virtual damper rig: ``peaks`` (a ``Table`` as the CLI's
+    ``peaks.csv``: ``frequency`` [Hz], ``amplitude`` [m], ``peak_velocity_rebound``
+    [m/s], ``peak_force_rebound`` [N], ``peak_velocity_compression`` [m/s, negative],
+    ``peak_force_compression`` [N, negative], ``loop_energy`` [J per cycle]) and
+    ``records``, one ``Table`` per test (``t`` [s], ``displacement`` [m, extension +],
+    ``velocity`` [m/s, rebound +], ``force`` [N, rebound +]) with its ``frequency`` and
+    ``amplitude`` attributes."""
+
+    def __init__(self, tests: List[Dict[str, Any]]):
+        keys = [
+            "frequency",
+            "amplitude",
+            "peak_velocity_rebound",
+            "peak_force_rebound",
+            "peak_velocity_compression",
+            "peak_force_compression",
+            "loop_energy",
+        ]
+        self.peaks = Table({k: np.array([t[k] for t in tests], dtype=np.float64) for k in keys})
+        self.records: List[Table] = []
+        for t in tests:
+            rec = Table({k: t[k] for k in ("t", "displacement", "velocity", "force")})
+            rec.frequency = t["frequency"]  # type: ignore[attr-defined]
+            rec.amplitude = t["amplitude"]  # type: ignore[attr-defined]
+            self.records.append(rec)
+
+    def __repr__(self) -> str:
+        return f"DamperBench({len(self.records)} tests)"
+
+
+def damper_bench(
+    vehicle: Optional[Vehicle] = None,
+    frequencies: Sequence[float] = (1.0, 2.0, 3.0, 4.0, 5.0),
+    amplitudes: Sequence[float] = (0.01, 0.02, 0.03, 0.04, 0.05),
+    *,
+    cycles: int = 2,
+    samples_per_cycle: int = 400,
+    gas_preload: float = 0.0,
+    gas_rate: float = 0.0,
+) -> DamperBench:
+    """Drives the vehicle's shock absorber on a virtual rig (as the seed's MTS 793) with
+    strokes x(t) = A·sin(2πf·t), extension positive, for every frequency [Hz] and
+    amplitude [m], as the CLI's ``damper bench``. A gas force ``gas_preload +
+    gas_rate·x`` [N, rebound +] is added as a load cell would read it."""
+    tests = _trackride.damper_bench(
+        _vehicle(vehicle),
+        [float(f) for f in frequencies],
+        [float(a) for a in amplitudes],
+        int(cycles),
+        int(samples_per_cycle),
+        _float("gas_preload", gas_preload),
+        _float("gas_rate", gas_rate),
+    )
+    return DamperBench(tests)
+
+
+def _record(k: int, r: Any) -> Tuple[str, np.ndarray, np.ndarray, np.ndarray]:
+    if isinstance(r, (tuple, list)) and len(r) == 3:
+        t, x, f = r
+        name = f"record {k + 1}"
+    else:
+        try:
+            t, x, f = r["t"], r["displacement"], r["force"]
+        except (KeyError, TypeError, IndexError):
+            raise ValueError(
+                f"records[{k}]: expected (t, displacement, force) or a mapping with those keys"
+            ) from None
+        name = getattr(r, "name", None) or (r.get("name") if isinstance(r, dict) else None) or f"record {k + 1}"
+    return (
+        str(name),
+        _array(f"records[{k}].t", t),
+        _array(f"records[{k}].displacement", x),
+        _array(f"records[{k}].force", f),
+    )
+
+
+def damper_fit(
+    records: Iterable[Any],
+    gas_force: Union[str, float] = "auto",
+    frequency: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Identifies a damper from sinusoidal rig records, as the CLI's ``damper fit``.
+
+    Args:
+        records: each ``(t, displacement, force)`` or a mapping/table with those keys
+            (``damper_bench(...).records`` works): t [s], displacement [m, extension
+            +], force [N, rebound +] including the gas force as measured.
+        gas_force: ``"auto"`` (mean force at the stroke's turning points) or the gas
+            force to remove [N, rebound +].
+        frequency: frequency [Hz] of the trend line for the average coefficient: one of
+            the tested frequencies (default 3 Hz, or the nearest tested one).
+
+    Returns:
+        A dict with the keys of the CLI's ``summary.json`` (``gas_force``,
+        ``bilinear`` [N·s/m], ``average_coefficient`` [N·s/m], ``series``, ``fit``,
+        ``per_record``) and ``toml``: the ``[shock_absorber]`` section for each model
+        (``table``, ``bilinear``, ``series``, ``linear``).
+    """
+    recs = [_record(k, r) for k, r in enumerate(records)]
+    if isinstance(gas_force, str):
+        if gas_force.strip().lower() != "auto":
+            raise ValueError(f"gas_force = {gas_force!r}: \"auto\" or a force in N")
+        gas: Optional[float] = None
+    else:
+        gas = _float("gas_force", gas_force)
+    return _trackride.damper_fit(recs, gas, None if frequency is None else _float("frequency", frequency))
+
+
+def ride_limit(
+    vehicle: Optional[Vehicle] = None,
+    roads: Sequence[RoadLike] = ("iso8608:class=B", "iso8608:class=C", "iso8608:class=D", "iso8608:class=E"),
+    *,
+    power: float = ABSORBED_POWER_LIMIT_W,
+    seeds: int = 3,
+    distance: float = 300.0,
+    min_speed: float = 2 / 3.6,
+    max_speed: float = 65 / 3.6,
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
+    tolerance: float = 0.1 / 3.6,
+) -> Table:
+    """Ride-limited speed on each road: the speed [m/s] at which the absorbed power at
+    the seat (NRMM) reaches `power` [W], as the CLI's ``ride-limit``.
+
+    Every run covers `distance` [m]; random roads are averaged over the realisations
+    seed = 1..`seeds` (replacing the spec's seed). The search steps up from `min_speed`
+    by 25 % to `max_speed` [m/s], then bisects to `tolerance` [m/s].
+
+    Returns:
+        A ``Table``, one row per road: ``road``, ``roughness_rms_m`` [m],
+        ``speed_m_s``, ``speed_kmh``, ``limited_by`` (``power``, ``top-speed`` or
+        ``below-minimum``), ``absorbed_power_w`` [W] at that speed, ``evaluations``,
+        ``realisations``.
+    """
+    rows = _trackride.ride_limit(
+        _vehicle(vehicle),
+        [_road(r) for r in roads],
+        _float("power", power),
+        int(seeds),
+        _float("distance", distance),
+        _float("min_speed", min_speed),
+        _float("max_speed", max_speed),
+        _float("rtol", rtol),
+        _float("atol", atol),
+        _float("tolerance", tolerance),
+    )
+    keys = [
+        "road",
+        "roughness_rms_m",
+        "speed_m_s",
+        "speed_kmh",
+        "limited_by",
+        "absorbed_power_w",
+        "evaluations",
+        "realisations",
+    ]
+    dtype = {"road": object, "limited_by": object, "evaluations": np.int64, "realisations": np.int64}
+    return Table({k: np.array([r[k] for r in rows], dtype=dtype.get(k, np.float64)) for k in keys})
+
+
+def _value_text(key: str, v: Any) -> str:
+    """A swept value as the TOML text the CLI's `--vary` takes (and case ids show)."""
+    if isinstance(v, (bool, np.bool_)):
+        raise ValueError(f"vary[{key!r}]: {v!r}: expected numbers, lists of numbers or strings")
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ",".join(_value_text(key, x) for x in v) + "]"
+    raise ValueError(f"vary[{key!r}]: {v!r}: expected numbers, lists of numbers or strings")
+
+
+class _SweepArgs:
+    """The arguments of a sweep, checked and in the form the extension takes."""
+
+    def __init__(
+        self,
+        vehicle: Optional[Vehicle],
+        speeds: Sequence[float],
+        roads: Union[RoadLike, Sequence[RoadLike]],
+        vary: Optional[Mapping[str, Sequence[Any]]],
+        duration: float,
+        dt_out: float,
+        rtol: float,
+        atol: float,
+    ):
+        self.vehicle = _vehicle(vehicle)
+        if isinstance(speeds, (int, float)):
+            speeds = [speeds]
+        self.speeds = [_float("speeds", s) for s in speeds]
+        if isinstance(roads, (str, Road)):
+            roads = [roads]
+        self.roads = [_road(r) for r in roads]
+        self.axes: List[Tuple[str, List[str]]] = []
+        for key, values in (vary or {}).items():
+            if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+                raise ValueError(f"vary[{key!r}]: expected a list of values, got {values!r}")
+            self.axes.append((str(key), [_value_text(key, v) for v in values]))
+        self.duration = _float("duration", duration)
+        self.dt_out = _float("dt_out", dt_out)
+        self.rtol = _float("rtol", rtol)
+        self.atol = _float("atol", atol)
+
+    def extension_args(self) -> tuple:
+        return (
+            self.vehicle,
+            self.speeds,
+            self.roads,
+            self.axes,
+            self.duration,
+            self.dt_out,
+            self.rtol,
+            self.atol,
+        )
+
+    def plan(self) -> Tuple[List[str], float]:
+        return _trackride.sweep_plan(*self.extension_args())
+
+    def header(self) -> List[str]:
+        return _trackride.sweep_header([k for k, _ in self.axes])
+
+    def speed_of(self, index: int) -> float:
+        # Speeds vary fastest in the case order.
+        return self.speeds[index % len(self.speeds)]
+
+    def inputs(self) -> Dict[str, Any]:
+        """The fixed inputs that must match for a sweep to resume a results file."""
+        return {
+            "vehicle_toml": self.vehicle.to_toml(),
+            "duration_s": self.duration,
+            "dt_out_s": self.dt_out,
+            "rtol": self.rtol,
+            "atol": self.atol,
+        }
+
+
+def sweep(
+    vehicle: Optional[Vehicle] = None,
+    speeds: Sequence[float] = (10 / 3.6, 20 / 3.6, 30 / 3.6),
+    roads: Union[RoadLike, Sequence[RoadLike]] = ("random",),
+    vary: Optional[Mapping[str, Sequence[Any]]] = None,
+    duration: float = 30.0,
+    *,
+    dt_out: float = 0.01,
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
+    threads: Optional[int] = None,
+) -> SweepTable:
+    """Runs every combination of `speeds` [m/s], `roads` and the values of each key in
+    `vary` (``{"shock_absorber.ratio": [0.8, 1.0]}``) in parallel in Rust, with the GIL
+    released, as the CLI's ``sweep``.
+
+    Cases are ordered as the CLI's: roads outermost, then the swept keys' values (first
+    key slowest), speeds innermost. Each road is generated once, long enough for the
+    fastest case, so every speed sees the same terrain.
+
+    Args:
+        duration: simulated time of each case [s].
+        dt_out: output interval [s]; rtol, atol: the dopri5 tolerances.
+        threads: worker threads (default: every core).
+
+    Returns:
+        A ``SweepTable`` with the columns of the CLI's ``results.csv`` (plus ``speed``
+        [m/s]); a case that failed has its message in ``status`` and NaN figures.
+
+    Raises:
+        ValueError: a bad vehicle key or value in `vary`, speed, road or setting (the
+            whole sweep is checked before any case runs).
+    """
+    args = _SweepArgs(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
+    ids, road_length = args.plan()
+    rows = _trackride.sweep_run(*args.extension_args(), None, road_length, threads)
+    return SweepTable(args.header(), rows, [args.speed_of(i) for i in range(len(ids))])

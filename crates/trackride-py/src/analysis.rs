@@ -1,0 +1,545 @@
+//! Linear analysis, comfort, the damper rig and identification, and the ride limit:
+//! each the library call the CLI's command makes, without the CLI's files and plots.
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+use serde_json::json;
+use trackride::{
+    analyse, comfort_metrics, fit, run_test, speed_at_limit, to_shock_absorber_toml, EquivalentLinearisation,
+    GasForce, GasForceOption, HalfVehicleModel, LinearModel, MeasuredRecord, RigTest, RoadProfile, RoadSpec,
+    RunConfig, ShockAbsorber, Simulation, SolverSettings, Vehicle, Weighting,
+};
+
+use crate::road::PyRoad;
+use crate::vehicle::PyVehicle;
+use crate::{check_finite, to_py_err, to_python, value_error};
+
+/// The vehicle linearised about its static equilibrium on flat ground at `speed` [m/s]
+/// (as the CLI's `modes` and `frf`).
+fn linearise(vehicle: &Vehicle, speed: f64) -> trackride::Result<LinearModel> {
+    let flat = RoadProfile::from_spec(&RoadSpec::Flat, 1.0)?;
+    let model = HalfVehicleModel::new(vehicle, flat, speed)?;
+    let eq = model.static_equilibrium()?;
+    Ok(LinearModel::about_equilibrium(&model, &eq))
+}
+
+/// Modes of the linearised vehicle (dampers at zero velocity): a dict as the CLI's
+/// `modes --json`.
+#[pyfunction]
+pub fn modes<'py>(py: Python<'py>, vehicle: PyRef<'py, PyVehicle>) -> PyResult<Bound<'py, PyAny>> {
+    let v = vehicle.inner.clone();
+    // Modes do not depend on speed; the CLI linearises at 20 km/h.
+    let analysis = py
+        .detach(move || linearise(&v, 20.0 / 3.6).and_then(|l| l.modes()))
+        .map_err(to_py_err)?;
+    to_python(py, &analysis)
+}
+
+/// Frequencies `f_min·(f_max/f_min)^(k/(points−1))` [Hz], as the CLI's `frf`.
+fn log_frequencies(f_min: f64, f_max: f64, points: usize) -> PyResult<Vec<f64>> {
+    if !(f_min.is_finite() && f_min > 0.0 && f_max.is_finite() && f_max > f_min) {
+        return Err(value_error(format!(
+            "f_min = {f_min}, f_max = {f_max}: need 0 < f_min < f_max (Hz)"
+        )));
+    }
+    if !(2..=100_000).contains(&points) {
+        return Err(value_error(format!("points = {points}: from 2 to 100000")));
+    }
+    let ratio = (f_max / f_min).ln();
+    Ok((0..points)
+        .map(|k| f_min * (ratio * k as f64 / (points - 1) as f64).exp())
+        .collect())
+}
+
+/// The columns of the CLI's `frf.csv`, then the real and imaginary parts of the complex
+/// responses (`*_re`, `*_im`).
+type FrfColumns = (Vec<String>, Vec<Vec<f64>>);
+
+fn frf_columns(
+    vehicle: &Vehicle,
+    speed: f64,
+    freqs: Vec<f64>,
+    amplitude: f64,
+) -> trackride::Result<FrfColumns> {
+    let mut stations: Vec<usize> = vehicle
+        .shock_absorber
+        .wheels
+        .iter()
+        .map(|&w| w as usize)
+        .collect();
+    stations.sort_unstable();
+    let n = freqs.len();
+    let (r, coefficients, velocities, margins) = if amplitude == 0.0 {
+        let r = linearise(vehicle, speed)?.frequency_response(speed, &freqs)?;
+        let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
+        // Central differences see the mean of the slopes either side of 0 m/s: c_eq(0).
+        let c0 = absorber.characteristic().equivalent_coefficient(0.0);
+        (
+            r,
+            vec![vec![c0; stations.len()]; n],
+            vec![vec![0.0; stations.len()]; n],
+            vec![(0.0, 0.0); n],
+        )
+    } else {
+        let eq = EquivalentLinearisation::new(vehicle, speed)?.frequency_response(&freqs, amplitude)?;
+        let c = eq.damping.iter().map(|d| d.coefficients.clone()).collect();
+        let v = eq.damping.iter().map(|d| d.velocity_amplitudes.clone()).collect();
+        let m = eq
+            .margins
+            .iter()
+            .map(|m| (m.tyre_load_ratio, m.stroke_ratio))
+            .collect();
+        (eq.response, c, v, m)
+    };
+    let mut names: Vec<String> = [
+        "frequency_hz",
+        "bounce_m_per_m",
+        "bounce_phase_deg",
+        "pitch_rad_per_m",
+        "pitch_phase_deg",
+        "seat_acc_per_m",
+        "seat_acc_phase_deg",
+        "road_amplitude_m",
+        "tyre_load_ratio",
+        "stroke_ratio",
+    ]
+    .map(String::from)
+    .into();
+    let mut cols = vec![freqs.clone()];
+    for v in [&r.bounce, &r.pitch, &r.seat_acceleration] {
+        cols.push(v.iter().map(|c| c.norm()).collect());
+        cols.push(v.iter().map(|c| c.arg().to_degrees()).collect());
+    }
+    cols.extend([
+        vec![amplitude; n],
+        margins.iter().map(|m| m.0).collect(),
+        margins.iter().map(|m| m.1).collect(),
+    ]);
+    for (j, i) in stations.iter().enumerate() {
+        names.push(format!("damper_coefficient_{i}_n_s_per_m"));
+        cols.push(coefficients.iter().map(|c| c[j]).collect());
+        names.push(format!("damper_velocity_amplitude_{i}_m_per_s"));
+        cols.push(velocities.iter().map(|v| v[j]).collect());
+    }
+    for (name, v) in [
+        ("bounce", &r.bounce),
+        ("pitch", &r.pitch),
+        ("seat_acceleration", &r.seat_acceleration),
+    ] {
+        names.push(format!("{name}_re"));
+        cols.push(v.iter().map(|c| c.re).collect());
+        names.push(format!("{name}_im"));
+        cols.push(v.iter().map(|c| c.im).collect());
+    }
+    Ok((names, cols))
+}
+
+/// Frequency response to a sinusoidal road (see `trackride.frf`): column names and
+/// float64 arrays.
+#[pyfunction]
+#[pyo3(signature = (vehicle, speed, frequencies, f_min, f_max, points, amplitude))]
+#[allow(clippy::too_many_arguments)]
+pub fn frf<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    speed: f64,
+    frequencies: Option<PyReadonlyArray1<'py, f64>>,
+    f_min: f64,
+    f_max: f64,
+    points: usize,
+    amplitude: f64,
+) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>)> {
+    let freqs = match frequencies {
+        Some(f) => {
+            let f = f.as_array().to_vec();
+            check_finite("frequencies", &f)?;
+            if f.is_empty() || f.iter().any(|&x| x <= 0.0) {
+                return Err(value_error("frequencies: at least one, each > 0 Hz"));
+            }
+            f
+        }
+        None => log_frequencies(f_min, f_max, points)?,
+    };
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(value_error(format!("speed = {speed} m/s: a speed > 0")));
+    }
+    if !(amplitude.is_finite() && amplitude >= 0.0) {
+        return Err(value_error(format!(
+            "amplitude = {amplitude} m: a road amplitude >= 0 (0 linearises the dampers at zero velocity)"
+        )));
+    }
+    let v = vehicle.inner.clone();
+    let (names, cols) = py
+        .detach(move || frf_columns(&v, speed, freqs, amplitude))
+        .map_err(to_py_err)?;
+    Ok((
+        names,
+        cols.into_iter().map(|c| PyArray1::from_vec(py, c)).collect(),
+    ))
+}
+
+/// ISO 2631-1 / NRMM figures of an acceleration record (see `trackride.comfort`).
+#[pyfunction]
+#[pyo3(signature = (acc, dt, weighting))]
+pub fn comfort<'py>(
+    py: Python<'py>,
+    acc: PyReadonlyArray1<'py, f64>,
+    dt: f64,
+    weighting: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let w = match weighting {
+        "Wk" | "wk" => Weighting::Wk,
+        "Wd" | "wd" => Weighting::Wd,
+        "We" | "we" => Weighting::We,
+        other => {
+            return Err(value_error(format!(
+                "weighting = {other:?}: one of \"Wk\", \"Wd\", \"We\""
+            )))
+        }
+    };
+    let a = acc.as_array().to_vec();
+    check_finite("acc", &a)?;
+    let m = py.detach(move || comfort_metrics(&a, dt, w)).map_err(to_py_err)?;
+    let mut out = json!({
+        "weighting": w.name(), "samples": acc.len()?, "dt_s": dt,
+        "a_w": m.a_w, "crest_factor": m.crest_factor, "mtvv": m.mtvv, "vdv": m.vdv,
+    });
+    // As the CLI: the label and absorbed power are for translational seat vibration.
+    if w != Weighting::We {
+        out["absorbed_power"] = json!(m.absorbed_power);
+        out["comfort"] = json!(m.comfort);
+    }
+    to_python(py, &out)
+}
+
+/// The virtual damper rig (see `trackride.damper_bench`): per test a dict with its
+/// frequency, amplitude, peaks, loop energy and the record as arrays.
+#[pyfunction]
+#[pyo3(signature = (vehicle, frequencies, amplitudes, cycles, samples_per_cycle, gas_preload, gas_rate))]
+#[allow(clippy::too_many_arguments)]
+pub fn damper_bench<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    frequencies: Vec<f64>,
+    amplitudes: Vec<f64>,
+    cycles: usize,
+    samples_per_cycle: usize,
+    gas_preload: f64,
+    gas_rate: f64,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    check_finite("frequencies", &frequencies)?;
+    check_finite("amplitudes", &amplitudes)?;
+    if cycles == 0 || cycles > 100 {
+        return Err(value_error(format!("cycles = {cycles}: from 1 to 100")));
+    }
+    if !(16..=100_000).contains(&samples_per_cycle) {
+        return Err(value_error(format!(
+            "samples_per_cycle = {samples_per_cycle}: from 16 to 100000"
+        )));
+    }
+    let absorber = ShockAbsorber::try_from_spec(&vehicle.inner.shock_absorber).map_err(to_py_err)?;
+    let gas = GasForce {
+        preload: gas_preload,
+        rate: gas_rate,
+    };
+    let tests: Vec<RigTest> = frequencies
+        .iter()
+        .flat_map(|&frequency| {
+            amplitudes.iter().map(move |&amplitude| RigTest {
+                frequency,
+                amplitude,
+                cycles,
+                samples_per_cycle,
+            })
+        })
+        .collect();
+    let records = py
+        .detach(move || {
+            tests
+                .par_iter()
+                .map(|t| run_test(&absorber, t, gas))
+                .collect::<trackride::Result<Vec<_>>>()
+        })
+        .map_err(to_py_err)?;
+    records
+        .into_iter()
+        .map(|r| {
+            let d = PyDict::new(py);
+            let p = r.peaks();
+            d.set_item("frequency", r.frequency)?;
+            d.set_item("amplitude", r.amplitude)?;
+            d.set_item("peak_velocity_rebound", p.peak_velocity_rebound)?;
+            d.set_item("peak_force_rebound", p.peak_force_rebound)?;
+            d.set_item("peak_velocity_compression", p.peak_velocity_compression)?;
+            d.set_item("peak_force_compression", p.peak_force_compression)?;
+            d.set_item("loop_energy", r.loop_energy())?;
+            d.set_item("t", PyArray1::from_vec(py, r.t))?;
+            d.set_item("displacement", PyArray1::from_vec(py, r.displacement))?;
+            d.set_item("velocity", PyArray1::from_vec(py, r.velocity))?;
+            d.set_item("force", PyArray1::from_vec(py, r.force))?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// Records within this fraction of a frequency are tests at that frequency (as the
+/// library and the CLI group them).
+const SAME_FREQUENCY: f64 = 0.02;
+/// The seed's trend-line frequency [Hz].
+const DEFAULT_TREND_FREQUENCY: f64 = 3.0;
+
+/// Damper identification from rig records (see `trackride.damper_fit`).
+#[pyfunction]
+#[pyo3(signature = (records, gas_force, frequency))]
+pub fn damper_fit<'py>(
+    py: Python<'py>,
+    records: Vec<(
+        String,
+        PyReadonlyArray1<'py, f64>,
+        PyReadonlyArray1<'py, f64>,
+        PyReadonlyArray1<'py, f64>,
+    )>,
+    gas_force: Option<f64>,
+    frequency: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if records.is_empty() {
+        return Err(value_error("damper_fit: give at least one record"));
+    }
+    let mut measured = Vec::with_capacity(records.len());
+    for (name, t, x, f) in &records {
+        let (t, x, f) = (
+            t.as_array().to_vec(),
+            x.as_array().to_vec(),
+            f.as_array().to_vec(),
+        );
+        for (what, v) in [("t", &t), ("displacement", &x), ("force", &f)] {
+            check_finite(&format!("{name}: {what}"), v)?;
+        }
+        if t.len() != x.len() || t.len() != f.len() {
+            return Err(value_error(format!(
+                "{name}: t, displacement and force have {}, {} and {} samples: give one of each per sample",
+                t.len(),
+                x.len(),
+                f.len()
+            )));
+        }
+        measured.push(MeasuredRecord {
+            name: name.clone(),
+            t,
+            displacement: x,
+            force: f,
+        });
+    }
+    let gas = match gas_force {
+        None => GasForceOption::Auto,
+        Some(v) if v.is_finite() => GasForceOption::Known(v),
+        Some(v) => {
+            return Err(value_error(format!(
+                "gas_force = {v}: None (auto) or a finite force in N"
+            )))
+        }
+    };
+    let out = py.detach(move || -> PyResult<serde_json::Value> {
+        let analyses = measured
+            .iter()
+            .map(|r| analyse(r, gas).map_err(|e| value_error(format!("{}: {e}", r.name))))
+            .collect::<PyResult<Vec<_>>>()?;
+        let tested = |f: f64| {
+            analyses
+                .iter()
+                .any(|a| (a.frequency - f).abs() <= SAME_FREQUENCY * f)
+        };
+        // As the CLI: a given frequency must be a tested one; the default is 3 Hz, or the
+        // nearest tested frequency when no record is at 3 Hz.
+        let trend = match frequency {
+            Some(f) if f.is_finite() && f > 0.0 && tested(f) => f,
+            Some(f) => {
+                return Err(value_error(format!(
+                    "frequency = {f} Hz: no record was tested there: give one of the records' frequencies"
+                )))
+            }
+            None if tested(DEFAULT_TREND_FREQUENCY) => DEFAULT_TREND_FREQUENCY,
+            None => analyses
+                .iter()
+                .map(|a| a.frequency)
+                .min_by(|x, y| {
+                    (x - DEFAULT_TREND_FREQUENCY)
+                        .abs()
+                        .total_cmp(&(y - DEFAULT_TREND_FREQUENCY).abs())
+                })
+                .unwrap_or(DEFAULT_TREND_FREQUENCY),
+        };
+        let fitted = fit(&analyses, trend).map_err(to_py_err)?;
+        let mut toml = serde_json::Map::new();
+        for m in ["table", "bilinear", "series", "linear"] {
+            toml.insert(
+                m.into(),
+                to_shock_absorber_toml(&fitted, m).map_err(to_py_err)?.into(),
+            );
+        }
+        Ok(json!({
+            "gas_force": fitted.gas_force,
+            "gas_rate_n_per_m": fitted.gas_rate,
+            "bilinear": {"compression": fitted.bilinear.0, "rebound": fitted.bilinear.1},
+            "average_coefficient": fitted.average_coefficient,
+            "trend_frequency_hz": fitted.trend_frequency,
+            "series": {
+                "stiffness_rebound": fitted.series.stiffness_rebound,
+                "stiffness_compression": fitted.series.stiffness_compression,
+            },
+            "fit": &fitted,
+            "per_record": analyses.iter().map(|an| json!({
+                "name": an.name, "frequency_hz": an.frequency, "amplitude_m": an.amplitude,
+                "gas_force": an.gas_force, "cycles": an.cycles, "peaks": an.peaks,
+            })).collect::<Vec<_>>(),
+            "toml": toml,
+        }))
+    })?;
+    to_python(py, &out)
+}
+
+/// Spacing at which the roughness (RMS height) of a profile is sampled [m] (the CLI's).
+const ROUGHNESS_DX: f64 = 0.01;
+/// Road length beyond the run distance [m]: the front wheel's margin of every run.
+const ROAD_MARGIN: f64 = 3.0;
+/// Longest output interval [s] of a ride-limit run.
+const DT_OUT: f64 = 0.01;
+
+/// RMS height [m] of `profile` over [0, distance], as the CLI's `ride-limit`.
+fn rms_height(profile: &RoadProfile, distance: f64) -> f64 {
+    let n = (distance / ROUGHNESS_DX).round().max(1.0) as usize;
+    let dx = distance / n as f64;
+    let sum: f64 = (0..=n)
+        .map(|k| {
+            let z = profile.height(k as f64 * dx);
+            z * z
+        })
+        .sum();
+    (sum / (n + 1) as f64).sqrt()
+}
+
+/// Mean absorbed power [W] at the seat over the realisations at `speed` [m/s], summed in
+/// realisation order (the same bits on any number of threads), as the CLI.
+fn mean_power(
+    vehicle: &Vehicle,
+    profiles: &[RoadProfile],
+    speed: f64,
+    distance: f64,
+    solver: SolverSettings,
+) -> trackride::Result<f64> {
+    let duration = distance / speed;
+    let cfg = RunConfig {
+        speed,
+        duration,
+        dt_out: DT_OUT.min(duration / 100.0),
+        solver,
+    };
+    let powers = profiles
+        .par_iter()
+        .map(|road| {
+            let summary = Simulation::new(vehicle, road, cfg)?.run(|_| {})?;
+            summary
+                .comfort
+                .map(|c| c.seat.absorbed_power)
+                .ok_or_else(|| trackride::Error::Numerics {
+                    what: "too few samples for the absorbed power".into(),
+                })
+        })
+        .collect::<trackride::Result<Vec<f64>>>()?;
+    Ok(powers.iter().sum::<f64>() / powers.len() as f64)
+}
+
+/// Ride-limited speed per road (see `trackride.ride_limit`): one dict per road, keys as
+/// the CLI's `ride_limit.json` results.
+#[pyfunction]
+#[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, tolerance))]
+#[allow(clippy::too_many_arguments)]
+pub fn ride_limit<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    roads: Vec<PyRef<'py, PyRoad>>,
+    power: f64,
+    seeds: u64,
+    distance: f64,
+    min_speed: f64,
+    max_speed: f64,
+    rtol: f64,
+    atol: f64,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    if !(1..=1000).contains(&seeds) {
+        return Err(value_error(format!("seeds = {seeds}: from 1 to 1000")));
+    }
+    if !(distance.is_finite() && distance > 0.0) {
+        return Err(value_error(format!("distance = {distance} m: a distance > 0")));
+    }
+    if min_speed >= max_speed {
+        return Err(value_error(format!(
+            "min_speed = {min_speed} m/s: must be below max_speed = {max_speed} m/s"
+        )));
+    }
+    let solver = SolverSettings::dopri5(rtol, atol);
+    for (name, v) in [("min_speed", min_speed), ("max_speed", max_speed)] {
+        let duration = distance / v;
+        RunConfig {
+            speed: v,
+            duration,
+            dt_out: DT_OUT.min(duration / 100.0),
+            solver,
+        }
+        .validate()
+        .map_err(|e| value_error(format!("{name} with distance = {distance} m: {e}")))?;
+    }
+    let mut jobs = Vec::new();
+    for road in &roads {
+        let specs: Vec<PyRoad> = if road.spec.is_stochastic() {
+            (1..=seeds).map(|s| road.with_seed_road(s)).collect()
+        } else {
+            vec![(*road).clone()]
+        };
+        let profiles = specs
+            .iter()
+            .map(|r| r.profile(distance + ROAD_MARGIN))
+            .collect::<trackride::Result<Vec<_>>>()
+            .map_err(to_py_err)?;
+        let roughness = profiles.iter().map(|p| rms_height(p, distance)).sum::<f64>() / profiles.len() as f64;
+        jobs.push((road.spec.clone(), profiles, roughness));
+    }
+    let v = vehicle.inner.clone();
+    let results = py.detach(move || {
+        jobs.par_iter()
+            .map(|(spec, profiles, roughness)| {
+                speed_at_limit(
+                    |s| mean_power(&v, profiles, s, distance, solver),
+                    power,
+                    min_speed,
+                    max_speed,
+                    tolerance,
+                )
+                .map(|limit| {
+                    json!({
+                        "road": spec.to_string(),
+                        "seeds_used": if spec.is_stochastic() { json!((1..=seeds).collect::<Vec<_>>()) } else { serde_json::Value::Null },
+                        "speed_m_s": limit.speed,
+                        "speed_kmh": limit.speed * 3.6,
+                        "limited_by": limit.kind,
+                        "absorbed_power_w": limit.power_at_speed,
+                        "roughness_rms_m": roughness,
+                        "realisations": profiles.len(),
+                        "evaluations": limit.evaluations,
+                    })
+                })
+                .map_err(|e| (spec.to_string(), e))
+            })
+            .collect::<Result<Vec<_>, _>>()
+    });
+    match results {
+        Ok(rows) => to_python(py, &rows),
+        Err((road, e)) => Err(match e.is_input_error() {
+            true => value_error(format!("road {road}: {e}")),
+            false => crate::SimulationError::new_err(format!("road {road}: {e}")),
+        }),
+    }
+}
