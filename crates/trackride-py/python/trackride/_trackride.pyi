@@ -1,0 +1,141 @@
+"""Type stubs of the Rust extension ``trackride._trackride`` (wrapped by ``trackride``)."""
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+BMP1_TOML: str
+BMP1_SEED_TOML: str
+#: Rate at which a run's summary figures sample the solution [Hz].
+STATISTICS_RATE_HZ: float
+#: NRMM ride limit of absorbed power at the seat [W].
+ABSORBED_POWER_LIMIT_W: float
+
+KeyValue = Union[float, int, str, Sequence[float], Sequence[int], npt.NDArray[Any]]
+
+class SimulationError(RuntimeError):
+    """A run that failed: tolerance not met, divergence, no static equilibrium."""
+
+class Vehicle:
+    """A half-vehicle (one side) as in a vehicle TOML file; keys ``section.key``, SI units."""
+
+    @staticmethod
+    def bmp1() -> Vehicle:
+        """The built-in BMP-1, the physically complete model."""
+    @staticmethod
+    def bmp1_seed() -> Vehicle:
+        """The seed paper's BMP-1: point contact, no road-wheel damping, no track."""
+    @staticmethod
+    def from_toml(source: Union[str, os.PathLike[str]], overrides: Optional[List[str]] = None) -> Vehicle:
+        """A vehicle from TOML text or a file path, with ``section.key=value`` overrides."""
+    def set(self, key: str, value: KeyValue) -> None:
+        """Sets one key (units of the vehicle file); ValueError for a bad key or value."""
+    def set_all(self, edits: Dict[str, KeyValue]) -> None:
+        """Sets several keys, checked together."""
+    def get(self, key: str) -> Union[float, List[float], List[int], str]:
+        """The value of one key."""
+    def with_overrides(self, overrides: List[str]) -> Vehicle:
+        """A copy with ``section.key=value`` overrides applied (as the CLI's ``--set``)."""
+    def to_toml(self) -> str:
+        """The vehicle as TOML (reads back to the same vehicle)."""
+    def copy(self) -> Vehicle: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def wheel_count(self) -> int: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+class Road:
+    """A road profile z(X) [m, up] over ground coordinate X [m]."""
+
+    def __init__(self, spec: str) -> None:
+        """A road from a spec ``KIND[:key=value,...]`` (the CLI's ``--road``)."""
+    @staticmethod
+    def from_points(x: npt.NDArray[np.float64], z: npt.NDArray[np.float64], name: str = "points") -> Road:
+        """A road through measured points x [m] (increasing), z [m]."""
+    @property
+    def spec(self) -> str:
+        """The canonical spec."""
+    @property
+    def is_stochastic(self) -> bool: ...
+    def with_seed(self, seed: int) -> Road: ...
+    def height(self, x: npt.NDArray[np.float64], length: Optional[float] = None) -> npt.NDArray[np.float64]:
+        """Road height [m] at each x [m]."""
+    def __eq__(self, other: object) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+def simulate(
+    vehicle: Vehicle,
+    road: Road,
+    speed: float,
+    duration: float,
+    dt_out: float,
+    solver_name: str,
+    rtol: float,
+    atol: float,
+    dt: float,
+) -> Tuple[List[str], List[npt.NDArray[np.float64]], Dict[str, Any]]: ...
+def modes(vehicle: Vehicle) -> Dict[str, Any]: ...
+def frf(
+    vehicle: Vehicle,
+    speed: float,
+    frequencies: Optional[npt.NDArray[np.float64]],
+    f_min: float,
+    f_max: float,
+    points: int,
+    amplitude: float,
+) -> Tuple[List[str], List[npt.NDArray[np.float64]]]: ...
+def comfort(acc: npt.NDArray[np.float64], dt: float, weighting: str) -> Dict[str, Any]: ...
+def damper_bench(
+    vehicle: Vehicle,
+    frequencies: List[float],
+    amplitudes: List[float],
+    cycles: int,
+    samples_per_cycle: int,
+    gas_preload: float,
+    gas_rate: float,
+) -> List[Dict[str, Any]]: ...
+def damper_fit(
+    records: List[Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]],
+    gas_force: Optional[float],
+    frequency: Optional[float],
+) -> Dict[str, Any]: ...
+def ride_limit(
+    vehicle: Vehicle,
+    roads: List[Road],
+    power: float,
+    seeds: int,
+    distance: float,
+    min_speed: float,
+    max_speed: float,
+    rtol: float,
+    atol: float,
+    tolerance: float,
+) -> List[Dict[str, Any]]: ...
+def sweep_header(axis_keys: List[str]) -> List[str]: ...
+def sweep_plan(
+    vehicle: Vehicle,
+    speeds: List[float],
+    roads: List[Road],
+    axes: List[Tuple[str, List[str]]],
+    duration: float,
+    dt_out: float,
+    rtol: float,
+    atol: float,
+) -> Tuple[List[str], float]: ...
+def sweep_run(
+    vehicle: Vehicle,
+    speeds: List[float],
+    roads: List[Road],
+    axes: List[Tuple[str, List[str]]],
+    duration: float,
+    dt_out: float,
+    rtol: float,
+    atol: float,
+    cases: Optional[List[int]] = None,
+    road_length: Optional[float] = None,
+    threads: Optional[int] = None,
+) -> List[List[str]]: ...
