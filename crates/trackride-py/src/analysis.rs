@@ -9,12 +9,12 @@ use serde_json::json;
 use trackride::{
     analyse, comfort_metrics, fit, run_test, speed_at_limit, to_shock_absorber_toml, EquivalentLinearisation,
     GasForce, GasForceOption, HalfVehicleModel, LinearModel, MeasuredRecord, RigTest, RoadProfile, RoadSpec,
-    RunConfig, ShockAbsorber, Simulation, SolverSettings, Vehicle, Weighting,
+    RunConfig, ShockAbsorber, Simulation, SolverSettings, Spring, Vehicle, Weighting,
 };
 
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
-use crate::{check_finite, to_py_err, to_python, value_error};
+use crate::{check_finite, to_py_err, to_python, value_error, Columns, PyRecord};
 
 /// The vehicle linearised about its static equilibrium on flat ground at `speed` [m/s]
 /// (as the CLI's `modes` and `frf`).
@@ -150,7 +150,7 @@ pub fn frf<'py>(
     f_max: f64,
     points: usize,
     amplitude: f64,
-) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>)> {
+) -> PyResult<Columns<'py>> {
     let freqs = match frequencies {
         Some(f) => {
             let f = f.as_array().to_vec();
@@ -295,12 +295,7 @@ const DEFAULT_TREND_FREQUENCY: f64 = 3.0;
 #[pyo3(signature = (records, gas_force, frequency))]
 pub fn damper_fit<'py>(
     py: Python<'py>,
-    records: Vec<(
-        String,
-        PyReadonlyArray1<'py, f64>,
-        PyReadonlyArray1<'py, f64>,
-        PyReadonlyArray1<'py, f64>,
-    )>,
+    records: Vec<PyRecord<'py>>,
     gas_force: Option<f64>,
     frequency: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -542,4 +537,49 @@ pub fn ride_limit<'py>(
             false => crate::SimulationError::new_err(format!("road {road}: {e}")),
         }),
     }
+}
+
+/// The torsion-bar characteristic (see `trackride.suspension`): columns deflection [m,
+/// compression +], force [N] and stiffness [N/m] at the wheel, and the bar's figures.
+#[pyfunction]
+#[pyo3(signature = (vehicle, deflection = None))]
+pub fn suspension<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    deflection: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<(Columns<'py>, Bound<'py, PyAny>)> {
+    let Spring::TorsionBar(bar) = Spring::try_from_spec(&vehicle.inner.torsion_bar).map_err(to_py_err)?
+    else {
+        return Err(value_error(
+            "torsion_bar.characteristic = \"linear\": the characteristic shown is the geometric torsion bar's",
+        ));
+    };
+    let defl: Vec<f64> = match deflection {
+        Some(d) => {
+            let d = d.as_array().to_vec();
+            check_finite("deflection", &d)?;
+            d
+        }
+        // The CLI's grid: 5 % beyond both ends of the travel, onto the stops.
+        None => {
+            let (lo, hi) = (-0.05 * bar.full_travel, 1.05 * bar.full_travel);
+            (0..=400).map(|k| lo + (hi - lo) * k as f64 / 400.0).collect()
+        }
+    };
+    let force: Vec<f64> = defl.iter().map(|&d| bar.force(d)).collect();
+    let stiffness: Vec<f64> = defl.iter().map(|&d| bar.stiffness(d)).collect();
+    let figures = json!({
+        "torsional_rate_n_m_per_rad": bar.torsional_rate,
+        "full_travel_m": bar.full_travel,
+        "full_travel_force_n": bar.full_travel_force,
+        "mean_stiffness_n_per_m": bar.mean_rate(),
+        "free_stiffness_n_per_m": bar.free_rate,
+        "full_travel_stiffness_n_per_m": bar.full_travel_rate,
+    });
+    let names = ["deflection", "force", "stiffness"].map(String::from).to_vec();
+    let arrays = [defl, force, stiffness]
+        .into_iter()
+        .map(|c| PyArray1::from_vec(py, c))
+        .collect();
+    Ok(((names, arrays), to_python(py, &figures)?))
 }

@@ -41,6 +41,17 @@ pub(crate) fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
 }
 
+/// Named float64 columns as the extension returns them: the names and one array each.
+pub(crate) type Columns<'py> = (Vec<String>, Vec<Bound<'py, numpy::PyArray1<f64>>>);
+
+/// One rig record from Python: name, t [s], displacement [m], force [N].
+pub(crate) type PyRecord<'py> = (
+    String,
+    numpy::PyReadonlyArray1<'py, f64>,
+    numpy::PyReadonlyArray1<'py, f64>,
+    numpy::PyReadonlyArray1<'py, f64>,
+);
+
 /// A serialisable value as the Python object `json.loads` gives for its JSON text:
 /// numbers keep their bits (shortest round-trip text both ways), NaN becomes None as
 /// in the CLI's summary.json.
@@ -74,6 +85,7 @@ fn _trackride(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vehicle::PyVehicle>()?;
     m.add_class::<road::PyRoad>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::suspension, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::modes, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frf, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::comfort, m)?)?;

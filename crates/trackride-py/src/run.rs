@@ -109,7 +109,7 @@ fn run(vehicle: Vehicle, road: PyRoad, config: RunConfig) -> trackride::Result<R
 /// one float64 array per column and the summary dict.
 #[pyfunction]
 #[pyo3(signature = (vehicle, road, speed, duration, dt_out, solver_name, rtol, atol, dt))]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn simulate<'py>(
     py: Python<'py>,
     vehicle: PyRef<'py, PyVehicle>,
@@ -122,6 +122,7 @@ pub fn simulate<'py>(
     atol: f64,
     dt: f64,
 ) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>, Bound<'py, PyAny>)> {
+    // (column names, one array per column, the summary dict)
     let config = config(speed, duration, dt_out, solver(solver_name, rtol, atol, dt)?)?;
     let (vehicle, road) = (vehicle.inner.clone(), road.clone());
     let (names, columns, summary) = py.detach(move || run(vehicle, road, config)).map_err(to_py_err)?;

@@ -161,3 +161,23 @@ def test_ride_limit_matches_the_cli(run_cli, tmp_path):
         assert t["limited_by"][k] == row["limited_by"]
         assert t["evaluations"][k] == row["evaluations"]
     assert t["speed_m_s"][0] * 3.6 == t["speed_kmh"][0]
+
+
+def test_suspension_matches_the_cli_and_the_closed_form(run_cli, tmp_path):
+    out = tmp_path / "susp"
+    run_cli("suspension", "--out", str(out))
+    _, cols = read_csv(out / "suspension.csv")
+    s = tr.suspension()
+    # The CLI writes 10 significant digits.
+    for name in ("deflection", "force", "stiffness"):
+        assert np.allclose(s[name], cols[name], rtol=1e-9, atol=1e-12), name
+    assert s.figures == json.loads((out / "suspension.json").read_text())
+    # DESIGN §1.1: k_theta = π·d⁴·G/(32·L) ≈ 8027.7 N·m/rad, f_max ≈ 0.2913 m.
+    d, L, G = 0.038, 2.04, 8.0e10
+    assert abs(s.figures["torsional_rate_n_m_per_rad"] - np.pi * d**4 * G / (32 * L)) < 1e-6
+    assert abs(s.figures["full_travel_m"] - 0.2913) < 5e-4
+    a, b0 = 0.35, np.radians(35.0)
+    beta = np.radians(20.0)
+    f = a * np.sin(b0) - a * np.sin(b0 - beta)
+    k = s.figures["torsional_rate_n_m_per_rad"]
+    assert abs(tr.suspension(deflection=[f])["force"][0] - k * beta / (a * np.cos(b0 - beta))) < 1e-6 * k

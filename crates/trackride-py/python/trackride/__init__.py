@@ -47,7 +47,9 @@ __all__ = [
     "SweepTable",
     "DamperBench",
     "Modes",
+    "Suspension",
     "simulate",
+    "suspension",
     "modes",
     "frf",
     "comfort",
@@ -152,6 +154,28 @@ def simulate(
         _float("dt", dt),
     )
     return SimulationResult(dict(zip(names, arrays)), summary)
+
+
+class Suspension(Table):
+    """The torsion-bar characteristic at the wheel: ``deflection`` [m, compression +
+    from the free position], ``force`` [N, compression +] and ``stiffness`` dP/df
+    [N/m], beyond full bump on the bump stop and below 0 on the rebound stop.
+    ``figures`` holds the bar's figures as the CLI's ``suspension.json``: torsional
+    rate [N·m/rad], full travel [m] and its force [N], mean, free and full-travel
+    stiffness [N/m]."""
+
+    def __init__(self, columns: Mapping[str, Any], figures: Dict[str, Any]):
+        super().__init__(columns)
+        self.figures: Dict[str, Any] = figures
+
+
+def suspension(vehicle: Optional[Vehicle] = None, deflection: Optional[Any] = None) -> Suspension:
+    """The torsion-bar characteristic S(δ) of `vehicle` (DESIGN §1.1), as the CLI's
+    ``suspension``: at `deflection` [m] (default: 401 points from 5 % below the free
+    position to 5 % beyond full bump)."""
+    d = None if deflection is None else _array("deflection", deflection)
+    (names, arrays), figures = _trackride.suspension(_vehicle(vehicle), d)
+    return Suspension(dict(zip(names, arrays)), figures)
 
 
 class Modes(Table):

@@ -78,6 +78,9 @@ def simulate(
     atol: float,
     dt: float,
 ) -> Tuple[List[str], List[npt.NDArray[np.float64]], Dict[str, Any]]: ...
+def suspension(
+    vehicle: Vehicle, deflection: Optional[npt.NDArray[np.float64]] = None
+) -> Tuple[Tuple[List[str], List[npt.NDArray[np.float64]]], Dict[str, Any]]: ...
 def modes(vehicle: Vehicle) -> Dict[str, Any]: ...
 def frf(
     vehicle: Vehicle,
