@@ -8,31 +8,21 @@ use rayon::prelude::*;
 use serde_json::json;
 use trackride::{
     analyse, comfort_metrics, fit, run_test, speed_at_limit, to_shock_absorber_toml, EquivalentLinearisation,
-    GasForce, GasForceOption, HalfVehicleModel, LinearModel, MeasuredRecord, RigTest, RoadProfile, RoadSpec,
-    RunConfig, ShockAbsorber, Simulation, SolverSettings, Spring, Vehicle, Weighting,
+    GasForce, GasForceOption, LinearModel, MeasuredRecord, RigTest, RoadProfile, RunConfig, ShockAbsorber,
+    Simulation, SolverSettings, Spring, Vehicle, Weighting,
 };
 
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
 use crate::{check_finite, to_py_err, to_python, value_error, Columns, PyRecord};
 
-/// The vehicle linearised about its static equilibrium on flat ground at `speed` [m/s]
-/// (as the CLI's `modes` and `frf`).
-fn linearise(vehicle: &Vehicle, speed: f64) -> trackride::Result<LinearModel> {
-    let flat = RoadProfile::from_spec(&RoadSpec::Flat, 1.0)?;
-    let model = HalfVehicleModel::new(vehicle, flat, speed)?;
-    let eq = model.static_equilibrium()?;
-    Ok(LinearModel::about_equilibrium(&model, &eq))
-}
-
 /// Modes of the linearised vehicle (dampers at zero velocity): a dict as the CLI's
 /// `modes --json`.
 #[pyfunction]
 pub fn modes<'py>(py: Python<'py>, vehicle: PyRef<'py, PyVehicle>) -> PyResult<Bound<'py, PyAny>> {
     let v = vehicle.inner.clone();
-    // Modes do not depend on speed; the CLI linearises at 20 km/h.
     let analysis = py
-        .detach(move || linearise(&v, 20.0 / 3.6).and_then(|l| l.modes()))
+        .detach(move || LinearModel::for_vehicle(&v).and_then(|l| l.modes()))
         .map_err(to_py_err)?;
     to_python(py, &analysis)
 }
@@ -72,7 +62,7 @@ fn frf_columns(
     stations.sort_unstable();
     let n = freqs.len();
     let (r, coefficients, velocities, margins) = if amplitude == 0.0 {
-        let r = linearise(vehicle, speed)?.frequency_response(speed, &freqs)?;
+        let r = LinearModel::for_vehicle(vehicle)?.frequency_response(speed, &freqs)?;
         let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
         // Central differences see the mean of the slopes either side of 0 m/s: c_eq(0).
         let c0 = absorber.characteristic().equivalent_coefficient(0.0);

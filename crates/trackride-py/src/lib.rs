@@ -92,8 +92,6 @@ fn _trackride(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analysis::damper_bench, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::damper_fit, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::ride_limit, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep::sweep_header, m)?)?;
+    m.add_class::<sweep::PySweepPlan>()?;
     Ok(())
 }

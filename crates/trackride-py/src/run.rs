@@ -2,8 +2,7 @@
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use serde_json::{json, Value};
-use trackride::{Method, RoadSpec, RunConfig, RunSummary, Simulation, SolverSettings, Vehicle};
+use trackride::{RunConfig, RunReport, Simulation, SolverSettings};
 
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
@@ -32,65 +31,13 @@ pub fn config(speed: f64, duration: f64, dt_out: f64, solver: SolverSettings) ->
     Ok(config)
 }
 
-fn solver_json(config: &RunConfig) -> Value {
-    match config.solver.method {
-        Method::Dopri5 { rtol, atol } => json!({"method": "dopri5", "rtol": rtol, "atol": atol}),
-        Method::Rk4 { dt } => json!({"method": "rk4", "dt": dt}),
-    }
-}
-
-/// The keys of the CLI's `summary.json` that describe the run (not the CLI's own:
-/// vehicle source, `--set` list, wall times). Mirrors the CLI's `summary_json` until the
-/// library's `RunReport` replaces both.
-fn summary_json(
-    vehicle: &Vehicle,
-    spec: &RoadSpec,
-    config: &RunConfig,
-    sim: &Simulation,
-    s: &RunSummary,
-) -> Value {
-    let eq = sim.equilibrium();
-    let seed = match spec {
-        RoadSpec::Random { seed, .. } | RoadSpec::Iso8608 { seed, .. } => json!(seed),
-        _ => Value::Null,
-    };
-    json!({
-        "vehicle": vehicle.name,
-        "road": spec.to_string(),
-        "seed": seed,
-        "contact": serde_json::to_value(vehicle.road_wheels.contact).unwrap_or(Value::Null),
-        "speed_m_s": config.speed,
-        "speed_kmh": config.speed * 3.6,
-        "duration_s": config.duration,
-        "dt_out_s": config.dt_out,
-        "solver": solver_json(config),
-        "static": {
-            "z_hull": eq.z_hull,
-            "pitch": eq.pitch,
-            "susp_defl": eq.susp_defl,
-            "tire_force": eq.tire_force,
-        },
-        "samples": s.samples,
-        "statistics_rate_hz": trackride::STATISTICS_RATE_HZ,
-        "statistics_samples": s.statistics_samples,
-        "z_hull": s.z_hull,
-        "pitch": s.pitch,
-        "acc_seat": s.acc_seat,
-        "mean_lift_off_fraction": s.mean_lift_off_fraction,
-        "comfort": s.comfort,
-        "wheels": s.wheels,
-        "solver_stats": s.solver,
-        "warnings": s.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-    })
-}
-
 /// A run's columns (one `Vec` each, in `Simulation::column_names` order) and summary.
-type RunOutput = (Vec<String>, Vec<Vec<f64>>, Value);
+type RunOutput = (Vec<String>, Vec<Vec<f64>>, RunReport);
 
 /// Runs `vehicle` over `road` and keeps every output sample. Runs without the GIL.
-fn run(vehicle: Vehicle, road: PyRoad, config: RunConfig) -> trackride::Result<RunOutput> {
+fn run(vehicle: PyVehicle, road: PyRoad, config: RunConfig) -> trackride::Result<RunOutput> {
     let profile = road.profile(config.road_length())?;
-    let sim = Simulation::new(&vehicle, &profile, config)?;
+    let sim = Simulation::new(&vehicle.inner, &profile, config)?;
     let names = sim.column_names();
     let rows = (config.duration / config.dt_out + 1e-9).floor() as usize + 1;
     let mut columns: Vec<Vec<f64>> = (0..names.len()).map(|_| Vec::with_capacity(rows)).collect();
@@ -101,8 +48,15 @@ fn run(vehicle: Vehicle, road: PyRoad, config: RunConfig) -> trackride::Result<R
             c.push(*v);
         }
     })?;
-    let json = summary_json(&vehicle, &road.spec, &config, &sim, &summary);
-    Ok((names, columns, json))
+    let report = RunReport::new(
+        &vehicle.inner,
+        &vehicle.source,
+        &vehicle.edits,
+        &road.spec,
+        &sim,
+        &summary,
+    );
+    Ok((names, columns, report))
 }
 
 /// One run; see `trackride.simulate` for the documentation. Returns the column names,
@@ -124,7 +78,7 @@ pub fn simulate<'py>(
 ) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>, Bound<'py, PyAny>)> {
     // (column names, one array per column, the summary dict)
     let config = config(speed, duration, dt_out, solver(solver_name, rtol, atol, dt)?)?;
-    let (vehicle, road) = (vehicle.inner.clone(), road.clone());
+    let (vehicle, road) = ((*vehicle).clone(), road.clone());
     let (names, columns, summary) = py.detach(move || run(vehicle, road, config)).map_err(to_py_err)?;
     let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
     Ok((names, arrays, to_python(py, &summary)?))

@@ -18,6 +18,45 @@ use crate::{to_py_err, value_error};
 #[derive(Clone)]
 pub struct PyVehicle {
     pub inner: Vehicle,
+    /// Where it came from, as a run's summary names it (`bmp1`, a path, `TOML text`).
+    pub source: String,
+    /// The edits made since (`section.key=value`), as a run's summary lists them.
+    pub edits: Vec<String>,
+}
+
+impl PyVehicle {
+    fn new(inner: Vehicle, source: impl Into<String>) -> PyVehicle {
+        PyVehicle {
+            inner,
+            source: source.into(),
+            edits: Vec::new(),
+        }
+    }
+
+    /// Records edits, each key once (a later value replaces an earlier one).
+    fn record(&mut self, edits: &[(String, KeyValue)]) {
+        for (key, value) in edits {
+            self.edits
+                .retain(|e| e.split_once('=').map(|(k, _)| k) != Some(key.as_str()));
+            self.edits.push(format!("{key}={}", toml_text_of(value)));
+        }
+    }
+}
+
+/// A key's value as TOML text (what `--set` takes).
+fn toml_text_of(v: &KeyValue) -> String {
+    match v {
+        KeyValue::Number(x) => format!("{x:?}"),
+        KeyValue::Numbers(x) => format!(
+            "[{}]",
+            x.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(",")
+        ),
+        KeyValue::Integers(x) => format!(
+            "[{}]",
+            x.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(",")
+        ),
+        KeyValue::Text(t) => format!("{t:?}"),
+    }
 }
 
 /// A Python value as a vehicle-key value: a number, a sequence of numbers (all ints
@@ -111,18 +150,14 @@ impl PyVehicle {
     /// radial-spring tyres with damping, the track).
     #[staticmethod]
     fn bmp1() -> PyVehicle {
-        PyVehicle {
-            inner: Vehicle::bmp1(),
-        }
+        PyVehicle::new(Vehicle::bmp1(), "bmp1")
     }
 
     /// The seed paper's BMP-1 (`vehicles/bmp1-seed.toml`): point contact, no road-wheel
     /// damping, no track.
     #[staticmethod]
     fn bmp1_seed() -> PyVehicle {
-        PyVehicle {
-            inner: Vehicle::bmp1_seed(),
-        }
+        PyVehicle::new(Vehicle::bmp1_seed(), "bmp1-seed")
     }
 
     /// A vehicle from TOML text or the path of a TOML file, with optional overrides
@@ -133,9 +168,18 @@ impl PyVehicle {
     fn from_toml(source: &Bound<'_, PyAny>, overrides: Option<Vec<String>>) -> PyResult<PyVehicle> {
         let (name, text) = toml_text(source)?;
         let overrides = overrides.unwrap_or_default();
-        Vehicle::from_toml(&text, &overrides)
-            .map(|inner| PyVehicle { inner })
-            .map_err(|e| value_error(format!("{name}: {e}")))
+        let mut v = Vehicle::from_toml(&text, &overrides)
+            .map(|inner| PyVehicle::new(inner, name.clone()))
+            .map_err(|e| value_error(format!("{name}: {e}")))?;
+        v.edits = overrides;
+        Ok(v)
+    }
+
+    /// Rebuilds a pickled vehicle: its TOML text, source and edits.
+    #[staticmethod]
+    fn _restore(text: &str, source: String, edits: Vec<String>) -> PyResult<PyVehicle> {
+        let inner = Vehicle::from_toml(text, &[]).map_err(to_py_err)?;
+        Ok(PyVehicle { inner, source, edits })
     }
 
     /// Sets one key (`section.key`, units of the vehicle file) and checks the vehicle
@@ -144,7 +188,9 @@ impl PyVehicle {
     /// vehicle is unchanged.
     fn set(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = key_value(key, value)?;
-        self.inner.set(key, v).map_err(to_py_err)
+        self.inner.set(key, v.clone()).map_err(to_py_err)?;
+        self.record(&[(key.trim().to_owned(), v)]);
+        Ok(())
     }
 
     /// Sets several keys at once (a dict `{key: value}`), checked together after all of
@@ -159,7 +205,9 @@ impl PyVehicle {
         }
         self.inner
             .set_all(parsed.iter().map(|(k, v)| (k.as_str(), v.clone())))
-            .map_err(to_py_err)
+            .map_err(to_py_err)?;
+        self.record(&parsed);
+        Ok(())
     }
 
     /// The value of one key: a float, a list or a str (an optional key the vehicle does
@@ -172,10 +220,14 @@ impl PyVehicle {
     /// A copy of this vehicle with `["section.key=value", ...]` overrides (TOML values)
     /// applied, as the CLI's `--set`.
     fn with_overrides(&self, overrides: Vec<String>) -> PyResult<PyVehicle> {
-        self.inner
-            .with_overrides(&overrides)
-            .map(|inner| PyVehicle { inner })
-            .map_err(to_py_err)
+        let inner = self.inner.with_overrides(&overrides).map_err(to_py_err)?;
+        let mut v = PyVehicle {
+            inner,
+            source: self.source.clone(),
+            edits: self.edits.clone(),
+        };
+        v.edits.extend(overrides);
+        Ok(v)
     }
 
     /// The vehicle as a TOML document in the canonical schema (reads back to the same
@@ -194,6 +246,20 @@ impl PyVehicle {
     #[getter]
     fn wheel_count(&self) -> usize {
         self.inner.wheel_count()
+    }
+
+    /// Where the vehicle came from (`bmp1`, `bmp1-seed`, a file path or `vehicle TOML`),
+    /// as a run's summary names it (`vehicle_source`).
+    #[getter]
+    fn source(&self) -> String {
+        self.source.clone()
+    }
+
+    /// The edits made to it since (`section.key=value`), as a run's summary lists
+    /// them (`overrides`).
+    #[getter]
+    fn overrides(&self) -> Vec<String> {
+        self.edits.clone()
     }
 
     /// A copy of this vehicle.
@@ -225,11 +291,12 @@ impl PyVehicle {
         )
     }
 
-    /// Pickled as the TOML text (the vehicle's whole state).
+    /// Pickled as its TOML text (the vehicle's whole state), source and edits.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let from_toml = slf.get_type().getattr("from_toml")?;
-        let text = slf.borrow().inner.to_toml();
-        PyTuple::new(py, [from_toml, PyTuple::new(py, [text])?.into_any()])
+        let restore = slf.get_type().getattr("_restore")?;
+        let this = slf.borrow();
+        let args = (this.inner.to_toml(), this.source.clone(), this.edits.clone()).into_pyobject(py)?;
+        PyTuple::new(py, [restore, args.into_any()])
     }
 }

@@ -44,6 +44,8 @@ def test_vehicles_pickle_and_copy_bit_for_bit():
     for w in (pickle.loads(pickle.dumps(v)), copy.deepcopy(v), v.copy(), tr.Vehicle.from_toml(v.to_toml())):
         assert w == v
         assert w.get("torsion_bar.diameter") == 0.0381234567891234
+    w = pickle.loads(pickle.dumps(v))
+    assert (w.source, w.overrides) == ("bmp1", ["torsion_bar.diameter=0.0381234567891234"])
 
 
 @pytest.mark.parametrize(
@@ -187,12 +189,12 @@ def test_nan_arrays_and_wrong_lengths_in_the_analysis_functions():
 def test_bad_sweeps_are_refused_before_any_case_runs():
     for kwargs, words in [
         ({"vary": {"shock_absorber.ratoi": [1.0]}}, "did you mean"),
-        ({"vary": {"shock_absorber.ratio": [0.8, -1.0]}}, "variant shock_absorber.ratio=-1.0"),
-        ({"vary": {"shock_absorber.ratio": [0.8, 0.8]}}, "given twice"),
+        ({"vary": {"shock_absorber.ratio": [0.8, -1.0]}}, "shock_absorber.ratio=-1.0"),
+        ({"vary": {"shock_absorber.ratio": [0.8, 0.8]}}, "each value once"),
         ({"vary": {"shock_absorber.ratio": 0.8}}, "list of values"),
-        ({"speeds": [5.0, 5.0]}, "given twice"),
+        ({"speeds": [5.0, 5.0]}, "each speed once"),
         ({"speeds": [-5.0]}, "speed"),
-        ({"roads": ["sine", "sine:amplitude=0.1"]}, "given twice"),
+        ({"roads": ["sine", "sine:amplitude=0.1"]}, "each road once"),
         ({"roads": ["nope"]}, "one of flat"),
     ]:
         with pytest.raises(ValueError) as e:

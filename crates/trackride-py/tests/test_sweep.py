@@ -1,11 +1,11 @@
 """The sweep runs in parallel in Rust with the GIL released, and gives the same rows
 whatever the thread count or the subset of cases run."""
 
+import pickle
 import threading
 import time
 
 import trackride as tr
-from trackride import _trackride
 
 KW = dict(
     speeds=[8 / 3.6, 16 / 3.6, 24 / 3.6],
@@ -44,12 +44,12 @@ def test_the_gil_is_released_during_a_sweep():
 def test_threads_and_subsets_give_the_same_rows():
     all_rows = tr.sweep(**KW).text_rows
     assert tr.sweep(**KW, threads=1).text_rows == all_rows
-    args = tr._SweepArgs(None, KW["speeds"], KW["roads"], KW["vary"], KW["duration"], 0.01, 1e-6, 1e-8)
-    ids, length = args.plan()
+    plan = tr._plan(None, KW["speeds"], KW["roads"], KW["vary"], KW["duration"], 0.01, 1e-6, 1e-8)
     subset = [17, 3, 9]
-    rows = _trackride.sweep_run(*args.extension_args(), subset, length, 2)
-    assert rows == [all_rows[i] for i in subset]
-    assert [r[0] for r in all_rows] == ids
+    assert plan.run(subset, 2) == [all_rows[i] for i in subset]
+    assert [r[0] for r in all_rows] == plan.ids
+    # A pickled plan (as sent to a Dask worker) is planned again: the same rows.
+    assert pickle.loads(pickle.dumps(plan)).run(subset, 1) == plan.run(subset, 1)
 
 
 def test_case_order_and_ids_follow_the_cli():

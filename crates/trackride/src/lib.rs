@@ -58,7 +58,9 @@ pub use vehicle::{Contact, Vehicle};
 pub use bench::{run_test, GasForce, RigRecord, RigTest};
 pub use comfort::{comfort_metrics, ComfortMetrics, Weighting, ABSORBED_POWER_LIMIT_W};
 pub use identify::{analyse, fit, to_shock_absorber_toml, DamperFit, GasForceOption, MeasuredRecord};
-pub use linear::{EquivalentLinearisation, LinearModel, ModalAnalysis, ResponseMargins};
+pub use linear::{EquivalentLinearisation, ModalAnalysis, ResponseMargins};
 pub use simulation::WheelStats;
-pub use sweep::{cases, speed_at_limit, speed_key_kmh, LimitKind, SpeedLimit, SweepCase};
+pub use sweep::{
+    speed_at_limit, speed_key_kmh, LimitKind, SpeedLimit, SweepAxis, SweepCase, SweepPlan, SweepRoad,
+};
 pub use vehicle::{KeyValue, BMP1_SEED_TOML, BMP1_TOML};

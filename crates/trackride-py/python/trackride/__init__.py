@@ -35,6 +35,7 @@ from ._trackride import (
     STATISTICS_RATE_HZ,
     Road,
     SimulationError,
+    SweepPlan,
     Vehicle,
 )
 
@@ -42,6 +43,7 @@ __all__ = [
     "Vehicle",
     "Road",
     "SimulationError",
+    "SweepPlan",
     "Table",
     "SimulationResult",
     "SweepTable",
@@ -459,68 +461,36 @@ def _value_text(key: str, v: Any) -> str:
     raise ValueError(f"vary[{key!r}]: {v!r}: expected numbers, lists of numbers or strings")
 
 
-class _SweepArgs:
-    """The arguments of a sweep, checked and in the form the extension takes."""
-
-    def __init__(
-        self,
-        vehicle: Optional[Vehicle],
-        speeds: Sequence[float],
-        roads: Union[RoadLike, Sequence[RoadLike]],
-        vary: Optional[Mapping[str, Sequence[Any]]],
-        duration: float,
-        dt_out: float,
-        rtol: float,
-        atol: float,
-    ):
-        self.vehicle = _vehicle(vehicle)
-        if isinstance(speeds, (int, float)):
-            speeds = [speeds]
-        self.speeds = [_float("speeds", s) for s in speeds]
-        if isinstance(roads, (str, Road)):
-            roads = [roads]
-        self.roads = [_road(r) for r in roads]
-        self.axes: List[Tuple[str, List[str]]] = []
-        for key, values in (vary or {}).items():
-            if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
-                raise ValueError(f"vary[{key!r}]: expected a list of values, got {values!r}")
-            self.axes.append((str(key), [_value_text(key, v) for v in values]))
-        self.duration = _float("duration", duration)
-        self.dt_out = _float("dt_out", dt_out)
-        self.rtol = _float("rtol", rtol)
-        self.atol = _float("atol", atol)
-
-    def extension_args(self) -> tuple:
-        return (
-            self.vehicle,
-            self.speeds,
-            self.roads,
-            self.axes,
-            self.duration,
-            self.dt_out,
-            self.rtol,
-            self.atol,
-        )
-
-    def plan(self) -> Tuple[List[str], float]:
-        return _trackride.sweep_plan(*self.extension_args())
-
-    def header(self) -> List[str]:
-        return _trackride.sweep_header([k for k, _ in self.axes])
-
-    def speed_of(self, index: int) -> float:
-        # Speeds vary fastest in the case order.
-        return self.speeds[index % len(self.speeds)]
-
-    def inputs(self) -> Dict[str, Any]:
-        """The fixed inputs that must match for a sweep to resume a results file."""
-        return {
-            "vehicle_toml": self.vehicle.to_toml(),
-            "duration_s": self.duration,
-            "dt_out_s": self.dt_out,
-            "rtol": self.rtol,
-            "atol": self.atol,
-        }
+def _plan(
+    vehicle: Optional[Vehicle],
+    speeds: Union[float, Sequence[float]],
+    roads: Union[RoadLike, Sequence[RoadLike]],
+    vary: Optional[Mapping[str, Sequence[Any]]],
+    duration: float,
+    dt_out: float,
+    rtol: float,
+    atol: float,
+) -> SweepPlan:
+    """The checked plan of a sweep, from the arguments of ``sweep``."""
+    if isinstance(speeds, (int, float)):
+        speeds = [speeds]
+    if isinstance(roads, (str, Road)):
+        roads = [roads]
+    axes: List[Tuple[str, List[str]]] = []
+    for key, values in (vary or {}).items():
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+            raise ValueError(f"vary[{key!r}]: expected a list of values, got {values!r}")
+        axes.append((str(key), [_value_text(key, v) for v in values]))
+    return SweepPlan(
+        _vehicle(vehicle),
+        [_float("speeds", s) for s in speeds],
+        [_road(r) for r in roads],
+        axes,
+        _float("duration", duration),
+        _float("dt_out", dt_out),
+        _float("rtol", rtol),
+        _float("atol", atol),
+    )
 
 
 def sweep(
@@ -556,7 +526,5 @@ def sweep(
         ValueError: a bad vehicle key or value in `vary`, speed, road or setting (the
             whole sweep is checked before any case runs).
     """
-    args = _SweepArgs(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
-    ids, road_length = args.plan()
-    rows = _trackride.sweep_run(*args.extension_args(), None, road_length, threads)
-    return SweepTable(args.header(), rows, [args.speed_of(i) for i in range(len(ids))])
+    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
+    return SweepTable(plan.header, plan.run(None, threads), plan.speeds)

@@ -36,6 +36,14 @@ class Vehicle:
         """Sets several keys, checked together."""
     def get(self, key: str) -> Union[float, List[float], List[int], str]:
         """The value of one key."""
+    @staticmethod
+    def _restore(text: str, source: str, edits: List[str]) -> Vehicle: ...
+    @property
+    def source(self) -> str:
+        """Where it came from, as a run's summary names it."""
+    @property
+    def overrides(self) -> List[str]:
+        """Edits made since, ``section.key=value``."""
     def with_overrides(self, overrides: List[str]) -> Vehicle:
         """A copy with ``section.key=value`` overrides applied (as the CLI's ``--set``)."""
     def to_toml(self) -> str:
@@ -118,27 +126,27 @@ def ride_limit(
     atol: float,
     tolerance: float,
 ) -> List[Dict[str, Any]]: ...
-def sweep_header(axis_keys: List[str]) -> List[str]: ...
-def sweep_plan(
-    vehicle: Vehicle,
-    speeds: List[float],
-    roads: List[Road],
-    axes: List[Tuple[str, List[str]]],
-    duration: float,
-    dt_out: float,
-    rtol: float,
-    atol: float,
-) -> Tuple[List[str], float]: ...
-def sweep_run(
-    vehicle: Vehicle,
-    speeds: List[float],
-    roads: List[Road],
-    axes: List[Tuple[str, List[str]]],
-    duration: float,
-    dt_out: float,
-    rtol: float,
-    atol: float,
-    cases: Optional[List[int]] = None,
-    road_length: Optional[float] = None,
-    threads: Optional[int] = None,
-) -> List[List[str]]: ...
+class SweepPlan:
+    """A checked sweep: every combination of speeds [m/s], roads and swept key values."""
+
+    def __init__(
+        self,
+        vehicle: Vehicle,
+        speeds: List[float],
+        roads: List[Road],
+        axes: List[Tuple[str, List[str]]],
+        duration: float,
+        dt_out: float,
+        rtol: float,
+        atol: float,
+    ) -> None: ...
+    @property
+    def ids(self) -> List[str]: ...
+    @property
+    def speeds(self) -> List[float]: ...
+    @property
+    def header(self) -> List[str]: ...
+    def __len__(self) -> int: ...
+    def run(self, cases: Optional[List[int]] = None, threads: Optional[int] = None) -> List[List[str]]:
+        """The results.csv rows of `cases` (all when None), run in parallel without the GIL."""
+    def __reduce__(self) -> Tuple[Any, ...]: ...

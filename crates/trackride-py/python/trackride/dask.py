@@ -30,7 +30,7 @@ import json
 import os
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
-from . import RoadLike, Vehicle, _SweepArgs, _trackride
+from . import RoadLike, SweepPlan, Vehicle, _plan
 from ._table import SweepTable, csv_text
 
 __all__ = ["sweep", "read_results"]
@@ -44,9 +44,8 @@ def _host(address: str) -> str:
 
 
 def _run_chunk(
-    args: Tuple[Any, ...],
+    plan: SweepPlan,
     cases: List[int],
-    road_length: float,
     threads: Optional[int],
     host_threads: Mapping[str, int],
 ) -> List[Tuple[int, List[str]]]:
@@ -62,8 +61,7 @@ def _run_chunk(
         except (ImportError, ValueError):
             busy = 1
         threads = max(1, (os.cpu_count() or 1) // max(1, busy))
-    rows = _trackride.sweep_run(*args, cases, road_length, threads)
-    return list(zip(cases, rows))
+    return list(zip(cases, plan.run(cases, threads)))
 
 
 def _inputs_path(out: str) -> str:
@@ -194,10 +192,18 @@ def sweep(
     if not (isinstance(chunk, int) and chunk >= 1):
         raise ValueError(f"chunk = {chunk!r}: a whole number of cases >= 1")
     out = os.fspath(out)
-    args = _SweepArgs(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
-    ids, road_length = args.plan()
-    header = args.header()
-    done = _open_results(out, header, args.inputs(), ids, resume)
+    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
+    ids, header = plan.ids, plan.header
+    # What a resumed sweep must share with the one that wrote the file (the case ids
+    # carry the speeds, roads and swept values).
+    inputs = {
+        "vehicle_toml": (vehicle or Vehicle.bmp1()).to_toml(),
+        "duration_s": float(duration),
+        "dt_out_s": float(dt_out),
+        "rtol": float(rtol),
+        "atol": float(atol),
+    }
+    done = _open_results(out, header, inputs, ids, resume)
     todo = [i for i, case_id in enumerate(ids) if case_id not in done]
 
     if todo:
@@ -206,12 +212,11 @@ def sweep(
         for address, info in workers.items():
             host = _host(address)
             host_threads[host] = host_threads.get(host, 0) + int(info.get("nthreads", 1))
-        # One copy of the vehicle and roads per worker, not one per task.
-        [shared] = client.scatter([args.extension_args()], broadcast=True)
+        # The plan travels once to each worker (pickled as its arguments, planned again
+        # there: variants and road profiles built once per worker, not once per task).
+        [shared] = client.scatter([plan], broadcast=True)
         futures = [
-            client.submit(
-                _run_chunk, shared, todo[k : k + chunk], road_length, threads, host_threads, pure=False
-            )
+            client.submit(_run_chunk, shared, todo[k : k + chunk], threads, host_threads, pure=False)
             for k in range(0, len(todo), chunk)
         ]
         from distributed import as_completed
@@ -231,5 +236,6 @@ def sweep(
     _, rows, _ = read_results(out)
     index = {case_id: i for i, case_id in enumerate(ids)}
     ordered = sorted((r for r in rows if r and r[0] in index), key=lambda r: index[r[0]])
-    return SweepTable(header, ordered, [args.speed_of(index[r[0]]) for r in ordered])
+    speeds = plan.speeds
+    return SweepTable(header, ordered, [speeds[index[r[0]]] for r in ordered])
 
