@@ -83,3 +83,34 @@ pub fn simulate<'py>(
     let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
     Ok((names, arrays, to_python(py, &summary)?))
 }
+
+/// Wall times [s] of `repeats` runs made entirely in Rust, the calls `simulate` makes
+/// (road, simulation, run) without keeping the samples: the reference that the
+/// benchmark measures the cost of a Python `simulate` call against.
+#[pyfunction]
+#[pyo3(signature = (vehicle, road, speed, duration, dt_out, repeats))]
+pub fn _time_run(
+    py: Python<'_>,
+    vehicle: PyRef<'_, PyVehicle>,
+    road: PyRef<'_, PyRoad>,
+    speed: f64,
+    duration: f64,
+    dt_out: f64,
+    repeats: usize,
+) -> PyResult<Vec<f64>> {
+    let config = config(speed, duration, dt_out, SolverSettings::default())?;
+    let (vehicle, road) = (vehicle.inner.clone(), road.clone());
+    py.detach(move || {
+        (0..repeats)
+            .map(|_| {
+                let started = std::time::Instant::now();
+                let profile = road.profile(config.road_length())?;
+                let sim = Simulation::new(&vehicle, &profile, config)?;
+                let summary = sim.run(|_| {})?;
+                std::hint::black_box(summary);
+                Ok(started.elapsed().as_secs_f64())
+            })
+            .collect::<trackride::Result<Vec<f64>>>()
+    })
+    .map_err(to_py_err)
+}

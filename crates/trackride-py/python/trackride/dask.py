@@ -214,7 +214,9 @@ def sweep(
             host_threads[host] = host_threads.get(host, 0) + int(info.get("nthreads", 1))
         # The plan travels once to each worker (pickled as its arguments, planned again
         # there: variants and road profiles built once per worker, not once per task).
-        [shared] = client.scatter([plan], broadcast=True)
+        # hash=False: a fresh key per sweep, so that the release of an earlier sweep's
+        # equal plan cannot drop this one's.
+        [shared] = client.scatter([plan], broadcast=True, hash=False)
         futures = [
             client.submit(_run_chunk, shared, todo[k : k + chunk], threads, host_threads, pure=False)
             for k in range(0, len(todo), chunk)
@@ -224,7 +226,10 @@ def sweep(
         with open(out, "a", newline="") as f:
             writer = csv.writer(f, lineterminator="\n")
             try:
-                for _future, rows in as_completed(futures, with_results=True):
+                for future in as_completed(futures):
+                    # A chunk that raised (a lost worker, a cancelled task) stops the
+                    # sweep; the rows written so far stay for resume=True.
+                    rows = future.result()
                     writer.writerows(r for _, r in rows)
                     # Each chunk reaches the file before the next is taken: a killed
                     # client loses at most the chunks still running.
