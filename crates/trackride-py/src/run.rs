@@ -39,15 +39,23 @@ fn run(vehicle: PyVehicle, road: PyRoad, config: RunConfig) -> trackride::Result
     let profile = road.profile(config.road_length())?;
     let sim = Simulation::new(&vehicle.inner, &profile, config)?;
     let names = sim.column_names();
+    let width = names.len();
     let rows = (config.duration / config.dt_out + 1e-9).floor() as usize + 1;
-    let mut columns: Vec<Vec<f64>> = (0..names.len()).map(|_| Vec::with_capacity(rows)).collect();
-    let mut row = Vec::with_capacity(names.len());
+    // Samples are kept row by row, one contiguous write per sample, and split into
+    // columns at the end: writing each sample across one vector per column (46 streams)
+    // slowed the integration between the samples by a fifth.
+    let mut data: Vec<f64> = Vec::with_capacity(rows * width);
+    let mut row = Vec::with_capacity(width);
     let summary = sim.run(|s| {
         s.values_into(&mut row);
-        for (c, v) in columns.iter_mut().zip(&row) {
+        data.extend_from_slice(&row);
+    })?;
+    let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
+    for sample in data.chunks_exact(width.max(1)) {
+        for (c, v) in columns.iter_mut().zip(sample) {
             c.push(*v);
         }
-    })?;
+    }
     let report = RunReport::new(
         &vehicle.inner,
         &vehicle.source,

@@ -2,6 +2,9 @@
 //! sweep, the Dask one) builds it once per process and runs any subset of its cases in
 //! parallel with rayon and the GIL released, each case giving its `results.csv` row.
 
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rayon::prelude::*;
@@ -10,6 +13,27 @@ use trackride::{RunConfig, SolverSettings, SweepAxis, SweepPlan, SweepRoad};
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
 use crate::{to_py_err, value_error};
+
+/// A rayon pool of `threads` threads, made once per size: a Dask worker runs many chunks,
+/// and starting threads for each would add to every chunk's overhead.
+fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let mut pools = POOLS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = pools.get(&threads) {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
+    );
+    pools.insert(threads, p.clone());
+    Ok(p)
+}
 
 /// A checked sweep: every combination of speeds [m/s], roads and the values of each
 /// swept key, in the CLI's order (roads outermost, then the keys' values with the first
@@ -128,12 +152,7 @@ impl PySweepPlan {
         }
         let pool = match threads {
             Some(0) => return Err(value_error("threads = 0: at least 1 (None for every core)")),
-            Some(t) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
-            ),
+            Some(t) => Some(pool(t)?),
             None => None,
         };
         let plan = &self.plan;

@@ -108,3 +108,35 @@ def test_a_killed_sweep_resumes_without_repeating_or_losing_a_case(client, local
     assert after[: len(before)] == before
     assert sorted(after) == sorted(local.text_rows)
     assert d.text_rows == local.text_rows
+
+
+def test_a_scheduler_address_works_as_a_local_cluster(local, tmp_path):
+    # A real scheduler and worker started as on a cluster's nodes, reached by address.
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    dask_cli = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [
+        subprocess.Popen(dask_cli + ["--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+    ]
+    try:
+        procs.append(
+            subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "2",
+                              "--nthreads", "1", "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        )
+        with distributed.Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=60)
+            d = trackride.dask.sweep(client, tr.Vehicle.bmp1(), **KW, chunk=6, out=tmp_path / "results.csv")
+        assert d.text_rows == local.text_rows
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
