@@ -6,10 +6,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use serde_json::json;
+use trackride::bench::{run_test, GasForce, RigTest};
+use trackride::identify::{analyse, fit, to_shock_absorber_toml, GasForceOption, MeasuredRecord};
 use trackride::{
-    analyse, comfort_metrics, fit, run_test, speed_at_limit, to_shock_absorber_toml, EquivalentLinearisation,
-    GasForce, GasForceOption, LinearModel, MeasuredRecord, RigTest, RoadProfile, RunConfig, ShockAbsorber,
-    Simulation, SolverSettings, Spring, Vehicle, Weighting,
+    comfort_metrics, EquivalentLinearisation, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
+    SolverSettings, Spring, Vehicle, Weighting,
 };
 
 use crate::road::PyRoad;
@@ -385,59 +386,8 @@ pub fn damper_fit<'py>(
     to_python(py, &out)
 }
 
-/// Spacing at which the roughness (RMS height) of a profile is sampled [m] (the CLI's).
-const ROUGHNESS_DX: f64 = 0.01;
-/// Road length beyond the run distance [m]: the front wheel's margin of every run.
-const ROAD_MARGIN: f64 = 3.0;
-/// Longest output interval [s] of a ride-limit run.
-const DT_OUT: f64 = 0.01;
-
-/// RMS height [m] of `profile` over [0, distance], as the CLI's `ride-limit`.
-fn rms_height(profile: &RoadProfile, distance: f64) -> f64 {
-    let n = (distance / ROUGHNESS_DX).round().max(1.0) as usize;
-    let dx = distance / n as f64;
-    let sum: f64 = (0..=n)
-        .map(|k| {
-            let z = profile.height(k as f64 * dx);
-            z * z
-        })
-        .sum();
-    (sum / (n + 1) as f64).sqrt()
-}
-
-/// Mean absorbed power [W] at the seat over the realisations at `speed` [m/s], summed in
-/// realisation order (the same bits on any number of threads), as the CLI.
-fn mean_power(
-    vehicle: &Vehicle,
-    profiles: &[RoadProfile],
-    speed: f64,
-    distance: f64,
-    solver: SolverSettings,
-) -> trackride::Result<f64> {
-    let duration = distance / speed;
-    let cfg = RunConfig {
-        speed,
-        duration,
-        dt_out: DT_OUT.min(duration / 100.0),
-        solver,
-    };
-    let powers = profiles
-        .par_iter()
-        .map(|road| {
-            let summary = Simulation::new(vehicle, road, cfg)?.run(|_| {})?;
-            summary
-                .comfort
-                .map(|c| c.seat.absorbed_power)
-                .ok_or_else(|| trackride::Error::Numerics {
-                    what: "too few samples for the absorbed power".into(),
-                })
-        })
-        .collect::<trackride::Result<Vec<f64>>>()?;
-    Ok(powers.iter().sum::<f64>() / powers.len() as f64)
-}
-
-/// Ride-limited speed per road (see `trackride.ride_limit`): one dict per road, keys as
-/// the CLI's `ride_limit.json` results.
+/// Ride-limited speed per road (see `trackride.ride_limit`), the library's search as the
+/// CLI's `ride-limit` runs it: one dict per road, keys as its `ride_limit.json` results.
 #[pyfunction]
 #[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, tolerance))]
 #[allow(clippy::too_many_arguments)]
@@ -465,58 +415,59 @@ pub fn ride_limit<'py>(
             "min_speed = {min_speed} m/s: must be below max_speed = {max_speed} m/s"
         )));
     }
-    let solver = SolverSettings::dopri5(rtol, atol);
+    let search = RideLimit {
+        power_limit: power,
+        min_speed,
+        max_speed,
+        distance,
+        solver: SolverSettings::dopri5(rtol, atol),
+        tolerance,
+    };
     for (name, v) in [("min_speed", min_speed), ("max_speed", max_speed)] {
-        let duration = distance / v;
-        RunConfig {
-            speed: v,
-            duration,
-            dt_out: DT_OUT.min(duration / 100.0),
-            solver,
-        }
-        .validate()
-        .map_err(|e| value_error(format!("{name} with distance = {distance} m: {e}")))?;
+        search
+            .config(v)
+            .validate()
+            .map_err(|e| value_error(format!("{name} with distance = {distance} m: {e}")))?;
     }
     let mut jobs = Vec::new();
     for road in &roads {
-        let specs: Vec<PyRoad> = if road.spec.is_stochastic() {
-            (1..=seeds).map(|s| road.with_seed_road(s)).collect()
-        } else {
-            vec![(*road).clone()]
+        let job = match road.profile_if_points() {
+            Some(profile) => RideLimitRoad::from_profile(road.spec.clone(), profile, distance),
+            None => RideLimitRoad::new(&road.spec, seeds, distance)
+                .map_err(|e| value_error(format!("road {}: {e}", road.spec)))?,
         };
-        let profiles = specs
-            .iter()
-            .map(|r| r.profile(distance + ROAD_MARGIN))
-            .collect::<trackride::Result<Vec<_>>>()
-            .map_err(to_py_err)?;
-        let roughness = profiles.iter().map(|p| rms_height(p, distance)).sum::<f64>() / profiles.len() as f64;
-        jobs.push((road.spec.clone(), profiles, roughness));
+        jobs.push(job);
     }
     let v = vehicle.inner.clone();
     let results = py.detach(move || {
         jobs.par_iter()
-            .map(|(spec, profiles, roughness)| {
-                speed_at_limit(
-                    |s| mean_power(&v, profiles, s, distance, solver),
-                    power,
-                    min_speed,
-                    max_speed,
-                    tolerance,
-                )
-                .map(|limit| {
-                    json!({
-                        "road": spec.to_string(),
-                        "seeds_used": if spec.is_stochastic() { json!((1..=seeds).collect::<Vec<_>>()) } else { serde_json::Value::Null },
-                        "speed_m_s": limit.speed,
-                        "speed_kmh": limit.speed * 3.6,
-                        "limited_by": limit.kind,
-                        "absorbed_power_w": limit.power_at_speed,
-                        "roughness_rms_m": roughness,
-                        "realisations": profiles.len(),
-                        "evaluations": limit.evaluations,
+            .map(|road| {
+                // Realisations in parallel, their mean in realisation order: the bits
+                // of the CLI on any number of threads.
+                let mean_power = |speed: f64| {
+                    let powers = road
+                        .realisations
+                        .par_iter()
+                        .map(|p| search.absorbed_power(&v, p, speed))
+                        .collect::<trackride::Result<Vec<f64>>>()?;
+                    Ok(RideLimit::mean(&powers))
+                };
+                search
+                    .search(mean_power)
+                    .map(|limit| {
+                        json!({
+                            "road": road.label,
+                            "seeds_used": if road.spec.is_stochastic() { json!((1..=seeds).collect::<Vec<_>>()) } else { serde_json::Value::Null },
+                            "speed_m_s": limit.speed,
+                            "speed_kmh": limit.speed * 3.6,
+                            "limited_by": limit.kind,
+                            "absorbed_power_w": limit.power_at_speed,
+                            "roughness_rms_m": road.roughness,
+                            "realisations": road.realisations.len(),
+                            "evaluations": limit.evaluations,
+                        })
                     })
-                })
-                .map_err(|e| (spec.to_string(), e))
+                    .map_err(|e| (road.label.clone(), e))
             })
             .collect::<Result<Vec<_>, _>>()
     });

@@ -41,6 +41,11 @@ impl PyRoad {
         }
     }
 
+    /// The profile of a file or point road (None for a spec the library builds).
+    pub fn profile_if_points(&self) -> Option<RoadProfile> {
+        self.points.as_ref().map(|p| p.profile.clone())
+    }
+
     /// The same random road with another seed (other roads unchanged).
     pub fn with_seed_road(&self, seed: u64) -> PyRoad {
         match &self.points {

@@ -155,6 +155,7 @@ def test_ride_limit_matches_the_cli(run_cli, tmp_path):
                              "--seeds", "2", "--distance", "40m", "--json", "--out", str(tmp_path / "rl")))
     t = tr.ride_limit(roads=["sine:amplitude=0.03,wavelength=6", "iso8608:class=E"], seeds=2, distance=40.0)
     for k, row in enumerate(cli["results"]):
+        assert t["road"][k] == row["road"]
         assert t["speed_kmh"][k] == row["speed_kmh"]
         assert t["absorbed_power_w"][k] == row["absorbed_power_w"]
         assert t["roughness_rms_m"][k] == row["roughness_rms_m"]

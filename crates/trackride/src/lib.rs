@@ -9,58 +9,92 @@
 //! Sign conventions: positions up positive, pitch nose-up positive, suspension
 //! deflection compression positive, damper velocity and force rebound positive.
 //!
+//! The README's example (the API is what this crate root re-exports):
+//!
 //! ```
+//! # fn main() -> trackride::Result<()> {
 //! use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
-//! let vehicle = Vehicle::bmp1();
-//! let config = RunConfig { duration: 2.0, ..RunConfig::default() };
-//! let spec: RoadSpec = "sine:amplitude=0.05,wavelength=6".parse().unwrap();
-//! let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
-//! let sim = Simulation::new(&vehicle, &road, config).unwrap();
-//! let summary = sim.run(|_sample| {}).unwrap();
-//! assert_eq!(summary.samples, 201);
-//! assert!(summary.z_hull.peak > 0.0);
+//!
+//! let mut vehicle = Vehicle::bmp1();
+//! vehicle.set("shock_absorber.ratio", 0.8)?;
+//! let config = RunConfig { speed: 30.0 / 3.6, duration: 20.0, ..RunConfig::default() };
+//! let spec: RoadSpec = "iso8608:class=C,seed=1".parse()?;
+//! let road = RoadProfile::from_spec(&spec, config.road_length())?;
+//! let summary = Simulation::new(&vehicle, &road, config)?.run(|_sample| {})?;
+//! println!("a_w = {:.3} m/s²", summary.comfort.unwrap().seat.a_w);
+//! # assert_eq!(summary.samples, 2001);
+//! # Ok(())
+//! # }
 //! ```
 #![warn(missing_docs)]
 
+// The modules are private: the API is the set re-exported below, grouped by what a user
+// does with it. Two are public namespaces for their many small items while they are
+// being split into folders: the damper rig (`bench`) and damper identification
+// (`identify`).
 pub mod bench;
-pub mod comfort;
-pub mod contact;
-pub mod damper;
-pub mod error;
+mod comfort;
+mod contact;
+mod damper;
+mod error;
 pub mod identify;
-pub mod linalg;
-pub mod linear;
-pub mod model;
+mod linalg;
+mod linear;
+mod model;
 mod report;
-pub mod road;
-pub mod simulation;
-pub mod solver;
-pub mod suspension;
-pub mod sweep;
-pub mod track;
-pub mod vehicle;
+mod road;
+mod simulation;
+mod solver;
+mod suspension;
+mod sweep;
+mod track;
+mod vehicle;
 
+// A vehicle: its file, its keys and its components.
 pub use damper::{Damper, SeriesDamper, ShockAbsorber};
-pub use error::{Error, Result};
-pub use linear::LinearModel;
-pub use model::{DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, GRAVITY};
-pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
-pub use road::{IsoClass, RoadProfile, RoadSpec, WheelTrack};
-pub use simulation::{
-    RideComfort, RunConfig, RunSummary, Sample, Simulation, ValidityWarning, WheelSample, STATISTICS_RATE_HZ,
-};
-pub use solver::{Method, OnGrids, SolverSettings, SolverStats};
 pub use suspension::{Spring, TorsionBar};
-pub use vehicle::{Contact, Vehicle};
-
-// Items the Python bindings (crates/trackride-py) use, reachable from the crate root
-// while the modules become private.
-pub use bench::{run_test, GasForce, RigRecord, RigTest};
-pub use comfort::{comfort_metrics, ComfortMetrics, Weighting, ABSORBED_POWER_LIMIT_W};
-pub use identify::{analyse, fit, to_shock_absorber_toml, DamperFit, GasForceOption, MeasuredRecord};
-pub use linear::{EquivalentLinearisation, ModalAnalysis, ResponseMargins};
-pub use simulation::WheelStats;
-pub use sweep::{
-    speed_at_limit, speed_key_kmh, LimitKind, SpeedLimit, SweepAxis, SweepCase, SweepPlan, SweepRoad,
+pub use track::BeltLoad;
+pub use vehicle::{
+    Contact, DamperModel, Hull, KeyValue, RoadWheels, SchemaKey, ShockAbsorberSpec, SpringCharacteristic,
+    TorsionBarSpec, TrackSpec, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA,
 };
-pub use vehicle::{KeyValue, BMP1_SEED_TOML, BMP1_TOML};
+
+// Roads.
+pub use road::{IsoClass, RoadProfile, RoadSpec};
+
+// The model and a run of it.
+pub use model::{
+    DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, StationState, GRAVITY,
+};
+pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
+pub use simulation::{
+    PitchComfort, RideComfort, RunConfig, RunSummary, Sample, SignalStats, Simulation, Stations,
+    ValidityWarning, WheelSample, WheelStats, STATISTICS_RATE_HZ,
+};
+
+// Integrators of any ODE, the model's among them.
+pub use solver::{
+    Breakpoints, Integrator, Method, OdeSystem, OnGrids, SolverSettings, SolverStats, Step, Stepper,
+};
+
+// Linear analysis: modes and frequency response.
+pub use linalg::Complex64;
+pub use linear::{
+    EquivalentDamping, EquivalentFrequencyResponse, EquivalentLinearisation, FrequencyResponse, LinearModel,
+    ModalAnalysis, Mode, ResponseMargins, EQUIVALENT_MAX_ITERATIONS, EQUIVALENT_TOLERANCE,
+};
+
+// Ride comfort (ISO 2631-1, absorbed power).
+pub use comfort::{
+    absorbed_power, comfort_label, comfort_metrics, weighted, ComfortMeter, ComfortMetrics, Weighting,
+    ABSORBED_POWER_LIMIT_W, COMFORT_BOUNDS, COMFORT_LABELS,
+};
+
+// Studies: sweeps and the ride-limited speed.
+pub use sweep::{
+    cases, parse_set_list, speed_at_limit, speed_key_kmh, LimitKind, RideLimit, RideLimitRoad, SpeedLimit,
+    SweepAxis, SweepCase, SweepPlan, SweepRoad, BRACKET_FACTOR, SWEEP_METRICS,
+};
+
+// Errors.
+pub use error::{short_num, Error, Result};
