@@ -1,6 +1,7 @@
 """The seed paper's figures, from Python alone: the torsion-bar characteristic, the
-damper's peak force against peak velocity on the rig, and the hull's response on the
-sine and the random road (the seed's BMP-1, 20 km/h).
+damper's peak force against peak velocity on the rig, and the hull's response on a
+6 m sine road (25 mm at 30 km/h, as the README's figure) and on the seed's random road
+at 20 km/h, for the seed's BMP-1.
 
     pip install ./crates/trackride-py matplotlib
     python examples/python/seed_figures.py --out seed-figures   # writes four PNG files
@@ -54,7 +55,7 @@ def damper_peaks(vehicle, out):
     ax.axhline(0, c="k", lw=0.5)
     ax.axvline(0, c="k", lw=0.5)
     ax.set(xlabel="peak velocity [m/s] (rebound +, compression −)", ylabel="peak force [kN]",
-           title=f"{vehicle.name} damper on the rig: peak force against peak velocity (10–50 mm)")
+           title=f"{vehicle.name} damper on the rig (10–50 mm):\npeak force against peak velocity")
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -63,11 +64,11 @@ def damper_peaks(vehicle, out):
           f"{p['peak_force_rebound'].max() * 1e-3:.1f} kN (rebound)")
 
 
-def hull_response(vehicle, road, name, out, duration):
-    r = tr.simulate(vehicle, road, speed=20 / 3.6, duration=duration)
+def hull_response(vehicle, road, speed_kmh, name, out, duration):
+    r = tr.simulate(vehicle, road, speed=speed_kmh / 3.6, duration=duration)
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     a.plot(r["t"], r["pitch"] * 1e3)
-    a.set(ylabel="pitch [mrad] (nose-up +)", title=f"{vehicle.name} at 20 km/h on {road.spec}: hull response")
+    a.set(ylabel="pitch [mrad] (nose-up +)", title=f"{vehicle.name} at {speed_kmh:g} km/h on {road.spec}: hull response")
     b.plot(r["t"], r["z_hull"] * 1e3)
     b.set(xlabel="time [s]", ylabel="bounce z_hull [mm] (up +)")
     for ax in (a, b):
@@ -82,14 +83,14 @@ def hull_response(vehicle, road, name, out, duration):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="seed-figures", help="folder for the PNG files")
-    p.add_argument("--duration", type=float, default=30.0, help="simulated time of the road runs [s]")
+    p.add_argument("--duration", type=float, default=30.0, help="simulated time of the random-road run [s]")
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
     seed = tr.Vehicle.bmp1_seed()
     torsion_bar(seed, a.out)
     damper_peaks(seed, a.out)
-    hull_response(seed, tr.Road("sine:amplitude=0.1,wavelength=6"), "sine", a.out, a.duration)
-    hull_response(seed, tr.Road("random:rho=0.45,sigma=0.01732,seed=1"), "random", a.out, a.duration)
+    hull_response(seed, tr.Road("sine:amplitude=0.025,wavelength=6"), 30, "sine", a.out, min(a.duration, 20.0))
+    hull_response(seed, tr.Road("random:rho=0.45,sigma=0.01732,seed=1"), 20, "random", a.out, a.duration)
     print(f"wrote {a.out}/torsion_bar.png, damper_peaks.png, hull_sine.png, hull_random.png")
 
 

@@ -139,7 +139,7 @@ def test_simulate_columns_summary_and_pandas():
         ({"speed": float("nan")}, "speed"),
         ({"speed": "fast"}, "speed"),
         ({"duration": 0.0}, "duration"),
-        ({"dt_out": 5.0, "duration": 1.0}, "dt-out"),
+        ({"dt_out": 5.0, "duration": 1.0}, "dt_out"),
         ({"solver": "euler"}, "dopri5"),
         ({"rtol": -1.0}, "rtol"),
         ({"road": 3}, "road"),
