@@ -86,6 +86,11 @@ def simulate(
     atol: float,
     dt: float,
 ) -> Tuple[List[str], List[npt.NDArray[np.float64]], Dict[str, Any]]: ...
+def _time_run(
+    vehicle: Vehicle, road: Road, speed: float, duration: float, dt_out: float, repeats: int
+) -> List[float]:
+    """Wall times [s] of runs made entirely in Rust (the benchmark's reference)."""
+
 def suspension(
     vehicle: Vehicle, deflection: Optional[npt.NDArray[np.float64]] = None
 ) -> Tuple[Tuple[List[str], List[npt.NDArray[np.float64]]], Dict[str, Any]]: ...
