@@ -1,0 +1,124 @@
+//! `simulate`: one run, its samples as numpy columns and its summary as a dict.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use trackride::{RunConfig, RunReport, Simulation, SolverSettings};
+
+use crate::road::PyRoad;
+use crate::vehicle::PyVehicle;
+use crate::{to_py_err, to_python, value_error};
+
+/// The solver settings named as on the CLI (`dopri5` with rtol/atol, `rk4` with dt).
+pub fn solver(name: &str, rtol: f64, atol: f64, dt: f64) -> PyResult<SolverSettings> {
+    match name {
+        "dopri5" => Ok(SolverSettings::dopri5(rtol, atol)),
+        "rk4" => Ok(SolverSettings::rk4(dt)),
+        other => Err(value_error(format!(
+            "solver = {other:?}: one of \"dopri5\", \"rk4\""
+        ))),
+    }
+}
+
+/// A checked run configuration: speed [m/s], duration [s], output interval [s].
+pub fn config(speed: f64, duration: f64, dt_out: f64, solver: SolverSettings) -> PyResult<RunConfig> {
+    let config = RunConfig {
+        speed,
+        duration,
+        dt_out,
+        solver,
+    };
+    config.validate().map_err(to_py_err)?;
+    Ok(config)
+}
+
+/// A run's columns (one `Vec` each, in `Simulation::column_names` order) and summary.
+type RunOutput = (Vec<String>, Vec<Vec<f64>>, RunReport);
+
+/// Runs `vehicle` over `road` and keeps every output sample. Runs without the GIL.
+fn run(vehicle: PyVehicle, road: PyRoad, config: RunConfig) -> trackride::Result<RunOutput> {
+    let profile = road.profile(config.road_length())?;
+    let sim = Simulation::new(&vehicle.inner, &profile, config)?;
+    let names = sim.column_names();
+    let width = names.len();
+    let rows = (config.duration / config.dt_out + 1e-9).floor() as usize + 1;
+    // Samples are kept row by row, one contiguous write per sample, and split into
+    // columns at the end: writing each sample across one vector per column (46 streams)
+    // slowed the integration between the samples by a fifth.
+    let mut data: Vec<f64> = Vec::with_capacity(rows * width);
+    let mut row = Vec::with_capacity(width);
+    let summary = sim.run(|s| {
+        s.values_into(&mut row);
+        data.extend_from_slice(&row);
+    })?;
+    let mut columns: Vec<Vec<f64>> = (0..width).map(|_| Vec::with_capacity(rows)).collect();
+    for sample in data.chunks_exact(width.max(1)) {
+        for (c, v) in columns.iter_mut().zip(sample) {
+            c.push(*v);
+        }
+    }
+    let report = RunReport::new(
+        &vehicle.inner,
+        &vehicle.source,
+        &vehicle.edits,
+        &road.spec,
+        &sim,
+        &summary,
+    );
+    Ok((names, columns, report))
+}
+
+/// One run; see `trackride.simulate` for the documentation. Returns the column names,
+/// one float64 array per column and the summary dict.
+#[pyfunction]
+#[pyo3(signature = (vehicle, road, speed, duration, dt_out, solver_name, rtol, atol, dt))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    road: PyRef<'py, PyRoad>,
+    speed: f64,
+    duration: f64,
+    dt_out: f64,
+    solver_name: &str,
+    rtol: f64,
+    atol: f64,
+    dt: f64,
+) -> PyResult<(Vec<String>, Vec<Bound<'py, PyArray1<f64>>>, Bound<'py, PyAny>)> {
+    // (column names, one array per column, the summary dict)
+    let config = config(speed, duration, dt_out, solver(solver_name, rtol, atol, dt)?)?;
+    let (vehicle, road) = ((*vehicle).clone(), road.clone());
+    let (names, columns, summary) = py.detach(move || run(vehicle, road, config)).map_err(to_py_err)?;
+    let arrays = columns.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
+    Ok((names, arrays, to_python(py, &summary)?))
+}
+
+/// Wall times [s] of `repeats` runs made entirely in Rust, the calls `simulate` makes
+/// (road, simulation, run) without keeping the samples: the reference that the
+/// benchmark measures the cost of a Python `simulate` call against.
+#[pyfunction]
+#[pyo3(signature = (vehicle, road, speed, duration, dt_out, repeats))]
+pub fn _time_run(
+    py: Python<'_>,
+    vehicle: PyRef<'_, PyVehicle>,
+    road: PyRef<'_, PyRoad>,
+    speed: f64,
+    duration: f64,
+    dt_out: f64,
+    repeats: usize,
+) -> PyResult<Vec<f64>> {
+    let config = config(speed, duration, dt_out, SolverSettings::default())?;
+    let (vehicle, road) = (vehicle.inner.clone(), road.clone());
+    py.detach(move || {
+        (0..repeats)
+            .map(|_| {
+                let started = std::time::Instant::now();
+                let profile = road.profile(config.road_length())?;
+                let sim = Simulation::new(&vehicle, &profile, config)?;
+                let summary = sim.run(|_| {})?;
+                std::hint::black_box(summary);
+                Ok(started.elapsed().as_secs_f64())
+            })
+            .collect::<trackride::Result<Vec<f64>>>()
+    })
+    .map_err(to_py_err)
+}
