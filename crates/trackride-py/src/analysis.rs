@@ -6,12 +6,15 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use serde_json::json;
-use trackride::bench::{run_test, GasForce, RigTest};
-use trackride::identify::{analyse, fit, to_shock_absorber_toml, GasForceOption, MeasuredRecord};
+use trackride::{
+    analyse_record as analyse, fit_damper as fit, to_shock_absorber_toml, DamperModel, GasForceOption,
+    MeasuredRecord,
+};
 use trackride::{
     comfort_metrics, EquivalentLinearisation, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
     SolverSettings, Spring, Vehicle, Weighting,
 };
+use trackride::{run_rig_test as run_test, GasForce, RigTest};
 
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
@@ -358,11 +361,18 @@ pub fn damper_fit<'py>(
                 .unwrap_or(DEFAULT_TREND_FREQUENCY),
         };
         let fitted = fit(&analyses, trend).map_err(to_py_err)?;
+        // Sections for the built-in BMP-1's stations and ratio, as the CLI's default.
+        let bmp1 = trackride::Vehicle::bmp1().shock_absorber;
         let mut toml = serde_json::Map::new();
-        for m in ["table", "bilinear", "series", "linear"] {
+        for (m, kind) in [
+            ("table", DamperModel::Table),
+            ("bilinear", DamperModel::Bilinear),
+            ("series", DamperModel::Series),
+            ("linear", DamperModel::Linear),
+        ] {
             toml.insert(
                 m.into(),
-                to_shock_absorber_toml(&fitted, m).map_err(to_py_err)?.into(),
+                to_shock_absorber_toml(&fitted, kind, &bmp1.wheels, bmp1.ratio).into(),
             );
         }
         Ok(json!({
