@@ -173,7 +173,7 @@ def test_nan_arrays_and_wrong_lengths_in_the_analysis_functions():
         tr.frf(frequencies=[1.0, np.nan])
     with pytest.raises(ValueError, match="f_min"):
         tr.frf(f_min=10.0, f_max=1.0)
-    with pytest.raises(ValueError, match="bench.amplitude"):
+    with pytest.raises(ValueError, match="rig.amplitude"):
         tr.damper_bench(amplitudes=[0.0])
     t = np.linspace(0, 1, 100)
     with pytest.raises(ValueError, match="samples"):

@@ -61,7 +61,8 @@ pub use road::{IsoClass, RoadProfile, RoadSpec};
 
 // The model and a run of it.
 pub use model::{
-    DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StaticEquilibrium, StationState, GRAVITY,
+    DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StateView, StaticEquilibrium, StationState,
+    GRAVITY,
 };
 pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
 pub use simulation::{

@@ -73,6 +73,59 @@ impl StateLayout {
     }
 }
 
+impl StateLayout {
+    /// The state vector `y` (of length [`StateLayout::dim`]) read by name.
+    #[inline(always)]
+    pub fn view<'a>(&self, y: &'a [f64]) -> StateView<'a> {
+        debug_assert_eq!(y.len(), self.dim());
+        StateView { layout: *self, y }
+    }
+}
+
+/// The model's state vector read by name, so that no caller computes an index: positions
+/// from the free state, up and nose-up positive \[m, rad\], then their rates
+/// [m/s, rad/s], then the dampers' internal states.
+#[derive(Debug, Clone, Copy)]
+pub struct StateView<'a> {
+    layout: StateLayout,
+    y: &'a [f64],
+}
+
+impl<'a> StateView<'a> {
+    /// Hull CG height z_b \[m\].
+    #[inline(always)]
+    pub fn z_hull(&self) -> f64 {
+        self.y[StateLayout::HULL]
+    }
+    /// Pitch φ \[rad\], nose-up positive.
+    #[inline(always)]
+    pub fn pitch(&self) -> f64 {
+        self.y[StateLayout::PITCH]
+    }
+    /// Hull vertical velocity [m/s].
+    #[inline(always)]
+    pub fn vz_hull(&self) -> f64 {
+        self.y[self.layout.velocity(StateLayout::HULL)]
+    }
+    /// Pitch rate [rad/s].
+    #[inline(always)]
+    pub fn vpitch(&self) -> f64 {
+        self.y[self.layout.velocity(StateLayout::PITCH)]
+    }
+    /// Wheel heights \[m\], front first.
+    #[inline(always)]
+    pub fn z_wheels(&self) -> &'a [f64] {
+        let n = self.layout.wheels;
+        &self.y[self.layout.wheel(0)..self.layout.wheel(0) + n]
+    }
+    /// Wheel vertical velocities [m/s], front first.
+    #[inline(always)]
+    pub fn v_wheels(&self) -> &'a [f64] {
+        let (n, first) = (self.layout.wheels, self.layout.velocity(self.layout.wheel(0)));
+        &self.y[first..first + n]
+    }
+}
+
 /// Forces and inputs at one wheel station at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StationState {
@@ -625,10 +678,11 @@ impl HalfVehicleModel {
     ) -> Option<BeltLoad> {
         let n = self.layout.wheels;
         let p = n + 2;
-        let (zb, phi, vb, vphi) = (y[0], y[1], y[p], y[p + 1]);
+        let state = self.layout.view(y);
+        let (zb, phi, vb, vphi) = (state.z_hull(), state.pitch(), state.vz_hull(), state.vpitch());
         // Slices of exactly n let the compiler drop the per-wheel bounds checks.
         let (x, dampers) = (&self.x[..n], &self.station_damper[..n]);
-        let (z_wheel, v_wheel) = (&y[2..2 + n], &y[p + 2..p + 2 + n]);
+        let (z_wheel, v_wheel) = (state.z_wheels(), state.v_wheels());
         let (d_position, rest) = dydt.split_at_mut(p);
         let (d_velocity, d_internal) = rest.split_at_mut(p);
         let (d_wheel, d_wheel_velocity) = (&mut d_position[2..2 + n], &mut d_velocity[2..2 + n]);
@@ -771,14 +825,15 @@ impl HalfVehicleModel {
     /// on a flat road it never rises.
     pub fn mechanical_energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.layout.wheels;
-        let p = n + 2;
-        let mut e = 0.5 * self.hull_mass * y[p] * y[p]
-            + 0.5 * self.pitch_inertia * y[p + 1] * y[p + 1]
-            + self.hull_mass * GRAVITY * y[0];
+        let state = self.layout.view(&y[..self.layout.dim()]);
+        let (zb, phi, vb, vphi) = (state.z_hull(), state.pitch(), state.vz_hull(), state.vpitch());
+        let mut e = 0.5 * self.hull_mass * vb * vb
+            + 0.5 * self.pitch_inertia * vphi * vphi
+            + self.hull_mass * GRAVITY * zb;
         for i in 0..n {
-            let zw = y[2 + i];
-            let vw = y[p + 2 + i];
-            let delta = zw - y[0] - self.x[i] * y[1];
+            let zw = state.z_wheels()[i];
+            let vw = state.v_wheels()[i];
+            let delta = zw - zb - self.x[i] * phi;
             let tire = match &self.contact {
                 TireContact::Point => {
                     let pen = (self.input().height(self.ground_position(i, t)) - zw).max(0.0);
@@ -799,7 +854,7 @@ impl HalfVehicleModel {
         }
         if let Some(belt) = &self.belt {
             let mut scratch = vec![0.0; n];
-            let load = belt.load(y[0], y[1], &self.x, &y[2..2 + n], &mut scratch);
+            let load = belt.load(zb, phi, &self.x, state.z_wheels(), &mut scratch);
             e += belt.stored_energy(load.length);
         }
         e

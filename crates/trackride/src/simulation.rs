@@ -692,17 +692,18 @@ impl Simulation {
                 let belt = m.rhs_with_stations(t, y, &mut dy, &mut stations);
                 sample.t = t;
                 sample.x = m.speed() * t;
-                sample.z_hull = y[0] - eq.z_hull;
-                sample.pitch = y[1] - eq.pitch;
-                sample.vz_hull = y[p];
-                sample.vpitch = y[p + 1];
+                let state = m.layout.view(y);
+                sample.z_hull = state.z_hull() - eq.z_hull;
+                sample.pitch = state.pitch() - eq.pitch;
+                sample.vz_hull = state.vz_hull();
+                sample.vpitch = state.vpitch();
                 sample.acc_hull = dy[p];
                 sample.acc_pitch = dy[p + 1];
                 sample.acc_seat = m.seat_acceleration(&dy);
                 for (i, (w, s)) in sample.wheels.iter_mut().zip(&stations).enumerate() {
                     *w = WheelSample {
                         road: s.road,
-                        z_wheel: y[2 + i] - eq.z_wheel[i],
+                        z_wheel: state.z_wheels()[i] - eq.z_wheel[i],
                         susp_defl: s.deflection - eq.susp_defl[i],
                         spring_force: s.spring_force,
                         damper_force: s.damper_force,

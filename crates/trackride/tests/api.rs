@@ -136,3 +136,31 @@ fn a_run_report_holds_the_runs_inputs_and_figures() {
     let weight = (vehicle.hull.mass + n * vehicle.road_wheels.mass) * trackride::GRAVITY;
     assert!((loads - weight).abs() < 1e-6 * weight, "{loads} N vs {weight} N");
 }
+
+#[test]
+fn a_state_view_reads_each_quantity_where_the_layout_puts_it() {
+    // Series dampers add internal states after the mechanical ones: the view must not
+    // read them as wheel velocities.
+    let vehicle = Vehicle::bmp1()
+        .with_overrides(&[
+            "shock_absorber.model=series".into(),
+            "shock_absorber.stiffness_rebound=2e6".into(),
+            "shock_absorber.stiffness_compression=5e5".into(),
+        ])
+        .unwrap();
+    let model = HalfVehicleModel::new(&vehicle, RoadProfile::level(), 5.0).unwrap();
+    let layout = model.layout;
+    assert_eq!(layout.internal, 2);
+    let y: Vec<f64> = (0..layout.dim()).map(|j| j as f64).collect();
+    let view = layout.view(&y);
+    let name = |v: f64| layout.name(v as usize);
+    assert_eq!(name(view.z_hull()), "z_hull");
+    assert_eq!(name(view.pitch()), "pitch");
+    assert_eq!(name(view.vz_hull()), "vz_hull");
+    assert_eq!(name(view.vpitch()), "vpitch");
+    for (i, (z, v)) in view.z_wheels().iter().zip(view.v_wheels()).enumerate() {
+        assert_eq!(name(*z), format!("z_wheel_{}", i + 1));
+        assert_eq!(name(*v), format!("vz_wheel_{}", i + 1));
+    }
+    assert_eq!(view.v_wheels().len(), 6);
+}
