@@ -10,7 +10,7 @@ use trackride::{
     MeasuredRecord, RecordAnalysis,
 };
 use trackride::{run_rig_test as run_test, GasForce, RigTest};
-use trackride::{DamperModel, ShockAbsorber, Vehicle};
+use trackride::{DamperFitReport, DamperModel, ShockAbsorber, Vehicle};
 
 use crate::common::{input_error, load_vehicle, read_csv_input, write_json};
 use crate::damper_cmd::{peak_lines, FitArgs};
@@ -167,24 +167,13 @@ pub fn fit(a: &FitArgs) -> Result<()> {
         staging.write(&format!("damper_{m}.toml"), text.as_bytes())?;
     }
     staging.write("vehicle_fitted.toml", fitted_vehicle.to_toml().as_bytes())?;
-    let summary = json!({
-        "records": notes.iter().map(|(p, n)| json!({"file": p, "columns": n})).collect::<Vec<_>>(),
-        "gas_force_option": a.gas_force,
-        "gas_force": fitted.gas_force,
-        "gas_rate_n_per_m": fitted.gas_rate,
-        "bilinear": {"compression": fitted.bilinear.0, "rebound": fitted.bilinear.1},
-        "average_coefficient": fitted.average_coefficient,
-        "trend_frequency_hz": fitted.trend_frequency,
-        "series": {
-            "stiffness_rebound": fitted.series.stiffness_rebound,
-            "stiffness_compression": fitted.series.stiffness_compression,
-        },
-        "fit": &fitted,
-        "per_record": analyses.iter().map(|an| json!({
-            "name": an.name, "frequency_hz": an.frequency, "amplitude_m": an.amplitude,
-            "gas_force": an.gas_force, "cycles": an.cycles, "peaks": an.peaks,
-        })).collect::<Vec<_>>(),
-    });
+    // Through a Value, whose map orders the keys, as summary.json always has.
+    let mut summary = serde_json::to_value(DamperFitReport::new(&fitted, &analyses))?;
+    summary["records"] = json!(notes
+        .iter()
+        .map(|(p, n)| json!({"file": p, "columns": n}))
+        .collect::<Vec<_>>());
+    summary["gas_force_option"] = json!(a.gas_force);
     write_json(&staging.path("summary.json"), &summary)?;
     write_fit_plots(&staging, &analyses, &fitted)?;
     let out = staging.commit()?;

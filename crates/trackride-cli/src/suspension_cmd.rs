@@ -4,7 +4,6 @@ use std::io::Write;
 
 use anyhow::Result;
 use clap::Args;
-use serde_json::json;
 use trackride::{Spring, TorsionBar};
 
 use crate::common::{input_error, load_vehicle, write_json};
@@ -102,12 +101,6 @@ pub fn run(a: &SuspensionArgs) -> Result<()> {
 }
 
 fn bar_json(bar: &TorsionBar) -> serde_json::Value {
-    json!({
-        "torsional_rate_n_m_per_rad": bar.torsional_rate,
-        "full_travel_m": bar.full_travel,
-        "full_travel_force_n": bar.full_travel_force,
-        "mean_stiffness_n_per_m": bar.mean_rate(),
-        "free_stiffness_n_per_m": bar.free_rate,
-        "full_travel_stiffness_n_per_m": bar.full_travel_rate,
-    })
+    // Through a Value, whose map orders the keys, as suspension.json always has.
+    serde_json::to_value(bar.figures()).unwrap_or_default()
 }

@@ -7,8 +7,8 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use serde_json::json;
 use trackride::{
-    analyse_record as analyse, fit_damper as fit, to_shock_absorber_toml, DamperModel, GasForceOption,
-    MeasuredRecord,
+    analyse_record as analyse, fit_damper as fit, to_shock_absorber_toml, DamperFitReport, DamperModel,
+    GasForceOption, MeasuredRecord,
 };
 use trackride::{
     comfort_metrics, EquivalentLinearisation, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
@@ -375,23 +375,10 @@ pub fn damper_fit<'py>(
                 to_shock_absorber_toml(&fitted, kind, &bmp1.wheels, bmp1.ratio).into(),
             );
         }
-        Ok(json!({
-            "gas_force": fitted.gas_force,
-            "gas_rate_n_per_m": fitted.gas_rate,
-            "bilinear": {"compression": fitted.bilinear.0, "rebound": fitted.bilinear.1},
-            "average_coefficient": fitted.average_coefficient,
-            "trend_frequency_hz": fitted.trend_frequency,
-            "series": {
-                "stiffness_rebound": fitted.series.stiffness_rebound,
-                "stiffness_compression": fitted.series.stiffness_compression,
-            },
-            "fit": &fitted,
-            "per_record": analyses.iter().map(|an| json!({
-                "name": an.name, "frequency_hz": an.frequency, "amplitude_m": an.amplitude,
-                "gas_force": an.gas_force, "cycles": an.cycles, "peaks": an.peaks,
-            })).collect::<Vec<_>>(),
-            "toml": toml,
-        }))
+        let mut report = serde_json::to_value(DamperFitReport::new(&fitted, &analyses))
+            .map_err(|e| value_error(e.to_string()))?;
+        report["toml"] = serde_json::Value::Object(toml);
+        Ok(report)
     })?;
     to_python(py, &out)
 }
@@ -519,14 +506,7 @@ pub fn suspension<'py>(
     };
     let force: Vec<f64> = defl.iter().map(|&d| bar.force(d)).collect();
     let stiffness: Vec<f64> = defl.iter().map(|&d| bar.stiffness(d)).collect();
-    let figures = json!({
-        "torsional_rate_n_m_per_rad": bar.torsional_rate,
-        "full_travel_m": bar.full_travel,
-        "full_travel_force_n": bar.full_travel_force,
-        "mean_stiffness_n_per_m": bar.mean_rate(),
-        "free_stiffness_n_per_m": bar.free_rate,
-        "full_travel_stiffness_n_per_m": bar.full_travel_rate,
-    });
+    let figures = serde_json::to_value(bar.figures()).map_err(|e| value_error(e.to_string()))?;
     let names = ["deflection", "force", "stiffness"].map(String::from).to_vec();
     let arrays = [defl, force, stiffness]
         .into_iter()

@@ -50,7 +50,7 @@ mod vehicle;
 
 // A vehicle: its file, its keys and its components.
 pub use damper::{Damper, DamperModel, SeriesDamper, ShockAbsorber, ShockAbsorberSpec};
-pub use suspension::{Spring, SpringCharacteristic, TorsionBar, TorsionBarSpec};
+pub use suspension::{Spring, SpringCharacteristic, TorsionBar, TorsionBarFigures, TorsionBarSpec};
 pub use track::{BeltLoad, TrackSpec};
 pub use vehicle::{
     Contact, Hull, KeyValue, RoadWheels, SchemaKey, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML, SCHEMA,
@@ -84,8 +84,9 @@ pub use linear::{
 
 // Dampers on the test rig, and their identification from its records.
 pub use identify::{
-    analyse as analyse_record, fit as fit_damper, to_shock_absorber_toml, DamperFit, GasForceOption,
-    MeasuredRecord, RecordAnalysis, RecordResidual,
+    analyse as analyse_record, fit as fit_damper, to_shock_absorber_toml, BilinearRecord, DamperFit,
+    DamperFitReport, GasForceOption, MeasuredRecord, RecordAnalysis, RecordResidual, RecordSummary,
+    SeriesRecord,
 };
 pub use rig::{run_test as run_rig_test, GasForce, RigPeaks, RigRecord, RigTest};
 

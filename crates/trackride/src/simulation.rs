@@ -344,6 +344,29 @@ impl std::fmt::Display for ValidityWarning {
     }
 }
 
+/// Refuses a tabulated road shorter than the front wheel's `travel` \[m\]: it holds its
+/// last height beyond its end, so a run past it would drive on level ground without
+/// saying so. `name` (e.g. the road's spec) is shown after the length.
+pub(crate) fn check_coverage(road: &RoadProfile, travel: f64, name: &str) -> Result<()> {
+    if road.extent().is_some() && road.length() < travel {
+        let name = if name.is_empty() {
+            String::new()
+        } else {
+            format!(" ({name})")
+        };
+        return Err(Error::invalid(
+            "road.length",
+            format!("{} m{name}", short(road.length())),
+            format!(
+                "a road covering the front wheel's travel, X up to {} m (speed × duration): \
+                 a longer road or a shorter run",
+                short(travel)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Figures of a whole run.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct RunSummary {
@@ -588,20 +611,7 @@ impl Simulation {
     /// Applies the contact filter and solves the static equilibrium.
     pub fn new(vehicle: &Vehicle, road: &RoadProfile, config: RunConfig) -> Result<Simulation> {
         config.validate()?;
-        // A tabulated road holds its last height beyond its end: a run past it would
-        // drive on level ground without saying so.
-        let travel = config.speed * config.duration;
-        if road.extent().is_some() && road.length() < travel {
-            return Err(Error::invalid(
-                "road.length",
-                format!("{} m", short(road.length())),
-                format!(
-                    "a road covering the front wheel's travel, X up to {} m (speed × duration): \
-                     a longer road or a shorter run",
-                    short(travel)
-                ),
-            ));
-        }
+        check_coverage(road, config.speed * config.duration, "")?;
         let x = &vehicle.road_wheels.x;
         // Only a point contact meets a road's edges at once; the envelope and the radial
         // springs take them over their arc.

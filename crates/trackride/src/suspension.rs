@@ -11,6 +11,23 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive};
 
+/// Headline figures of a torsion bar and arm, units in the names.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TorsionBarFigures {
+    /// Torsional rate k_theta = π·d⁴·G/(32·L) [N·m/rad].
+    pub torsional_rate_n_m_per_rad: f64,
+    /// Wheel travel from the free position to full bump \[m\].
+    pub full_travel_m: f64,
+    /// Wheel force at full bump \[N\].
+    pub full_travel_force_n: f64,
+    /// Mean wheel rate over the travel [N/m].
+    pub mean_stiffness_n_per_m: f64,
+    /// Wheel rate at the free position [N/m].
+    pub free_stiffness_n_per_m: f64,
+    /// Wheel rate at full bump [N/m].
+    pub full_travel_stiffness_n_per_m: f64,
+}
+
 /// Spring characteristic kind of a wheel station.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
@@ -245,6 +262,18 @@ impl TorsionBar {
         } else {
             let b = self.twist(delta);
             0.5 * self.torsional_rate * b * b
+        }
+    }
+
+    /// The bar's headline figures, as front ends record them.
+    pub fn figures(&self) -> TorsionBarFigures {
+        TorsionBarFigures {
+            torsional_rate_n_m_per_rad: self.torsional_rate,
+            full_travel_m: self.full_travel,
+            full_travel_force_n: self.full_travel_force,
+            mean_stiffness_n_per_m: self.mean_rate(),
+            free_stiffness_n_per_m: self.free_rate,
+            full_travel_stiffness_n_per_m: self.full_travel_rate,
         }
     }
 

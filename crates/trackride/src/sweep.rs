@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::road::{RoadProfile, RoadSpec};
-use crate::simulation::{RunConfig, RunSummary, Simulation, WheelStats};
+use crate::simulation::{check_coverage, RunConfig, RunSummary, Simulation, WheelStats};
 use crate::vehicle::Vehicle;
 
 /// Growth factor of the speed between bracketing evaluations of [`speed_at_limit`].
@@ -334,20 +334,7 @@ impl SweepPlan {
                 return Err(Error::invalid("sweep.roads", &road.spec, "each road once"));
             }
             let longest = speeds.iter().fold(0.0f64, |m, &v| m.max(v)) * base.duration;
-            if road.profile.extent().is_some() && road.profile.length() < longest {
-                return Err(Error::invalid(
-                    "road.length",
-                    format!(
-                        "{} m ({})",
-                        crate::error::short_num(road.profile.length()),
-                        road.spec
-                    ),
-                    format!(
-                        "a road covering the fastest case's travel, X up to {} m",
-                        crate::error::short_num(longest)
-                    ),
-                ));
-            }
+            check_coverage(&road.profile, longest, &road.spec.to_string())?;
         }
         for (i, axis) in axes.iter().enumerate() {
             if axis.values.is_empty() || axes[..i].iter().any(|a| a.key == axis.key) {

@@ -113,6 +113,7 @@
 mod fit;
 mod numerics;
 mod record;
+mod report;
 mod section;
 mod series;
 mod table;
@@ -121,4 +122,5 @@ mod tests;
 
 pub use fit::{fit, DamperFit, RecordResidual};
 pub use record::{analyse, GasForceOption, MeasuredRecord, RecordAnalysis};
+pub use report::{BilinearRecord, DamperFitReport, RecordSummary, SeriesRecord};
 pub use section::to_shock_absorber_toml;
