@@ -79,6 +79,8 @@ struct RoadJob {
 struct RoadResult {
     limit: SpeedLimit,
     seconds: f64,
+    /// Where the runs at the limit leave the model's validity: (seed, warning).
+    warnings: Vec<(String, String)>,
 }
 
 /// Mean absorbed power [W] over the realisations at `speed` [m/s], in parallel.
@@ -174,10 +176,24 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
                         anyhow::Error::new(e).context(context)
                     }
                 })?;
+            let warnings = search
+                .warnings_at(&vehicle, &job.road, limit.speed)
+                .map_err(anyhow::Error::new)?
+                .into_iter()
+                .map(|(k, w)| {
+                    let seed = if job.road.spec.is_stochastic() {
+                        format!("seed={}", k + 1)
+                    } else {
+                        String::new()
+                    };
+                    (seed, w.to_string())
+                })
+                .collect();
             finished.fetch_add(1, Ordering::Relaxed);
             Ok(RoadResult {
                 limit,
                 seconds: started.elapsed().as_secs_f64(),
+                warnings,
             })
         })
         .collect();
@@ -240,6 +256,7 @@ fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results:
                 "realisations": job.road.realisations.len(),
                 "evaluations": r.limit.evaluations,
                 "elapsed_s": r.seconds,
+                "warnings": r.warnings.iter().map(|(seed, w)| json!({"seed": seed, "warning": w})).collect::<Vec<_>>(),
             })
         })
         .collect();
@@ -344,6 +361,20 @@ fn print_human(
             shown_road(job),
             job.road.roughness * 1e3
         );
+    }
+    for (job, r) in jobs.iter().zip(results) {
+        for (seed, w) in &r.warnings {
+            let at = if seed.is_empty() {
+                String::new()
+            } else {
+                format!(", {seed}")
+            };
+            outln!(
+                "warning: {} at {:.1} km/h{at}: {w}",
+                shown_road(job),
+                r.limit.speed * 3.6
+            );
+        }
     }
     outln!(
         "wrote {}/ (ride_limit.csv, ride_limit.json, ride_limit.svg)",

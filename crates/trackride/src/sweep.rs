@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::road::{RoadProfile, RoadSpec};
-use crate::simulation::{check_coverage, RunConfig, RunSummary, Simulation, WheelStats};
+use crate::simulation::{check_coverage, RunConfig, RunSummary, Simulation, ValidityWarning, WheelStats};
 use crate::vehicle::Vehicle;
 
 /// Growth factor of the speed between bracketing evaluations of [`speed_at_limit`].
@@ -1000,13 +1000,42 @@ impl RideLimit {
     /// # Errors
     /// Those of the run; [`Error::Numerics`] if it is too short for the absorbed power.
     pub fn absorbed_power(&self, vehicle: &Vehicle, profile: &RoadProfile, speed: f64) -> Result<f64> {
-        let summary = Simulation::new(vehicle, profile, self.config(speed))?.run(|_| {})?;
+        let summary = self.run(vehicle, profile, speed)?;
         summary
             .comfort
             .map(|c| c.seat.absorbed_power)
             .ok_or_else(|| Error::Numerics {
                 what: "too few samples for the absorbed power".into(),
             })
+    }
+
+    /// The run of `vehicle` over one realisation at `speed` [m/s].
+    pub fn run(&self, vehicle: &Vehicle, profile: &RoadProfile, speed: f64) -> Result<RunSummary> {
+        Simulation::new(vehicle, profile, self.config(speed))?.run(|_| {})
+    }
+
+    /// Where the runs at `speed` [m/s] leave the model's validity: each kind of warning
+    /// once, from the first realisation (0-based index) that shows it. A limit found
+    /// where the wheels lift off much of the time or ride the stops is the model's, not
+    /// the vehicle's, and it moves with the solver's tolerance.
+    pub fn warnings_at(
+        &self,
+        vehicle: &Vehicle,
+        road: &RideLimitRoad,
+        speed: f64,
+    ) -> Result<Vec<(usize, ValidityWarning)>> {
+        let mut found: Vec<(usize, ValidityWarning)> = Vec::new();
+        for (k, profile) in road.realisations.iter().enumerate() {
+            for w in self.run(vehicle, profile, speed)?.warnings {
+                if !found
+                    .iter()
+                    .any(|(_, f)| std::mem::discriminant(f) == std::mem::discriminant(&w))
+                {
+                    found.push((k, w));
+                }
+            }
+        }
+        Ok(found)
     }
 
     /// Mean of per-realisation `powers` \[W\], summed in realisation order so that the

@@ -164,3 +164,38 @@ fn a_state_view_reads_each_quantity_where_the_layout_puts_it() {
     }
     assert_eq!(view.v_wheels().len(), 6);
 }
+
+#[test]
+fn a_ride_limit_names_where_its_runs_leave_the_models_validity() {
+    use trackride::{RideLimit, RideLimitRoad, SolverSettings, ValidityWarning};
+    let search = RideLimit {
+        power_limit: 6.0,
+        min_speed: 2.0 / 3.6,
+        max_speed: 65.0 / 3.6,
+        distance: 60.0,
+        solver: SolverSettings::dopri5(1e-6, 1e-8),
+        tolerance: 0.1 / 3.6,
+    };
+    let vehicle = Vehicle::bmp1();
+    // A class E road at 40 km/h throws the wheels off the ground much of the time.
+    let rough = RideLimitRoad::new(&"iso8608:class=E".parse().unwrap(), 2, search.distance).unwrap();
+    let warnings = search.warnings_at(&vehicle, &rough, 40.0 / 3.6).unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|(_, w)| matches!(w, ValidityWarning::LiftOff { .. })),
+        "{warnings:?}"
+    );
+    // Each kind once.
+    for (i, (_, a)) in warnings.iter().enumerate() {
+        for (_, b) in &warnings[i + 1..] {
+            assert_ne!(std::mem::discriminant(a), std::mem::discriminant(b));
+        }
+    }
+    // A smooth road at walking pace stays inside.
+    let smooth = RideLimitRoad::new(&"iso8608:class=A".parse().unwrap(), 1, search.distance).unwrap();
+    assert!(search
+        .warnings_at(&vehicle, &smooth, 10.0 / 3.6)
+        .unwrap()
+        .is_empty());
+}
