@@ -267,6 +267,8 @@ fn damper_bench_writes_records_peaks_and_plots() {
         &[
             "damper",
             "bench",
+            "--vehicle",
+            "bmp1-seed",
             "--freqs",
             "1,3",
             "--amplitudes",
@@ -278,7 +280,8 @@ fn damper_bench_writes_records_peaks_and_plots() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let tests = v["tests"].as_array().unwrap();
     assert_eq!(tests.len(), 4);
-    // The BMP-1 table at the peak velocity 2π·3·0.05 = 0.942 m/s: 4200 + (0.942−0.5)/0.5·1600 N.
+    // The seed's BMP-1 table (linear between knots) at the peak velocity 2π·3·0.05 =
+    // 0.942 m/s: 4200 + (0.942−0.5)/0.5·1600 N.
     let t = &tests[3];
     let v_peak = 2.0 * std::f64::consts::PI * 3.0 * 0.05;
     assert!((t["peak_velocity_rebound"].as_f64().unwrap() - v_peak).abs() < 1e-9);

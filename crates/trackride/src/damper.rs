@@ -30,6 +30,18 @@ pub enum DamperModel {
     Series,
 }
 
+/// How a damper table is read between its knots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TableInterpolation {
+    /// Straight segments (the seed): the slope jumps at every knot.
+    #[default]
+    Linear,
+    /// Monotone piecewise cubic (Fritsch–Carlson, MATLAB's `pchip`): through every knot,
+    /// with a continuous slope, never overshooting the data.
+    Pchip,
+}
+
 /// Shock absorbers: which stations carry one and their characteristic.
 /// Piston velocity and force are rebound (extension) positive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,6 +67,10 @@ pub struct ShockAbsorberSpec {
     /// Table forces \[N\], rebound positive, same length as `velocity`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force: Option<Vec<f64>>,
+    /// How the table is read between knots (`model = "table"` or `"series"`); absent
+    /// means linear, the seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interpolation: Option<TableInterpolation>,
     /// Series stiffness while the force is rebound (tension) [N/m] (`model = "series"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness_rebound: Option<f64>,
@@ -85,6 +101,212 @@ pub enum Damper {
         /// Forces \[N\] at those velocities.
         force: Vec<f64>,
     },
+    /// Monotone cubic table (see [`TableInterpolation::Pchip`]).
+    Pchip(PchipTable),
+}
+
+/// A damper table read by monotone piecewise cubic interpolation (Fritsch & Carlson,
+/// SIAM J. Numer. Anal. 17, 1980, with the knot slopes of Fritsch & Butland as in MATLAB's
+/// and SciPy's `pchip`), extrapolated along the end knots' slopes.
+///
+/// Why not straight segments: a table is a few points read off rig tests of a smooth
+/// characteristic, and a slope that jumps at every knot makes the integrator reject a
+/// step each time a piston velocity crosses one (a fifth of all steps of the BMP-1's
+/// default run). The cubic has a continuous slope, passes through every knot and, on
+/// non-decreasing data, is non-decreasing: F·v ≥ 0 is kept.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PchipTable {
+    velocity: Vec<f64>,
+    force: Vec<f64>,
+    /// dF/dv at each knot [N·s/m].
+    slope: Vec<f64>,
+    /// Per segment i (velocity[i]..velocity[i+1]): F = a0 + u·(a1 + u·(a2 + u·a3)),
+    /// u = v − velocity[i].
+    cubic: Vec<[f64; 4]>,
+}
+
+impl PchipTable {
+    /// The interpolant of `force` \[N\] at `velocity` [m/s] (strictly increasing,
+    /// at least 2 points, forces non-decreasing: checked by [`Damper::try_table_with`]).
+    fn new(velocity: Vec<f64>, force: Vec<f64>) -> PchipTable {
+        let n = velocity.len();
+        let h: Vec<f64> = velocity.windows(2).map(|w| w[1] - w[0]).collect();
+        let delta: Vec<f64> = (0..n - 1).map(|i| (force[i + 1] - force[i]) / h[i]).collect();
+        let mut slope = vec![0.0; n];
+        if n == 2 {
+            slope = vec![delta[0]; 2];
+        } else {
+            for k in 1..n - 1 {
+                let (d0, d1) = (delta[k - 1], delta[k]);
+                if d0 * d1 > 0.0 {
+                    // Weighted harmonic mean: keeps the cubic monotone on unequal spacing.
+                    let (w1, w2) = (2.0 * h[k] + h[k - 1], h[k] + 2.0 * h[k - 1]);
+                    slope[k] = (w1 + w2) / (w1 / d0 + w2 / d1);
+                }
+            }
+            // One-sided three-point ends, limited so that the end cubic stays monotone.
+            let end = |h0: f64, h1: f64, d0: f64, d1: f64| {
+                let m = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+                if m * d0 <= 0.0 {
+                    0.0
+                } else if d0 * d1 <= 0.0 && m.abs() > 3.0 * d0.abs() {
+                    3.0 * d0
+                } else {
+                    m
+                }
+            };
+            slope[0] = end(h[0], h[1], delta[0], delta[1]);
+            slope[n - 1] = end(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+        }
+        let cubic = (0..n - 1)
+            .map(|i| {
+                let (m0, m1, d, hi) = (slope[i], slope[i + 1], delta[i], h[i]);
+                [
+                    force[i],
+                    m0,
+                    (3.0 * d - 2.0 * m0 - m1) / hi,
+                    (m0 + m1 - 2.0 * d) / (hi * hi),
+                ]
+            })
+            .collect();
+        PchipTable {
+            velocity,
+            force,
+            slope,
+            cubic,
+        }
+    }
+
+    /// Knot velocities [m/s], rebound positive.
+    pub fn velocity(&self) -> &[f64] {
+        &self.velocity
+    }
+    /// Knot forces \[N\], rebound positive.
+    pub fn force(&self) -> &[f64] {
+        &self.force
+    }
+    /// dF/dv at each knot [N·s/m].
+    pub fn knot_slopes(&self) -> &[f64] {
+        &self.slope
+    }
+
+    /// Force \[N\] at piston velocity v [m/s].
+    #[inline]
+    fn at(&self, v: f64) -> f64 {
+        let (velocity, n) = (&self.velocity, self.velocity.len());
+        if v <= velocity[0] {
+            return self.force[0] + self.slope[0] * (v - velocity[0]);
+        }
+        if v >= velocity[n - 1] {
+            return self.force[n - 1] + self.slope[n - 1] * (v - velocity[n - 1]);
+        }
+        let above: usize = if n <= 32 {
+            velocity.iter().map(|&x| usize::from(x <= v)).sum()
+        } else {
+            velocity.partition_point(|&x| x <= v)
+        };
+        let i = above.clamp(1, n - 1) - 1;
+        let u = v - velocity[i];
+        let [a0, a1, a2, a3] = self.cubic[i];
+        a0 + u * (a1 + u * (a2 + u * a3))
+    }
+
+    /// dF/dv [N·s/m] at piston velocity v [m/s].
+    fn slope_at(&self, v: f64) -> f64 {
+        let (velocity, n) = (&self.velocity, self.velocity.len());
+        if v <= velocity[0] {
+            return self.slope[0];
+        }
+        if v >= velocity[n - 1] {
+            return self.slope[n - 1];
+        }
+        let i = velocity.partition_point(|&x| x <= v).clamp(1, n - 1) - 1;
+        let u = v - velocity[i];
+        let [_, a1, a2, a3] = self.cubic[i];
+        a1 + u * (2.0 * a2 + 3.0 * u * a3)
+    }
+
+    /// Velocity [m/s] at which the interpolant gives `force` \[N\], for strictly
+    /// increasing forces: the segment by its knot forces, then Newton safeguarded by
+    /// bisection on the (monotone) cubic.
+    fn inverse(&self, force: f64) -> f64 {
+        let (f, n) = (&self.force, self.force.len());
+        if force <= f[0] {
+            return self.velocity[0] + (force - f[0]) / self.slope[0];
+        }
+        if force >= f[n - 1] {
+            return self.velocity[n - 1] + (force - f[n - 1]) / self.slope[n - 1];
+        }
+        let above: usize = f.iter().map(|&x| usize::from(x <= force)).sum();
+        let i = above.clamp(1, n - 1) - 1;
+        let [a0, a1, a2, a3] = self.cubic[i];
+        let (mut lo, mut hi) = (0.0, self.velocity[i + 1] - self.velocity[i]);
+        let mut u = (force - f[i]) / (f[i + 1] - f[i]) * hi;
+        for _ in 0..60 {
+            let g = a0 + u * (a1 + u * (a2 + u * a3)) - force;
+            if g > 0.0 {
+                hi = u;
+            } else {
+                lo = u;
+            }
+            let dg = a1 + u * (2.0 * a2 + 3.0 * u * a3);
+            let next = u - g / dg;
+            let next = if dg > 0.0 && next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (next - u).abs() <= 1e-15 * (1.0 + hi) {
+                u = next;
+                break;
+            }
+            u = next;
+        }
+        self.velocity[i] + u
+    }
+
+    /// ∫₀^{π/2} F(s·V·sin θ)·sin θ dθ for s = ±1: Gauss–Legendre on each piece between
+    /// the angles where the velocity crosses a knot (the integrand is smooth on each).
+    fn quarter_cycle(&self, sign: f64, amp: f64) -> f64 {
+        const NODES: [(f64, f64); 5] = [
+            (0.0, 0.568_888_888_888_888_9),
+            (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+            (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+            (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+            (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+        ];
+        let mut angles: Vec<f64> = self
+            .velocity
+            .iter()
+            .map(|&k| sign * k)
+            .filter(|&k| k > 0.0 && k < amp)
+            .map(|k| (k / amp).asin())
+            .collect();
+        angles.sort_by(f64::total_cmp);
+        angles.insert(0, 0.0);
+        angles.push(0.5 * PI);
+        angles
+            .windows(2)
+            .map(|w| {
+                let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
+                // Eight sub-pieces of five nodes: exact to round-off for the smooth pieces.
+                (0..8)
+                    .map(|j| {
+                        let c = mid - half + (j as f64 + 0.5) * half / 4.0;
+                        NODES
+                            .iter()
+                            .map(|&(x, wt)| {
+                                let t = c + x * half / 8.0;
+                                wt * self.at(sign * amp * t.sin()) * t.sin()
+                            })
+                            .sum::<f64>()
+                            * half
+                            / 8.0
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
+    }
 }
 
 impl Damper {
@@ -122,13 +344,23 @@ impl Damper {
                 };
                 let v = s.velocity.clone().ok_or_else(|| missing("velocity"))?;
                 let f = s.force.clone().ok_or_else(|| missing("force"))?;
-                Damper::try_table(v, f)
+                Damper::try_table_with(v, f, s.interpolation.unwrap_or_default())
             }
         }
     }
 
-    /// Builds and checks a table characteristic.
+    /// Builds and checks a piecewise-linear table characteristic.
     pub fn try_table(velocity: Vec<f64>, force: Vec<f64>) -> Result<Damper> {
+        Damper::try_table_with(velocity, force, TableInterpolation::Linear)
+    }
+
+    /// Builds and checks a table characteristic read with `interpolation`: velocities
+    /// [m/s] strictly increasing through 0, forces \[N\] non-decreasing, 0 N at 0 m/s.
+    pub fn try_table_with(
+        velocity: Vec<f64>,
+        force: Vec<f64>,
+        interpolation: TableInterpolation,
+    ) -> Result<Damper> {
         if velocity.len() < 2 {
             return Err(Error::invalid(
                 "shock_absorber.velocity",
@@ -173,7 +405,10 @@ impl Damper {
                 "a range that contains 0 (compression negative, rebound positive)",
             ));
         }
-        let d = Damper::Table { velocity, force };
+        let d = match interpolation {
+            TableInterpolation::Linear => Damper::Table { velocity, force },
+            TableInterpolation::Pchip => Damper::Pchip(PchipTable::new(velocity, force)),
+        };
         let f0 = d.force(0.0);
         let scale = d.force(last).abs().max(d.force(first).abs()).max(1.0);
         if f0.abs() > 1e-6 * scale {
@@ -213,6 +448,7 @@ impl Damper {
                 let (f0, f1) = (force[i - 1], force[i]);
                 f0 + (f1 - f0) * (v - v0) / (v1 - v0)
             }
+            Damper::Pchip(t) => t.at(v),
         }
     }
 
@@ -239,6 +475,7 @@ impl Damper {
                 let i = above.clamp(1, n - 1);
                 velocity[i - 1] + (velocity[i] - velocity[i - 1]) * (force - f[i - 1]) / (f[i] - f[i - 1])
             }
+            Damper::Pchip(t) => t.inverse(force),
         }
     }
 
@@ -248,6 +485,9 @@ impl Damper {
             Damper::Linear { coefficient } => *coefficient > 0.0,
             Damper::Bilinear { compression, rebound } => *compression > 0.0 && *rebound > 0.0,
             Damper::Table { force, .. } => force.windows(2).all(|w| w[1] > w[0]),
+            // Strictly increasing knots give positive knot slopes and a strictly
+            // increasing cubic (Fritsch–Carlson's region, not its boundary).
+            Damper::Pchip(t) => t.force.windows(2).all(|w| w[1] > w[0]),
         }
     }
 
@@ -256,6 +496,7 @@ impl Damper {
         match self {
             Damper::Linear { coefficient } => *coefficient,
             Damper::Bilinear { compression, rebound } => 0.5 * (compression + rebound),
+            Damper::Pchip(t) => t.slope_at(0.0),
             Damper::Table { .. } => {
                 let h = 1e-6;
                 (self.force(h) - self.force(-h)) / (2.0 * h)
@@ -310,6 +551,12 @@ impl Damper {
                 };
                 // The second half-cycle mirrors the first: sin θ < 0 where v < 0.
                 2.0 * (quarter(1.0) - quarter(-1.0)) / (PI * amp)
+            }
+            Damper::Pchip(t) => {
+                if amp == 0.0 {
+                    return self.zero_velocity_coefficient();
+                }
+                2.0 * (t.quarter_cycle(1.0, amp) - t.quarter_cycle(-1.0, amp)) / (PI * amp)
             }
         }
     }
@@ -452,7 +699,7 @@ mod tests {
 
     #[test]
     fn table_interpolates_and_extrapolates_linearly() {
-        let d = Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap();
+        let d = Damper::try_from_spec(&Vehicle::bmp1_seed().shock_absorber).unwrap();
         assert_eq!(d.force(0.0), 0.0);
         assert!((d.force(0.1) - 1500.0).abs() < 1e-9);
         assert!((d.force(0.15) - 2050.0).abs() < 1e-9);
@@ -470,7 +717,8 @@ mod tests {
                 compression: 9000.0,
                 rebound: 4000.0,
             },
-            Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap(),
+            Damper::try_from_spec(&Vehicle::bmp1_seed().shock_absorber).unwrap(),
+            pchip_bmp1(),
         ];
         for d in &models {
             for i in -300..=300 {
@@ -482,7 +730,7 @@ mod tests {
 
     #[test]
     fn inverse_undoes_the_characteristic() {
-        let d = Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap();
+        let d = Damper::try_from_spec(&Vehicle::bmp1_seed().shock_absorber).unwrap();
         for i in -250..=250 {
             let v = i as f64 * 0.01;
             assert!((d.inverse(d.force(v)) - v).abs() < 1e-12, "{v}");
@@ -564,7 +812,7 @@ mod tests {
 
     #[test]
     fn equivalent_coefficient_of_the_bmp1_table_matches_quadrature() {
-        let d = Damper::try_from_spec(&Vehicle::bmp1().shock_absorber).unwrap();
+        let d = Damper::try_from_spec(&Vehicle::bmp1_seed().shock_absorber).unwrap();
         // Inside the first knots (±0.1 m/s) only the two central slopes act: their mean.
         let central = 0.5 * (1500.0 / 0.1 + 1700.0 / 0.1);
         assert!((d.equivalent_coefficient(0.0) - central).abs() < 1e-9);
@@ -579,6 +827,92 @@ mod tests {
             assert!(exact < last + 1e-9, "V = {amp}: {exact} after {last}");
             last = exact;
         }
+    }
+
+    fn pchip_bmp1() -> Damper {
+        let s = Vehicle::bmp1().shock_absorber;
+        assert_eq!(s.interpolation, Some(TableInterpolation::Pchip));
+        Damper::try_from_spec(&s).unwrap()
+    }
+
+    #[test]
+    fn pchip_passes_through_the_knots_with_a_continuous_slope() {
+        let d = pchip_bmp1();
+        let Damper::Pchip(t) = &d else { panic!("{d:?}") };
+        let h = 1e-7;
+        for (k, (&v, &f)) in t.velocity().iter().zip(t.force()).enumerate() {
+            assert!((d.force(v) - f).abs() < 1e-9 * f.abs().max(1.0), "knot {k}");
+            // Left and right difference quotients agree with the knot slope: C¹.
+            let left = (d.force(v) - d.force(v - h)) / h;
+            let right = (d.force(v + h) - d.force(v)) / h;
+            let m = t.knot_slopes()[k];
+            assert!(
+                (left - m).abs() < 1e-4 * m && (right - m).abs() < 1e-4 * m,
+                "knot {k}: {left} {right} {m}"
+            );
+        }
+        // Interior slopes are the Fritsch–Butland weighted harmonic means; at 0 m/s on
+        // equal spacing: 2/(1/17000 + 1/15000) N·s/m.
+        let central = 2.0 / (1.0 / 17_000.0 + 1.0 / 15_000.0);
+        assert!((t.knot_slopes()[5] - central).abs() < 1e-9 * central);
+        assert!((d.zero_velocity_coefficient() - central).abs() < 1e-6 * central);
+        // Beyond the table: straight on along the end slopes.
+        let (n, m_end) = (t.velocity().len(), t.knot_slopes()[t.velocity().len() - 1]);
+        assert!((d.force(2.2) - (7000.0 + m_end * 0.6)).abs() < 1e-9);
+        assert!(t.knot_slopes()[0] > 0.0 && m_end > 0.0 && n == 11);
+    }
+
+    #[test]
+    fn pchip_is_monotone_passive_and_exact_on_linear_data() {
+        let d = pchip_bmp1();
+        let mut last = f64::NEG_INFINITY;
+        for i in -3000..=3000 {
+            let v = i as f64 * 1e-3;
+            let f = d.force(v);
+            assert!(f >= last && f * v >= 0.0, "at {v}: {f} after {last}");
+            last = f;
+        }
+        // On collinear knots the monotone cubic is the straight line, unequal spacing too.
+        let lin = Damper::try_table_with(
+            vec![-1.0, -0.3, 0.0, 0.2, 1.5],
+            vec![-5000.0, -1500.0, 0.0, 1000.0, 7500.0],
+            TableInterpolation::Pchip,
+        )
+        .unwrap();
+        for i in -200..=200 {
+            let v = i as f64 * 0.01;
+            assert!((lin.force(v) - 5000.0 * v).abs() < 1e-9, "{v}");
+        }
+        // A flat (saturated) stretch stays flat: no overshoot past the data.
+        let sat = Damper::try_table_with(
+            vec![-1.0, -0.2, 0.0, 0.2, 1.0],
+            vec![-2000.0, -2000.0, 0.0, 2000.0, 2000.0],
+            TableInterpolation::Pchip,
+        )
+        .unwrap();
+        for i in -100..=100 {
+            let v = i as f64 * 0.01;
+            assert!(sat.force(v).abs() <= 2000.0 + 1e-9, "{v}");
+        }
+    }
+
+    #[test]
+    fn pchip_inverse_and_describing_function() {
+        let d = pchip_bmp1();
+        for i in -250..=250 {
+            let v = i as f64 * 0.01;
+            assert!((d.inverse(d.force(v)) - v).abs() < 1e-12, "{v}");
+        }
+        for amp in [0.05, 0.1, 0.15, 0.3, 0.77, 1.6, 2.5] {
+            let exact = d.equivalent_coefficient(amp);
+            let quad = equivalent_by_quadrature(&d, amp);
+            assert!((exact - quad).abs() < 1e-8 * quad, "V = {amp}: {exact} vs {quad}");
+        }
+        // Small amplitude: the slope at zero.
+        let c0 = d.zero_velocity_coefficient();
+        assert!((d.equivalent_coefficient(1e-6) - c0).abs() < 1e-4 * c0);
+        // A series element on the cubic valve is accepted (D⁻¹ exists).
+        assert!(SeriesDamper::try_new(d, 1e6, 1e6).is_ok());
     }
 
     #[test]

@@ -49,7 +49,9 @@ mod track;
 mod vehicle;
 
 // A vehicle: its file, its keys and its components.
-pub use damper::{Damper, DamperModel, SeriesDamper, ShockAbsorber, ShockAbsorberSpec};
+pub use damper::{
+    Damper, DamperModel, PchipTable, SeriesDamper, ShockAbsorber, ShockAbsorberSpec, TableInterpolation,
+};
 pub use suspension::{Spring, SpringCharacteristic, TorsionBar, TorsionBarFigures, TorsionBarSpec};
 pub use track::{BeltLoad, TrackSpec};
 pub use vehicle::{

@@ -82,6 +82,11 @@ struct TableView<'a> {
 fn serialize_damper<S: serde::Serializer>(d: &Damper, s: S) -> std::result::Result<S::Ok, S::Error> {
     match d {
         Damper::Table { velocity, force } => TableView { velocity, force }.serialize(s),
+        Damper::Pchip(t) => TableView {
+            velocity: t.velocity(),
+            force: t.force(),
+        }
+        .serialize(s),
         Damper::Linear { coefficient } => TableView {
             velocity: &[-1.0, 0.0, 1.0],
             force: &[-coefficient, 0.0, *coefficient],

@@ -20,9 +20,15 @@ pub fn to_shock_absorber_toml(fit: &DamperFit, model: DamperModel, wheels: &[i64
     let wheels: Vec<String> = wheels.iter().map(i64::to_string).collect();
     s += &format!("wheels = [{}]\nratio = {ratio:?}\n", wheels.join(", "));
     let table = |d: &Damper, s: &mut String| {
-        if let Damper::Table { velocity, force } = d {
-            *s += &format!("velocity = {}  # m/s, rebound positive\n", fmt_array(velocity, 4));
-            *s += &format!("force = {}  # N, rebound positive\n", fmt_array(force, 6));
+        let (velocity, force) = match d {
+            Damper::Table { velocity, force } => (&velocity[..], &force[..]),
+            Damper::Pchip(t) => (t.velocity(), t.force()),
+            _ => return,
+        };
+        *s += &format!("velocity = {}  # m/s, rebound positive\n", fmt_array(velocity, 4));
+        *s += &format!("force = {}  # N, rebound positive\n", fmt_array(force, 6));
+        if matches!(d, Damper::Pchip(_)) {
+            *s += "interpolation = \"pchip\"\n";
         }
     };
     match model {

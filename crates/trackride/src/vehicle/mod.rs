@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::damper::{DamperModel, ShockAbsorber, ShockAbsorberSpec};
+use crate::damper::{DamperModel, ShockAbsorber, ShockAbsorberSpec, TableInterpolation};
 use crate::error::{nearest, positive, within, Error, Result};
 use crate::suspension::{SpringCharacteristic, TorsionBar, TorsionBarSpec};
 use crate::track::TrackSpec;
@@ -249,10 +249,14 @@ impl Vehicle {
                 let reads: &[&str] = match s.model {
                     DamperModel::Linear => &["coefficient"],
                     DamperModel::Bilinear => &["compression", "rebound"],
-                    DamperModel::Table => &["velocity", "force"],
-                    DamperModel::Series => {
-                        &["velocity", "force", "stiffness_rebound", "stiffness_compression"]
-                    }
+                    DamperModel::Table => &["velocity", "force", "interpolation"],
+                    DamperModel::Series => &[
+                        "velocity",
+                        "force",
+                        "interpolation",
+                        "stiffness_rebound",
+                        "stiffness_compression",
+                    ],
                 };
                 if ["ratio", "model"].contains(&name) || reads.contains(&name) {
                     Ok(())
@@ -393,6 +397,13 @@ impl Vehicle {
             ("shock_absorber", "rebound") => opt(d.rebound),
             ("shock_absorber", "stiffness_rebound") => opt(d.stiffness_rebound),
             ("shock_absorber", "stiffness_compression") => opt(d.stiffness_compression),
+            ("shock_absorber", "interpolation") => Ok(KeyValue::Text(
+                match d.interpolation.unwrap_or_default() {
+                    TableInterpolation::Linear => "linear",
+                    TableInterpolation::Pchip => "pchip",
+                }
+                .into(),
+            )),
             ("shock_absorber", "velocity") => {
                 d.velocity
                     .clone()
@@ -503,6 +514,12 @@ impl Vehicle {
             ("shock_absorber", "rebound") => d.rebound = Some(num()),
             ("shock_absorber", "velocity") => d.velocity = Some(numbers()),
             ("shock_absorber", "force") => d.force = Some(numbers()),
+            ("shock_absorber", "interpolation") => {
+                d.interpolation = Some(match word().as_str() {
+                    "pchip" => TableInterpolation::Pchip,
+                    _ => TableInterpolation::Linear,
+                })
+            }
             ("shock_absorber", "stiffness_rebound") => d.stiffness_rebound = Some(num()),
             ("shock_absorber", "stiffness_compression") => d.stiffness_compression = Some(num()),
             ("track", name) => {

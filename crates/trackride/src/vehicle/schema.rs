@@ -256,6 +256,13 @@ pub const SCHEMA: &[SchemaKey] = &[
     k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
     k(
         "shock_absorber",
+        "interpolation",
+        Word(&["linear", "pchip"]),
+        false,
+        "how the table is read between knots",
+    ),
+    k(
+        "shock_absorber",
         "stiffness_rebound",
         Number,
         false,

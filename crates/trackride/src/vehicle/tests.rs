@@ -21,6 +21,7 @@ fn builtin_bmp1_parses_with_six_wheels() {
     stripped.road_wheels.tire_damping = 0.0;
     stripped.road_wheels.contact_arc = None;
     stripped.track = None;
+    stripped.shock_absorber.interpolation = None;
     assert_eq!(stripped, seed);
 }
 
