@@ -186,17 +186,25 @@ def fig_seed_convergence(r):
 
 
 def fig_ride_limit_tolerance(r):
-    lines = ["| road | rtol 1e-6 [km/h] | rtol 1e-9 [km/h] | difference |", "|---|--:|--:|--:|"]
-    runs = [
-        r.json(["ride-limit", "--out", f"rl-{tag}"] + extra)
-        for tag, extra in [("6", []), ("9", ["--rtol", "1e-9", "--atol", "1e-11"])]
-    ]
-    for a, b in zip(runs[0]["results"], runs[1]["results"]):
-        va, vb = a["speed_kmh"], b["speed_kmh"]
-        if a["limited_by"] == b["limited_by"] == "top-speed":
-            lines.append(f"| `{a['road']}` | top speed | top speed | |")
-        else:
-            lines.append(f"| `{a['road']}` | {va:.1f} | {vb:.1f} | {abs(va - vb) / vb * 100:.1f} % |")
+    """The ride-limited speed at three solver tolerances; fails if any class moves by
+    3 % or more (the README's claim)."""
+    tolerances = [("1e-6", []), ("1e-8", ["--rtol", "1e-8", "--atol", "1e-10"]), ("1e-9", ["--rtol", "1e-9", "--atol", "1e-11"])]
+    runs = [r.json(["ride-limit", "--out", f"rl-{tag}"] + extra)["results"] for tag, extra in tolerances]
+    head = " | ".join(f"rtol {tag} [km/h]" for tag, _ in tolerances)
+    lines = [f"| road | {head} | largest difference |", "|---|" + "--:|" * (len(tolerances) + 1)]
+    for rows in zip(*runs):
+        if all(x["limited_by"] == "top-speed" for x in rows):
+            lines.append(f"| `{rows[0]['road']}` | " + " | ".join("top speed" for _ in rows) + " | |")
+            continue
+        speeds = [x["speed_kmh"] for x in rows]
+        spread = (max(speeds) - min(speeds)) / min(speeds) * 100
+        if spread >= 3.0:
+            raise SystemExit(f"ride-limit on {rows[0]['road']} moves {spread:.1f} % with the tolerance: {speeds}")
+        cells = " | ".join(
+            f"{x['speed_kmh']:.1f} ± {x['speed_error_kmh']:.1f}" if x.get("speed_error_kmh") is not None else f"{x['speed_kmh']:.1f}"
+            for x in rows
+        )
+        lines.append(f"| `{rows[0]['road']}` | {cells} | {spread:.1f} % |")
     return "\n".join(lines)
 
 
@@ -249,6 +257,12 @@ def radial_agreement(r):
     return f"{max(abs(x - y) / abs(y) for x, y in pairs) * 100:.1f}"
 
 
+def class_e_limit(r, seeds):
+    """The class E ride-limited speed [km/h] with `seeds` realisations."""
+    rows = r.json(["ride-limit", "--road", "iso8608:class=E", "--seeds", str(seeds), "--out", f"rl-e-{seeds}"])["results"]
+    return f"{rows[0]['speed_kmh']:.1f}"
+
+
 def compare_ratios(_r):
     """The range of peer-solve over trackride-simulation ratios in bench/results.md."""
     with open(os.path.join(ROOT, "bench", "results.md")) as f:
@@ -265,6 +279,8 @@ VALUES = {
     "default-steps": lambda r: f"{default_run(r)['solver_stats']['accepted_steps'] / 1e3:.0f} k",
     "seed-evaluations": lambda r: f"{default_run(r, 'bmp1-seed')['solver_stats']['rhs_evaluations'] / 1e3:.0f} k",
     "compare-ratios": compare_ratios,
+    "limit-e-3-seeds": lambda r: class_e_limit(r, 3),
+    "limit-e-6-seeds": lambda r: class_e_limit(r, 6),
 }
 
 # id → (function, kind): "fast" runs in CI, "slow" only without --fast, "bench" only with --bench.
@@ -280,7 +296,7 @@ FIGURES = {
     "damper-fit": (fig_damper_fit, "fast"),
     "sweep": (fig_sweep, "fast"),
     "ride-limit": (fig_ride_limit, "fast"),
-    "ride-limit-tolerance": (fig_ride_limit_tolerance, "slow"),
+    "ride-limit-tolerance": (fig_ride_limit_tolerance, "fast"),
     "speed-core": (fig_speed_core, "bench"),
 }
 

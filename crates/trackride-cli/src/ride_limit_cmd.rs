@@ -22,8 +22,6 @@ use crate::plot::{write_chart, Series};
 use crate::units::{parse_length, parse_positive, parse_speed};
 use crate::{OutArgs, VehicleArgs};
 
-/// Bisection tolerance of the ride-limited speed [km/h].
-const TOLERANCE_KMH: f64 = 0.1;
 /// Arguments of `trackride ride-limit`.
 #[derive(Args, Debug)]
 pub struct RideLimitArgs {
@@ -52,6 +50,10 @@ pub struct RideLimitArgs {
     /// Lowest speed searched: the search starts there and steps up by 25 %.
     #[arg(long, default_value = "2km/h", value_parser = parse_speed, allow_hyphen_values = true)]
     min_speed: f64,
+    /// Speeds evaluated inside the bracket of the crossing, through which the local
+    /// power law P ∝ v^b is fitted that gives the limit.
+    #[arg(long, default_value_t = trackride::INTERIOR_SPEEDS as u64, value_parser = clap::value_parser!(u64).range(1..=20))]
+    interior_speeds: u64,
     /// Relative tolerance of every run (dopri5).
     #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
     rtol: f64,
@@ -122,7 +124,7 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
         max_speed: a.max_speed,
         distance: a.distance,
         solver: SolverSettings::dopri5(a.rtol, a.atol),
-        tolerance: TOLERANCE_KMH / 3.6,
+        interior_speeds: a.interior_speeds as usize,
     };
     for (flag, v) in [("--min-speed", a.min_speed), ("--max-speed", a.max_speed)] {
         search
@@ -223,6 +225,8 @@ fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -
         "limited_by",
         "absorbed_power_w",
         "evaluations",
+        "speed_error_kmh",
+        "exponent",
     ])
     .map_err(cannot)?;
     for (job, r) in jobs.iter().zip(results) {
@@ -233,6 +237,10 @@ fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -
             r.limit.kind.as_str().to_owned(),
             format!("{:?}", r.limit.power_at_speed),
             r.limit.evaluations.to_string(),
+            r.limit
+                .speed_error
+                .map_or(String::new(), |e| format!("{:?}", e * 3.6)),
+            r.limit.exponent.map_or(String::new(), |b| format!("{b:?}")),
         ])
         .map_err(cannot)?;
     }
@@ -255,6 +263,8 @@ fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results:
                 "roughness_rms_m": job.road.roughness,
                 "realisations": job.road.realisations.len(),
                 "evaluations": r.limit.evaluations,
+                "speed_error_kmh": r.limit.speed_error.map(|e| e * 3.6),
+                "exponent": r.limit.exponent,
                 "elapsed_s": r.seconds,
                 "warnings": r.warnings.iter().map(|(seed, w)| json!({"seed": seed, "warning": w})).collect::<Vec<_>>(),
             })
@@ -270,7 +280,7 @@ fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results:
         "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
         "min_speed_kmh": a.min_speed * 3.6,
         "max_speed_kmh": a.max_speed * 3.6,
-        "tolerance_kmh": TOLERANCE_KMH,
+        "interior_speeds": a.interior_speeds,
         "results": rows,
     })
 }
@@ -339,11 +349,18 @@ fn print_human(
     for (job, r) in jobs.iter().zip(results) {
         let l = &r.limit;
         let text = match l.kind {
-            LimitKind::Power => format!(
-                "{:5.1} km/h (absorbed power {:.2} W)",
-                l.speed * 3.6,
-                l.power_at_speed
-            ),
+            LimitKind::Power => match (l.speed_error, l.exponent) {
+                (Some(e), Some(b)) => format!(
+                    "{:5.1} ± {:.1} km/h (absorbed power ∝ v^{b:.1} about the limit)",
+                    l.speed * 3.6,
+                    e * 3.6
+                ),
+                _ => format!(
+                    "{:5.1} km/h (interpolated: absorbed power {:.2} W)",
+                    l.speed * 3.6,
+                    l.power_at_speed
+                ),
+            },
             LimitKind::TopSpeed => format!(
                 "above the vehicle's top speed of {:.0} km/h: limited by top speed ({:.2} W at {:.0} km/h)",
                 a.max_speed * 3.6,

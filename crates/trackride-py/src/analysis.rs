@@ -386,7 +386,7 @@ pub fn damper_fit<'py>(
 /// Ride-limited speed per road (see `trackride.ride_limit`), the library's search as the
 /// CLI's `ride-limit` runs it: one dict per road, keys as its `ride_limit.json` results.
 #[pyfunction]
-#[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, tolerance))]
+#[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, interior_speeds))]
 #[allow(clippy::too_many_arguments)]
 pub fn ride_limit<'py>(
     py: Python<'py>,
@@ -399,8 +399,13 @@ pub fn ride_limit<'py>(
     max_speed: f64,
     rtol: f64,
     atol: f64,
-    tolerance: f64,
+    interior_speeds: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
+    if !(1..=20).contains(&interior_speeds) {
+        return Err(value_error(format!(
+            "interior_speeds = {interior_speeds}: from 1 to 20"
+        )));
+    }
     if !(1..=1000).contains(&seeds) {
         return Err(value_error(format!("seeds = {seeds}: from 1 to 1000")));
     }
@@ -418,7 +423,7 @@ pub fn ride_limit<'py>(
         max_speed,
         distance,
         solver: SolverSettings::dopri5(rtol, atol),
-        tolerance,
+        interior_speeds,
     };
     for (name, v) in [("min_speed", min_speed), ("max_speed", max_speed)] {
         search
@@ -462,6 +467,8 @@ pub fn ride_limit<'py>(
                             "roughness_rms_m": road.roughness,
                             "realisations": road.realisations.len(),
                             "evaluations": limit.evaluations,
+                            "speed_error_m_s": limit.speed_error.unwrap_or(f64::NAN),
+                            "exponent": limit.exponent.unwrap_or(f64::NAN),
                         })
                     })
                     .map_err(|e| (road.label.clone(), e))

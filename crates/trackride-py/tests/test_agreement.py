@@ -161,6 +161,11 @@ def test_ride_limit_matches_the_cli(run_cli, tmp_path):
         assert t["roughness_rms_m"][k] == row["roughness_rms_m"]
         assert t["limited_by"][k] == row["limited_by"]
         assert t["evaluations"][k] == row["evaluations"]
+        if row["speed_error_kmh"] is None:
+            assert np.isnan(t["speed_error_m_s"][k]) and np.isnan(t["exponent"][k])
+        else:
+            assert abs(t["speed_error_m_s"][k] * 3.6 - row["speed_error_kmh"]) <= 1e-12 * row["speed_error_kmh"]
+            assert t["exponent"][k] == row["exponent"]
     assert t["speed_m_s"][0] * 3.6 == t["speed_kmh"][0]
 
 

@@ -19,9 +19,10 @@
 //! assert_eq!(all[0].id, "v=10km/h|road=flat|shock_absorber.ratio=0.8");
 //!
 //! // Absorbed power growing as 0.01·v² \[W\] reaches 6 W at v = sqrt(600) m/s.
-//! let limit = speed_at_limit(|v| Ok(0.01 * v * v), 6.0, 0.5, 30.0, 1e-3).unwrap();
+//! let limit = speed_at_limit(|v| Ok(0.01 * v * v), 6.0, 0.5, 30.0, 3).unwrap();
 //! assert_eq!(limit.kind, LimitKind::Power);
-//! assert!((limit.speed - 600f64.sqrt()).abs() <= 1e-3);
+//! assert!((limit.speed - 600f64.sqrt()).abs() <= 1e-9);
+//! assert!((limit.exponent.unwrap() - 2.0).abs() < 1e-9); // P ∝ v²
 //! ```
 
 use serde::Serialize;
@@ -519,41 +520,65 @@ impl LimitKind {
 /// Result of [`speed_at_limit`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SpeedLimit {
-    /// Ride-limited speed [m/s]: for [`LimitKind::Power`] the fastest evaluated speed
-    /// below the limit, within `tol` under the first crossing; `v_max` for
+    /// Ride-limited speed [m/s]: for [`LimitKind::Power`] where the power law fitted
+    /// over the crossing's bracket reaches the limit; `v_max` for
     /// [`LimitKind::TopSpeed`]; `v_min` for [`LimitKind::BelowMinimum`].
     pub speed: f64,
     /// What limits.
     pub kind: LimitKind,
-    /// The measure evaluated at `speed` [W for absorbed power].
+    /// The measure at `speed` [W for absorbed power]: the fitted law's value for
+    /// [`LimitKind::Power`] (the limit, unless the crossing was held inside the
+    /// bracket), the evaluated value otherwise.
     pub power_at_speed: f64,
     /// Number of calls of the measure.
     pub evaluations: usize,
+    /// For [`LimitKind::Power`]: the exponent b of the power law P ∝ v^b fitted over
+    /// the bracket [-] (`None` where the crossing had to be interpolated instead).
+    pub exponent: Option<f64>,
+    /// For [`LimitKind::Power`] with a fitted law: one standard error of `speed` [m/s]
+    /// from the scatter of the bracket's powers about the law. It is the part of the
+    /// uncertainty that differs from speed to speed, the scatter a partly chaotic ride
+    /// redraws with another solver tolerance; the choice of road realisations is common
+    /// to every speed and is not in it (more seeds narrow that).
+    pub speed_error: Option<f64>,
 }
+
+/// Speeds evaluated inside the crossing's bracket by [`RideLimit`] by default.
+pub const INTERIOR_SPEEDS: usize = 3;
 
 /// Speed at which `power_at(v)` (for instance the mean absorbed power at the seat, in W,
 /// at speed v [m/s]) first reaches `limit`, searched between `v_min` and `v_max` [m/s].
 ///
 /// The speed is stepped up geometrically from `v_min` (×[`BRACKET_FACTOR`], the last
-/// step clipped to `v_max`) until the power is ≥ `limit` or `v_max` has been evaluated,
-/// then the crossing is bisected until the bracket is at most `tol` [m/s] wide.
+/// step clipped to `v_max`) until the power is ≥ `limit` or `v_max` has been evaluated.
+/// Then `interior` more speeds, spaced geometrically inside that bracket, are evaluated,
+/// and ln P = a + b·ln v is fitted by least squares to the bracket's ends and interior
+/// speeds; the limit is where the fit reaches `limit`, held inside the bracket.
+///
+/// Why a fit and not bisection: on rough roads the ride is partly chaotic (wheels lift
+/// off and land, stops are hit), so the power measured at one speed carries a scatter of
+/// several per cent that another seed or solver tolerance redraws. Bisection follows that
+/// scatter into whichever crossing it meets; a local power law (NRMM's practice of
+/// reading the 6 W speed off a curve through several speeds) averages it out. Where the
+/// fit cannot be taken (a power ≤ 0, or a fitted exponent ≤ 0), the crossing is
+/// interpolated linearly between the two bracketing evaluations around it.
 ///
 /// Absorbed power is not strictly monotone in speed: resonances (the wheel spacing or
 /// a road wavelength in tune with a body mode) can make it rise and fall again. This
 /// finds the *first* crossing above `v_min` seen on the geometric grid; a dip back
 /// below the limit at higher speed is not reported, and a narrow peak that lies between
-/// two grid speeds can be missed. For a monotone measure the result is the crossing.
+/// two grid speeds can be missed. For a power law the result is exact.
 ///
 /// # Errors
 /// [`Error::InvalidValue`] for a limit that is not finite and > 0, speeds not finite
-/// with 0 < v_min < v_max, or a tolerance not finite and > 0; [`Error::Numerics`] for a
-/// non-finite power; and any error of `power_at`, returned unchanged.
+/// with 0 < v_min < v_max, or `interior` = 0; [`Error::Numerics`] for a non-finite
+/// power; and any error of `power_at`, returned unchanged.
 pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
     mut power_at: F,
     limit: f64,
     v_min: f64,
     v_max: f64,
-    tol: f64,
+    interior: usize,
 ) -> Result<SpeedLimit> {
     if !(limit.is_finite() && limit > 0.0) {
         return Err(Error::invalid("power limit", limit, "a finite limit > 0 (W)"));
@@ -568,11 +593,11 @@ pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
             format!("a finite speed above the minimum of {v_min} m/s"),
         ));
     }
-    if !(tol.is_finite() && tol > 0.0) {
+    if interior == 0 {
         return Err(Error::invalid(
-            "speed tolerance",
-            tol,
-            "a finite tolerance > 0 (m/s)",
+            "interior speeds",
+            0,
+            "at least 1 speed inside the bracket",
         ));
     }
     let mut evaluations = 0usize;
@@ -594,14 +619,16 @@ pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
             kind: LimitKind::BelowMinimum,
             power_at_speed: p_min,
             evaluations,
+            exponent: None,
+            speed_error: None,
         });
     }
     let (mut lo, mut p_lo) = (v_min, p_min);
-    let mut hi = loop {
+    let (hi, p_hi) = loop {
         let v = (lo * BRACKET_FACTOR).min(v_max);
         let p = eval(v)?;
         if p >= limit {
-            break v;
+            break (v, p);
         }
         if v >= v_max {
             return Ok(SpeedLimit {
@@ -609,27 +636,111 @@ pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
                 kind: LimitKind::TopSpeed,
                 power_at_speed: p,
                 evaluations,
+                exponent: None,
+                speed_error: None,
             });
         }
         (lo, p_lo) = (v, p);
     };
-    while hi - lo > tol {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break; // the bracket cannot be halved further in f64
-        }
-        let p = eval(mid)?;
-        if p >= limit {
-            hi = mid;
-        } else {
-            (lo, p_lo) = (mid, p);
-        }
+    let mut points = vec![(lo, p_lo)];
+    for k in 1..=interior {
+        let v = lo * (hi / lo).powf(k as f64 / (interior + 1) as f64);
+        points.push((v, eval(v)?));
     }
+    points.push((hi, p_hi));
+    let (speed, power_at_speed, exponent, speed_error) = match power_law(&points) {
+        Some(law) if law.b > 0.0 => {
+            let speed = law.speed_at(limit).clamp(lo, hi);
+            (
+                speed,
+                law.power_at(speed),
+                Some(law.b),
+                Some(law.speed_error(speed)),
+            )
+        }
+        _ => {
+            // The first evaluated speed at or above the limit, and the one before it.
+            let i = points
+                .iter()
+                .position(|&(_, p)| p >= limit)
+                .unwrap_or(points.len() - 1)
+                .max(1);
+            let ((v0, p0), (v1, p1)) = (points[i - 1], points[i]);
+            let speed = if p1 > p0 {
+                v0 + (v1 - v0) * ((limit - p0) / (p1 - p0)).clamp(0.0, 1.0)
+            } else {
+                v0
+            };
+            (speed, limit.min(p1).max(p0), None, None)
+        }
+    };
     Ok(SpeedLimit {
-        speed: lo,
+        speed,
         kind: LimitKind::Power,
-        power_at_speed: p_lo,
+        power_at_speed,
         evaluations,
+        exponent,
+        speed_error,
+    })
+}
+
+/// ln P = a + b·ln v fitted by least squares, with what its scatter says of a crossing.
+#[derive(Debug, Clone, Copy)]
+struct PowerLaw {
+    a: f64,
+    b: f64,
+    /// Mean of ln v over the points.
+    mean_ln_v: f64,
+    /// Σ (ln v − mean)².
+    sxx: f64,
+    /// Residual variance of ln P (n − 2 degrees of freedom; 0 with two points).
+    variance: f64,
+    n: usize,
+}
+
+impl PowerLaw {
+    fn speed_at(&self, power: f64) -> f64 {
+        ((power.ln() - self.a) / self.b).exp()
+    }
+    fn power_at(&self, speed: f64) -> f64 {
+        (self.a + self.b * speed.ln()).exp()
+    }
+    /// Standard error of the speed where the law is read at `speed` [m/s]: that of
+    /// the fitted ln P there, divided by the slope b.
+    fn speed_error(&self, speed: f64) -> f64 {
+        let dx = speed.ln() - self.mean_ln_v;
+        let var_fit = self.variance * (1.0 / self.n as f64 + dx * dx / self.sxx);
+        speed * var_fit.sqrt() / self.b
+    }
+}
+
+/// The least-squares power law through `points` (speed [m/s], power), if every power
+/// is > 0 and the speeds differ.
+fn power_law(points: &[(f64, f64)]) -> Option<PowerLaw> {
+    if points.len() < 2 || points.iter().any(|&(v, p)| !(v > 0.0 && p > 0.0)) {
+        return None;
+    }
+    let n = points.len();
+    let xs: Vec<f64> = points.iter().map(|&(v, _)| v.ln()).collect();
+    let ys: Vec<f64> = points.iter().map(|&(_, p)| p.ln()).collect();
+    let mean_x = xs.iter().sum::<f64>() / n as f64;
+    let mean_y = ys.iter().sum::<f64>() / n as f64;
+    let sxx: f64 = xs.iter().map(|x| (x - mean_x).powi(2)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mean_x) * (y - mean_y)).sum();
+    let b = sxy / sxx;
+    let a = mean_y - b * mean_x;
+    let rss: f64 = xs.iter().zip(&ys).map(|(x, y)| (y - a - b * x).powi(2)).sum();
+    let variance = if n > 2 { rss / (n - 2) as f64 } else { 0.0 };
+    Some(PowerLaw {
+        a,
+        b,
+        mean_ln_v: mean_x,
+        sxx,
+        variance,
+        n,
     })
 }
 
@@ -731,31 +842,91 @@ mod tests {
         }
     }
 
-    const TOL: f64 = 1e-4;
+    const INTERIOR: usize = INTERIOR_SPEEDS;
 
     #[test]
-    fn quadratic_power_crosses_at_the_closed_form() {
-        for (c, limit) in [(0.01_f64, 6.0), (0.2, 6.0), (1.0, 0.5)] {
-            let exact = (limit / c).sqrt();
-            let r = speed_at_limit(|v| Ok(c * v * v), limit, 0.5, 40.0, TOL).unwrap();
+    fn power_law_crosses_at_the_closed_form() {
+        for (c, b, limit) in [
+            (0.01_f64, 2.0, 6.0),
+            (0.2, 2.0, 6.0),
+            (1.0, 2.0, 0.5),
+            (1e-3, 3.5, 6.0),
+        ] {
+            let exact = (limit / c).powf(1.0 / b);
+            let r = speed_at_limit(|v| Ok(c * v.powf(b)), limit, 0.5, 40.0, INTERIOR).unwrap();
             assert_eq!(r.kind, LimitKind::Power);
-            assert!(
-                r.speed <= exact && exact - r.speed <= TOL,
-                "{} vs {exact}",
-                r.speed
-            );
-            assert!(r.power_at_speed < limit);
-            assert_eq!(r.power_at_speed, c * r.speed * r.speed);
+            assert!((r.speed - exact).abs() <= 1e-9 * exact, "{} vs {exact}", r.speed);
+            assert!((r.exponent.unwrap() - b).abs() < 1e-9);
+            assert!((r.power_at_speed - limit).abs() < 1e-9 * limit);
+            // No scatter about an exact law: no uncertainty.
+            assert!(r.speed_error.unwrap() < 1e-9 * exact);
             assert!(r.evaluations < 40, "{}", r.evaluations);
         }
     }
 
     #[test]
+    fn bracket_then_interior_speeds_are_evaluated() {
+        let mut calls = Vec::new();
+        let r = speed_at_limit(
+            |v| {
+                calls.push(v);
+                Ok(0.01 * v * v)
+            },
+            6.0,
+            0.5,
+            40.0,
+            INTERIOR,
+        )
+        .unwrap();
+        // 0.5·1.25^k up to the first ≥ 6 W (k = 15: 14.2 m/s, 2.0 W; k = 16: 17.8, 3.2 W;
+        // ... k = 17: 22.2 m/s, 4.9 W; k = 18: 27.8 m/s, 7.7 W), then three inside.
+        let bracket = calls.len() - INTERIOR;
+        assert_eq!(bracket, 19);
+        let (lo, hi) = (calls[bracket - 2], calls[bracket - 1]);
+        assert!((lo - 0.5 * 1.25f64.powi(17)).abs() < 1e-12 && (hi - 0.5 * 1.25f64.powi(18)).abs() < 1e-9);
+        for (k, &v) in calls[bracket..].iter().enumerate() {
+            let expected = lo * (hi / lo).powf((k + 1) as f64 / 4.0);
+            assert!((v - expected).abs() < 1e-12, "{v} vs {expected}");
+        }
+        assert_eq!(r.evaluations, calls.len());
+    }
+
+    #[test]
+    fn scatter_is_averaged_and_reported() {
+        // ±5 % alternating scatter on P = c·v³: bisection would land wherever the
+        // scatter puts the first crossing; the fit stays near the law's crossing and
+        // says how sure it is.
+        let c = 6.0 / 10f64.powi(3);
+        let mut k = 0;
+        let noisy = |v: f64| {
+            k += 1;
+            Ok(c * v.powi(3) * if k % 2 == 0 { 1.05 } else { 0.95 })
+        };
+        let r = speed_at_limit(noisy, 6.0, 1.0, 40.0, INTERIOR).unwrap();
+        assert_eq!(r.kind, LimitKind::Power);
+        let err = r.speed_error.unwrap();
+        assert!((r.speed - 10.0).abs() < 0.02 * 10.0, "{r:?}");
+        assert!(err > 0.0 && err < 0.05 * 10.0, "{r:?}");
+        assert!((r.exponent.unwrap() - 3.0).abs() < 1.0, "{r:?}");
+    }
+
+    #[test]
     fn crossing_in_the_last_clipped_step() {
         // 0.5·1.25^17 ≈ 22.2 > 20: the last bracket step is clipped to v_max = 20.
-        let r = speed_at_limit(Ok, 19.5, 0.5, 20.0, TOL).unwrap();
+        let r = speed_at_limit(Ok, 19.5, 0.5, 20.0, INTERIOR).unwrap();
         assert_eq!(r.kind, LimitKind::Power);
-        assert!((r.speed - 19.5).abs() <= TOL);
+        assert!((r.speed - 19.5).abs() <= 1e-9);
+    }
+
+    #[test]
+    fn zero_power_below_the_crossing_is_interpolated() {
+        // Nothing absorbed until 15 m/s, then linear: no power law through a 0 (the
+        // bracket is 14.55..18.19 m/s).
+        let p = |v: f64| Ok(3.0 * (v - 15.0).max(0.0));
+        let r = speed_at_limit(p, 6.0, 1.0, 40.0, INTERIOR).unwrap();
+        assert_eq!(r.kind, LimitKind::Power);
+        assert_eq!((r.exponent, r.speed_error), (None, None));
+        assert!((r.speed - 17.0).abs() < 1e-9, "{r:?}");
     }
 
     #[test]
@@ -769,7 +940,7 @@ mod tests {
             6.0,
             0.5,
             18.0,
-            TOL,
+            INTERIOR,
         )
         .unwrap();
         assert_eq!(r.kind, LimitKind::TopSpeed);
@@ -786,11 +957,11 @@ mod tests {
 
     #[test]
     fn above_the_limit_at_the_minimum() {
-        let r = speed_at_limit(|v| Ok(10.0 + v), 6.0, 0.5, 18.0, TOL).unwrap();
+        let r = speed_at_limit(|v| Ok(10.0 + v), 6.0, 0.5, 18.0, INTERIOR).unwrap();
         assert_eq!(r.kind, LimitKind::BelowMinimum);
         assert_eq!((r.speed, r.power_at_speed, r.evaluations), (0.5, 10.5, 1));
         // Exactly at the limit counts as reached.
-        let r = speed_at_limit(|_| Ok(6.0), 6.0, 0.5, 18.0, TOL).unwrap();
+        let r = speed_at_limit(|_| Ok(6.0), 6.0, 0.5, 18.0, INTERIOR).unwrap();
         assert_eq!(r.kind, LimitKind::BelowMinimum);
     }
 
@@ -798,7 +969,7 @@ mod tests {
     fn first_crossing_of_a_non_monotone_measure() {
         // A resonance peak near 5 m/s above the limit, then below again, then rising.
         let p = |v: f64| Ok(8.0 * (-(v - 5.0) * (v - 5.0)).exp() + 0.01 * v * v);
-        let r = speed_at_limit(p, 6.0, 1.0, 40.0, TOL).unwrap();
+        let r = speed_at_limit(p, 6.0, 1.0, 40.0, INTERIOR).unwrap();
         assert_eq!(r.kind, LimitKind::Power);
         assert!(r.speed < 5.0, "{}", r.speed);
     }
@@ -806,12 +977,12 @@ mod tests {
     #[test]
     fn bad_arguments_and_errors_are_reported() {
         let ok = |v: f64| Ok(v);
-        assert!(speed_at_limit(ok, 0.0, 1.0, 2.0, 0.1).is_err());
-        assert!(speed_at_limit(ok, 6.0, 0.0, 2.0, 0.1).is_err());
-        assert!(speed_at_limit(ok, 6.0, 2.0, 2.0, 0.1).is_err());
-        assert!(speed_at_limit(ok, 6.0, 1.0, 2.0, 0.0).is_err());
+        assert!(speed_at_limit(ok, 0.0, 1.0, 2.0, 1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 0.0, 2.0, 1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 2.0, 2.0, 1).is_err());
+        assert!(speed_at_limit(ok, 6.0, 1.0, 2.0, 0).is_err());
         assert!(matches!(
-            speed_at_limit(|_| Ok(f64::NAN), 6.0, 1.0, 2.0, 0.1),
+            speed_at_limit(|_| Ok(f64::NAN), 6.0, 1.0, 2.0, 1),
             Err(Error::Numerics { .. })
         ));
         let failing = |v: f64| {
@@ -825,7 +996,7 @@ mod tests {
             }
         };
         assert!(matches!(
-            speed_at_limit(failing, 6.0, 1.0, 10.0, 0.1),
+            speed_at_limit(failing, 6.0, 1.0, 10.0, 1),
             Err(Error::TooManySteps { .. })
         ));
         assert_eq!(LimitKind::TopSpeed.as_str(), "top-speed");
@@ -960,7 +1131,7 @@ fn seeds_label(spec: &RoadSpec, seeds: u64) -> String {
 ///     max_speed: 30.0 / 3.6,
 ///     distance: 30.0,
 ///     solver: SolverSettings::dopri5(1e-6, 1e-8),
-///     tolerance: 0.5 / 3.6,
+///     interior_speeds: trackride::INTERIOR_SPEEDS,
 /// };
 /// let road = RideLimitRoad::new(&"iso8608:class=B".parse().unwrap(), 1, search.distance).unwrap();
 /// let limit = search.search(|v| search.mean_power(&Vehicle::bmp1(), &road, v)).unwrap();
@@ -978,8 +1149,9 @@ pub struct RideLimit {
     pub distance: f64,
     /// The integrator of every run.
     pub solver: crate::solver::SolverSettings,
-    /// Width of the final bracket [m/s].
-    pub tolerance: f64,
+    /// Speeds evaluated inside the crossing's bracket for the power-law fit
+    /// ([`INTERIOR_SPEEDS`] by default), ≥ 1.
+    pub interior_speeds: usize,
 }
 
 impl RideLimit {
@@ -1064,7 +1236,7 @@ impl RideLimit {
             self.power_limit,
             self.min_speed,
             self.max_speed,
-            self.tolerance,
+            self.interior_speeds,
         )
     }
 }

@@ -174,7 +174,7 @@ fn a_ride_limit_names_where_its_runs_leave_the_models_validity() {
         max_speed: 65.0 / 3.6,
         distance: 60.0,
         solver: SolverSettings::dopri5(1e-6, 1e-8),
-        tolerance: 0.1 / 3.6,
+        interior_speeds: trackride::INTERIOR_SPEEDS,
     };
     let vehicle = Vehicle::bmp1();
     // A class E road at 40 km/h throws the wheels off the ground much of the time.

@@ -405,21 +405,27 @@ def ride_limit(
     max_speed: float = 65 / 3.6,
     rtol: float = 1e-6,
     atol: float = 1e-8,
-    tolerance: float = 0.1 / 3.6,
+    interior_speeds: int = 3,
 ) -> Table:
     """Ride-limited speed on each road: the speed [m/s] at which the absorbed power at
     the seat (NRMM) reaches `power` [W], as the CLI's ``ride-limit``.
 
     Every run covers `distance` [m]; random roads are averaged over the realisations
     seed = 1..`seeds` (replacing the spec's seed). The search steps up from `min_speed`
-    by 25 % to `max_speed` [m/s], then bisects to `tolerance` [m/s].
+    by 25 % to `max_speed` [m/s] until the power reaches the limit, evaluates
+    `interior_speeds` more speeds inside that bracket and reads the limit off the power
+    law P ∝ v^b fitted through them (robust to the scatter of a partly chaotic ride).
 
     Returns:
         A ``Table``, one row per road: ``road``, ``roughness_rms_m`` [m],
         ``speed_m_s``, ``speed_kmh``, ``limited_by`` (``power``, ``top-speed`` or
         ``below-minimum``), ``absorbed_power_w`` [W] at that speed, ``evaluations``,
-        ``realisations``.
+        ``realisations``, ``speed_error_m_s`` (one standard error of the speed from the
+        scatter about the fitted law) and ``exponent`` (b); both NaN where no law was
+        fitted.
     """
+    if int(interior_speeds) < 1:
+        raise ValueError(f"interior_speeds = {interior_speeds}: from 1 to 20")
     rows = _trackride.ride_limit(
         _vehicle(vehicle),
         [_road(r) for r in roads],
@@ -430,7 +436,7 @@ def ride_limit(
         _float("max_speed", max_speed),
         _float("rtol", rtol),
         _float("atol", atol),
-        _float("tolerance", tolerance),
+        int(interior_speeds),
     )
     keys = [
         "road",
@@ -441,6 +447,8 @@ def ride_limit(
         "absorbed_power_w",
         "evaluations",
         "realisations",
+        "speed_error_m_s",
+        "exponent",
     ]
     dtype = {"road": object, "limited_by": object, "evaluations": np.int64, "realisations": np.int64}
     return Table({k: np.array([r[k] for r in rows], dtype=dtype.get(k, np.float64)) for k in keys})
