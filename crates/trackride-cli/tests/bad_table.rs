@@ -676,6 +676,11 @@ fn cases() -> Vec<Case> {
         case("limit-neg-power", &["ride-limit", "--power", "-6W"], &["--power"]),
         case("limit-seeds", &["ride-limit", "--seeds", "0"], &["--seeds"]),
         case(
+            "limit-interior",
+            &["ride-limit", "--interior-speeds", "0"],
+            &["--interior-speeds"],
+        ),
+        case(
             "limit-many-seeds",
             &["ride-limit", "--seeds", "5000"],
             &["--seeds"],

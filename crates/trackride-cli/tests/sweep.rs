@@ -292,7 +292,15 @@ fn ride_limited_speed_falls_as_roughness_rises() {
         let v = r["speed_kmh"].as_f64().unwrap();
         assert!((2.0..=65.0 + 1e-9).contains(&v), "{v}");
         if r["limited_by"] == "power" {
-            assert!(r["absorbed_power_w"].as_f64().unwrap() < 6.0);
+            // Read off the fitted law where it reaches the limit.
+            assert!(
+                (r["absorbed_power_w"].as_f64().unwrap() - 6.0).abs() < 1e-9,
+                "{r}"
+            );
+            assert!(r["exponent"].as_f64().unwrap() > 0.0, "{r}");
+            assert!(r["speed_error_kmh"].as_f64().unwrap() >= 0.0, "{r}");
+        } else {
+            assert!(r["exponent"].is_null() && r["speed_error_kmh"].is_null(), "{r}");
         }
     }
     let (header, rows) = read_csv(&dir.join("rl/ride_limit.csv"));
@@ -304,7 +312,9 @@ fn ride_limited_speed_falls_as_roughness_rises() {
             "speed_kmh",
             "limited_by",
             "absorbed_power_w",
-            "evaluations"
+            "evaluations",
+            "speed_error_kmh",
+            "exponent"
         ]
     );
     assert_eq!(rows.len(), 3);
