@@ -188,7 +188,12 @@ def fig_seed_convergence(r):
 def fig_ride_limit_tolerance(r):
     """The ride-limited speed at three solver tolerances; fails if any class moves by
     3 % or more (the README's claim)."""
-    tolerances = [("1e-6", []), ("1e-8", ["--rtol", "1e-8", "--atol", "1e-10"]), ("1e-9", ["--rtol", "1e-9", "--atol", "1e-11"])]
+    tolerances = [
+        ("1e-6", []),
+        ("1e-8", ["--rtol", "1e-8", "--atol", "1e-10"]),
+        ("1e-9", ["--rtol", "1e-9", "--atol", "1e-11"]),
+        ("1e-10", ["--rtol", "1e-10", "--atol", "1e-12"]),
+    ]
     runs = [r.json(["ride-limit", "--out", f"rl-{tag}"] + extra)["results"] for tag, extra in tolerances]
     head = " | ".join(f"rtol {tag} [km/h]" for tag, _ in tolerances)
     lines = [f"| road | {head} | largest difference |", "|---|" + "--:|" * (len(tolerances) + 1)]
