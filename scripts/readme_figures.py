@@ -282,6 +282,9 @@ VALUES = {
     "radial-agreement": radial_agreement,
     "default-evaluations": lambda r: f"{default_run(r)['solver_stats']['rhs_evaluations'] / 1e3:.0f} k",
     "default-steps": lambda r: f"{default_run(r)['solver_stats']['accepted_steps'] / 1e3:.0f} k",
+    "linear-damper-evaluations": lambda r: (
+        f"{r.json(['simulate', '--no-plots', '--out', 'v-linear', '--set', 'shock_absorber.interpolation=linear'])['solver_stats']['rhs_evaluations'] / 1e3:.0f} k"
+    ),
     "seed-evaluations": lambda r: f"{default_run(r, 'bmp1-seed')['solver_stats']['rhs_evaluations'] / 1e3:.0f} k",
     "compare-ratios": compare_ratios,
     "limit-e-3-seeds": lambda r: class_e_limit(r, 3),
