@@ -275,17 +275,7 @@ impl PchipTable {
             (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
             (0.906_179_845_938_664, 0.236_926_885_056_189_1),
         ];
-        let mut angles: Vec<f64> = self
-            .velocity
-            .iter()
-            .map(|&k| sign * k)
-            .filter(|&k| k > 0.0 && k < amp)
-            .map(|k| (k / amp).asin())
-            .collect();
-        angles.sort_by(f64::total_cmp);
-        angles.insert(0, 0.0);
-        angles.push(0.5 * PI);
-        angles
+        knot_crossings(&self.velocity, sign, amp)
             .windows(2)
             .map(|w| {
                 let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
@@ -529,12 +519,7 @@ impl Damper {
                 // knot, so each piece integrates in closed form:
                 // ∫(α + m·s·V·sin θ)·sin θ dθ = α·[−cos θ] + m·s·V·[θ/2 − sin 2θ/4].
                 let quarter = |sign: f64| -> f64 {
-                    let knots = velocity.iter().map(|&k| sign * k).filter(|&k| k > 0.0 && k < amp);
-                    let mut angles: Vec<f64> = knots.map(|k| (k / amp).asin()).collect();
-                    angles.sort_by(f64::total_cmp);
-                    angles.insert(0, 0.0);
-                    angles.push(0.5 * PI);
-                    angles
+                    knot_crossings(velocity, sign, amp)
                         .windows(2)
                         .map(|w| {
                             let (t0, t1) = (w[0], w[1]);
@@ -560,6 +545,22 @@ impl Damper {
             }
         }
     }
+}
+
+/// The angles θ in [0, π/2] of v = sign·V·sin θ (V = `amp` [m/s]) at which the velocity
+/// crosses a knot of `velocity`, with 0 and π/2, in order: between two, a table is one
+/// piece.
+fn knot_crossings(velocity: &[f64], sign: f64, amp: f64) -> Vec<f64> {
+    let mut angles: Vec<f64> = velocity
+        .iter()
+        .map(|&k| sign * k)
+        .filter(|&k| k > 0.0 && k < amp)
+        .map(|k| (k / amp).asin())
+        .collect();
+    angles.sort_by(f64::total_cmp);
+    angles.insert(0, 0.0);
+    angles.push(0.5 * PI);
+    angles
 }
 
 fn model_name(m: DamperModel) -> &'static str {
@@ -873,25 +874,21 @@ mod tests {
             last = f;
         }
         // On collinear knots the monotone cubic is the straight line, unequal spacing too.
-        let lin = Damper::try_table_with(
-            vec![-1.0, -0.3, 0.0, 0.2, 1.5],
-            vec![-5000.0, -1500.0, 0.0, 1000.0, 7500.0],
-            TableInterpolation::Pchip,
-        )
-        .unwrap();
+        let pchip = |v: &[f64], f: &[f64]| {
+            Damper::try_table_with(v.to_vec(), f.to_vec(), TableInterpolation::Pchip).unwrap()
+        };
+        let lin = pchip(
+            &[-1.0, -0.3, 0.0, 0.2, 1.5],
+            &[-5000.0, -1500.0, 0.0, 1000.0, 7500.0],
+        );
+        // A flat (saturated) stretch stays flat: no overshoot past the data.
+        let sat = pchip(
+            &[-1.0, -0.2, 0.0, 0.2, 1.0],
+            &[-2000.0, -2000.0, 0.0, 2000.0, 2000.0],
+        );
         for i in -200..=200 {
             let v = i as f64 * 0.01;
             assert!((lin.force(v) - 5000.0 * v).abs() < 1e-9, "{v}");
-        }
-        // A flat (saturated) stretch stays flat: no overshoot past the data.
-        let sat = Damper::try_table_with(
-            vec![-1.0, -0.2, 0.0, 0.2, 1.0],
-            vec![-2000.0, -2000.0, 0.0, 2000.0, 2000.0],
-            TableInterpolation::Pchip,
-        )
-        .unwrap();
-        for i in -100..=100 {
-            let v = i as f64 * 0.01;
             assert!(sat.force(v).abs() <= 2000.0 + 1e-9, "{v}");
         }
     }
