@@ -129,7 +129,7 @@ def ride_limit(
     max_speed: float,
     rtol: float,
     atol: float,
-    tolerance: float,
+    interior_speeds: int,
 ) -> List[Dict[str, Any]]: ...
 class SweepPlan:
     """A checked sweep: every combination of speeds [m/s], roads and swept key values."""
