@@ -200,12 +200,7 @@ impl PchipTable {
         if v >= velocity[n - 1] {
             return self.force[n - 1] + self.slope[n - 1] * (v - velocity[n - 1]);
         }
-        let above: usize = if n <= 32 {
-            velocity.iter().map(|&x| usize::from(x <= v)).sum()
-        } else {
-            velocity.partition_point(|&x| x <= v)
-        };
-        let i = above.clamp(1, n - 1) - 1;
+        let i = segment(velocity, v) - 1;
         let u = v - velocity[i];
         let [a0, a1, a2, a3] = self.cubic[i];
         a0 + u * (a1 + u * (a2 + u * a3))
@@ -220,7 +215,7 @@ impl PchipTable {
         if v >= velocity[n - 1] {
             return self.slope[n - 1];
         }
-        let i = velocity.partition_point(|&x| x <= v).clamp(1, n - 1) - 1;
+        let i = segment(velocity, v) - 1;
         let u = v - velocity[i];
         let [_, a1, a2, a3] = self.cubic[i];
         a1 + u * (2.0 * a2 + 3.0 * u * a3)
@@ -237,8 +232,7 @@ impl PchipTable {
         if force >= f[n - 1] {
             return self.velocity[n - 1] + (force - f[n - 1]) / self.slope[n - 1];
         }
-        let above: usize = f.iter().map(|&x| usize::from(x <= force)).sum();
-        let i = above.clamp(1, n - 1) - 1;
+        let i = segment(f, force) - 1;
         let [a0, a1, a2, a3] = self.cubic[i];
         let (mut lo, mut hi) = (0.0, self.velocity[i + 1] - self.velocity[i]);
         let mut u = (force - f[i]) / (f[i + 1] - f[i]) * hi;
@@ -424,16 +418,7 @@ impl Damper {
                 }
             }
             Damper::Table { velocity, force } => {
-                let n = velocity.len();
-                // Index of the first knot above v, clamped to an end segment so that
-                // extrapolation uses the end slopes. Measured tables are short (≈10 knots),
-                // where a branch-free count beats a binary search's mispredicted branches.
-                let above = if n <= 32 {
-                    velocity.iter().map(|&x| usize::from(x <= v)).sum()
-                } else {
-                    velocity.partition_point(|&x| x <= v)
-                };
-                let i = above.clamp(1, n - 1);
+                let i = segment(velocity, v);
                 let (v0, v1) = (velocity[i - 1], velocity[i]);
                 let (f0, f1) = (force[i - 1], force[i]);
                 f0 + (f1 - f0) * (v - v0) / (v1 - v0)
@@ -456,13 +441,7 @@ impl Damper {
                 }
             }
             Damper::Table { velocity, force: f } => {
-                let n = f.len();
-                let above = if n <= 32 {
-                    f.iter().map(|&x| usize::from(x <= force)).sum()
-                } else {
-                    f.partition_point(|&x| x <= force)
-                };
-                let i = above.clamp(1, n - 1);
+                let i = segment(f, force);
                 velocity[i - 1] + (velocity[i] - velocity[i - 1]) * (force - f[i - 1]) / (f[i] - f[i - 1])
             }
             Damper::Pchip(t) => t.inverse(force),
@@ -545,6 +524,21 @@ impl Damper {
             }
         }
     }
+}
+
+/// Index i of the knot that ends the segment holding x, `knots[i − 1] ≤ x < knots[i]`,
+/// clamped to 1..n−1 so that beyond the ends the end segments extend. Measured tables
+/// are short (≈10 knots), where a branch-free count beats a binary search's mispredicted
+/// branches.
+#[inline(always)]
+fn segment(knots: &[f64], x: f64) -> usize {
+    let n = knots.len();
+    let above: usize = if n <= 32 {
+        knots.iter().map(|&k| usize::from(k <= x)).sum()
+    } else {
+        knots.partition_point(|&k| k <= x)
+    };
+    above.clamp(1, n - 1)
 }
 
 /// The angles θ in [0, π/2] of v = sign·V·sin θ (V = `amp` [m/s]) at which the velocity
