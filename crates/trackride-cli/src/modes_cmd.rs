@@ -13,8 +13,8 @@ use clap::Args;
 use serde_json::json;
 use trackride::short_num;
 use trackride::Complex64;
-use trackride::{EquivalentLinearisation, LinearModel, ResponseMargins};
-use trackride::{ShockAbsorber, Vehicle};
+use trackride::Vehicle;
+use trackride::{EquivalentFrequencyResponse, LinearModel};
 
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::Staging;
@@ -153,83 +153,37 @@ pub fn frf(a: &FrfArgs) -> Result<()> {
     let freqs: Vec<f64> = (0..a.points)
         .map(|k| a.f_min * (ratio * k as f64 / (a.points - 1) as f64).exp())
         .collect();
-    let zero = linearise(&vehicle, &a.vehicle.vehicle)?
-        .frequency_response(a.speed, &freqs)
-        .map_err(anyhow::Error::new)?;
-    let mut stations: Vec<usize> = vehicle
-        .shock_absorber
-        .wheels
-        .iter()
-        .map(|&w| w as usize)
-        .collect();
-    stations.sort_unstable();
-    let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)
-        .map_err(|e| input_error(format!("{}: {e}", a.vehicle.vehicle)))?;
-    // Per frequency and damped station: coefficient [N·s/m] and velocity amplitude [m/s];
-    // per frequency the response's margins to lift-off and the stops (none at A = 0).
-    let (r, coefficients, velocities, margins, series_stiffness) = if a.amplitude == 0.0 {
-        // Central differences see the mean of the slopes either side of 0 m/s: c_eq(0).
-        let c0 = absorber.characteristic().equivalent_coefficient(0.0);
-        let n = freqs.len();
-        let none = ResponseMargins {
-            tyre_load_ratio: 0.0,
-            tyre_load_wheel: 1,
-            stroke_ratio: 0.0,
-            stroke_station: 1,
-        };
-        (
-            zero.clone(),
-            vec![vec![c0; stations.len()]; n],
-            vec![vec![0.0; stations.len()]; n],
-            vec![none; n],
-            None,
-        )
-    } else {
-        let eql = EquivalentLinearisation::new(&vehicle, a.speed).map_err(|e| {
+    let source = &a.vehicle.vehicle;
+    let eq =
+        EquivalentFrequencyResponse::of_vehicle(&vehicle, a.speed, &freqs, a.amplitude).map_err(|e| {
             if e.is_input_error() {
-                input_error(format!("{}: {e}", a.vehicle.vehicle))
+                input_error(format!("{source}: {e}"))
             } else {
                 anyhow::Error::new(e)
             }
         })?;
-        let eq = eql
-            .frequency_response(&freqs, a.amplitude)
-            .map_err(anyhow::Error::new)?;
-        let c = eq.damping.iter().map(|d| d.coefficients.clone()).collect();
-        let v = eq.damping.iter().map(|d| d.velocity_amplitudes.clone()).collect();
-        (eq.response, c, v, eq.margins, eql.series_stiffness())
+    // With a road amplitude, the zero-velocity curves are drawn alongside.
+    let zero = if a.amplitude == 0.0 {
+        eq.response.clone()
+    } else {
+        linearise(&vehicle, source)?
+            .frequency_response(a.speed, &freqs)
+            .map_err(anyhow::Error::new)?
     };
+    let (r, stations, margins, series_stiffness) =
+        (&eq.response, &eq.stations, &eq.margins, eq.series_stiffness);
+    // Per frequency and damped station: coefficient [N·s/m] and velocity amplitude [m/s].
+    let coefficients: Vec<&[f64]> = eq.damping.iter().map(|d| &d.coefficients[..]).collect();
+    let velocities: Vec<&[f64]> = eq.damping.iter().map(|d| &d.velocity_amplitudes[..]).collect();
     let staging = Staging::new(&a.out.dir("frf"), "frf")?;
     {
+        let columns = eq.columns();
         let mut w = staging.create("frf.csv")?;
-        write!(w, "frequency_hz,bounce_m_per_m,bounce_phase_deg,pitch_rad_per_m,pitch_phase_deg,seat_acc_per_m,seat_acc_phase_deg,road_amplitude_m,tyre_load_ratio,stroke_ratio")?;
-        for i in &stations {
-            write!(
-                w,
-                ",damper_coefficient_{i}_n_s_per_m,damper_velocity_amplitude_{i}_m_per_s"
-            )?;
-        }
-        writeln!(w)?;
-        for (k, f) in freqs.iter().enumerate() {
-            let (b, p, s) = (r.bounce[k], r.pitch[k], r.seat_acceleration[k]);
-            write!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{}",
-                f,
-                b.norm(),
-                b.arg().to_degrees(),
-                p.norm(),
-                p.arg().to_degrees(),
-                s.norm(),
-                s.arg().to_degrees(),
-                a.amplitude,
-                margins[k].tyre_load_ratio,
-                margins[k].stroke_ratio
-            )?;
-            for (c, v) in coefficients[k].iter().zip(&velocities[k]) {
-                write!(w, ",{c},{v}")?;
-            }
-            writeln!(w)?;
+        let names: Vec<&str> = columns.iter().map(|(name, _)| name.as_str()).collect();
+        writeln!(w, "{}", names.join(","))?;
+        for k in 0..freqs.len() {
+            let row: Vec<String> = columns.iter().map(|(_, v)| v[k].to_string()).collect();
+            writeln!(w, "{}", row.join(","))?;
         }
         w.finish()?;
     }

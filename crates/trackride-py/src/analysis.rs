@@ -11,7 +11,7 @@ use trackride::{
     GasForceOption, MeasuredRecord,
 };
 use trackride::{
-    comfort_metrics, EquivalentLinearisation, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
+    comfort_metrics, EquivalentFrequencyResponse, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
     SolverSettings, Spring, Vehicle, Weighting,
 };
 use trackride::{run_rig_test as run_test, GasForce, RigTest};
@@ -57,66 +57,9 @@ fn frf_columns(
     freqs: Vec<f64>,
     amplitude: f64,
 ) -> trackride::Result<FrfColumns> {
-    let mut stations: Vec<usize> = vehicle
-        .shock_absorber
-        .wheels
-        .iter()
-        .map(|&w| w as usize)
-        .collect();
-    stations.sort_unstable();
-    let n = freqs.len();
-    let (r, coefficients, velocities, margins) = if amplitude == 0.0 {
-        let r = LinearModel::for_vehicle(vehicle)?.frequency_response(speed, &freqs)?;
-        let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
-        // Central differences see the mean of the slopes either side of 0 m/s: c_eq(0).
-        let c0 = absorber.characteristic().equivalent_coefficient(0.0);
-        (
-            r,
-            vec![vec![c0; stations.len()]; n],
-            vec![vec![0.0; stations.len()]; n],
-            vec![(0.0, 0.0); n],
-        )
-    } else {
-        let eq = EquivalentLinearisation::new(vehicle, speed)?.frequency_response(&freqs, amplitude)?;
-        let c = eq.damping.iter().map(|d| d.coefficients.clone()).collect();
-        let v = eq.damping.iter().map(|d| d.velocity_amplitudes.clone()).collect();
-        let m = eq
-            .margins
-            .iter()
-            .map(|m| (m.tyre_load_ratio, m.stroke_ratio))
-            .collect();
-        (eq.response, c, v, m)
-    };
-    let mut names: Vec<String> = [
-        "frequency_hz",
-        "bounce_m_per_m",
-        "bounce_phase_deg",
-        "pitch_rad_per_m",
-        "pitch_phase_deg",
-        "seat_acc_per_m",
-        "seat_acc_phase_deg",
-        "road_amplitude_m",
-        "tyre_load_ratio",
-        "stroke_ratio",
-    ]
-    .map(String::from)
-    .into();
-    let mut cols = vec![freqs.clone()];
-    for v in [&r.bounce, &r.pitch, &r.seat_acceleration] {
-        cols.push(v.iter().map(|c| c.norm()).collect());
-        cols.push(v.iter().map(|c| c.arg().to_degrees()).collect());
-    }
-    cols.extend([
-        vec![amplitude; n],
-        margins.iter().map(|m| m.0).collect(),
-        margins.iter().map(|m| m.1).collect(),
-    ]);
-    for (j, i) in stations.iter().enumerate() {
-        names.push(format!("damper_coefficient_{i}_n_s_per_m"));
-        cols.push(coefficients.iter().map(|c| c[j]).collect());
-        names.push(format!("damper_velocity_amplitude_{i}_m_per_s"));
-        cols.push(velocities.iter().map(|v| v[j]).collect());
-    }
+    let eq = EquivalentFrequencyResponse::of_vehicle(vehicle, speed, &freqs, amplitude)?;
+    let (mut names, mut cols): (Vec<String>, Vec<Vec<f64>>) = eq.columns().into_iter().unzip();
+    let r = &eq.response;
     for (name, v) in [
         ("bounce", &r.bounce),
         ("pitch", &r.pitch),

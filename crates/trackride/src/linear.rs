@@ -466,6 +466,118 @@ pub struct EquivalentFrequencyResponse {
     /// How close the response at amplitude A comes to lift-off and to the stops, at each
     /// frequency.
     pub margins: Vec<ResponseMargins>,
+    /// Damped stations, 1-based as in the vehicle file, ascending: the order of each
+    /// [`EquivalentDamping`]'s coefficients.
+    pub stations: Vec<usize>,
+    /// The series stiffness the linear model used for a series absorber [N/m]
+    /// ([`EquivalentLinearisation::series_stiffness`]); `None` for a static damper and
+    /// for the zero-velocity linearisation.
+    pub series_stiffness: Option<f64>,
+}
+
+impl EquivalentFrequencyResponse {
+    /// The frequency response of `vehicle` at `speed` [m/s] to a road of amplitude
+    /// `amplitude_m` \[m\], at each of `frequency_hz` \[Hz\], as `trackride frf` gives it.
+    /// At amplitude 0 the dampers are linearised at zero velocity
+    /// ([`LinearModel::for_vehicle`], the small-motion limit): every station's damping is
+    /// c_eq(0) at velocity 0 and the margins are 0. Above 0 each frequency's dampers
+    /// are linearised by their describing function ([`EquivalentLinearisation`]).
+    ///
+    /// # Errors
+    /// Those of [`LinearModel::for_vehicle`] and [`EquivalentLinearisation`]; a speed
+    /// that is not finite and > 0.
+    pub fn of_vehicle(
+        vehicle: &Vehicle,
+        speed: f64,
+        frequency_hz: &[f64],
+        amplitude_m: f64,
+    ) -> Result<EquivalentFrequencyResponse> {
+        if amplitude_m != 0.0 {
+            return EquivalentLinearisation::new(vehicle, speed)?
+                .frequency_response(frequency_hz, amplitude_m);
+        }
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(Error::invalid("speed", speed, "a speed > 0"));
+        }
+        let response = LinearModel::for_vehicle(vehicle)?.frequency_response(speed, frequency_hz)?;
+        let mut stations: Vec<usize> = vehicle
+            .shock_absorber
+            .wheels
+            .iter()
+            .map(|&w| w as usize)
+            .collect();
+        stations.sort_unstable();
+        stations.dedup();
+        // Central differences see the mean of the slopes either side of 0 m/s: c_eq(0).
+        let c0 = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?
+            .characteristic()
+            .equivalent_coefficient(0.0);
+        let damping = frequency_hz
+            .iter()
+            .map(|&f| EquivalentDamping {
+                frequency_hz: f,
+                coefficients: vec![c0; stations.len()],
+                velocity_amplitudes: vec![0.0; stations.len()],
+                iterations: 0,
+            })
+            .collect();
+        let none = ResponseMargins {
+            tyre_load_ratio: 0.0,
+            tyre_load_wheel: 1,
+            stroke_ratio: 0.0,
+            stroke_station: 1,
+        };
+        Ok(EquivalentFrequencyResponse {
+            amplitude_m,
+            response,
+            damping,
+            margins: vec![none; frequency_hz.len()],
+            stations,
+            series_stiffness: None,
+        })
+    }
+
+    /// The columns of `trackride frf`'s `frf.csv`, names and one value per frequency:
+    /// frequency \[Hz\]; bounce [m/m], pitch [rad/m] and seat acceleration [(m/s²)/m]
+    /// per metre of road amplitude, each with its phase [deg] against the road under the
+    /// front wheel; the road amplitude \[m\]; the tyre-load and stroke ratios [-]; per
+    /// damped station its coefficient [N·s/m] and velocity amplitude [m/s].
+    pub fn columns(&self) -> Vec<(String, Vec<f64>)> {
+        let r = &self.response;
+        let n = r.frequency_hz.len();
+        let mut cols = vec![("frequency_hz".to_string(), r.frequency_hz.clone())];
+        for (name, unit, v) in [
+            ("bounce", "m_per_m", &r.bounce),
+            ("pitch", "rad_per_m", &r.pitch),
+            ("seat_acc", "per_m", &r.seat_acceleration),
+        ] {
+            cols.push((format!("{name}_{unit}"), v.iter().map(|c| c.norm()).collect()));
+            cols.push((
+                format!("{name}_phase_deg"),
+                v.iter().map(|c| c.arg().to_degrees()).collect(),
+            ));
+        }
+        cols.push(("road_amplitude_m".into(), vec![self.amplitude_m; n]));
+        cols.push((
+            "tyre_load_ratio".into(),
+            self.margins.iter().map(|m| m.tyre_load_ratio).collect(),
+        ));
+        cols.push((
+            "stroke_ratio".into(),
+            self.margins.iter().map(|m| m.stroke_ratio).collect(),
+        ));
+        for (j, i) in self.stations.iter().enumerate() {
+            cols.push((
+                format!("damper_coefficient_{i}_n_s_per_m"),
+                self.damping.iter().map(|d| d.coefficients[j]).collect(),
+            ));
+            cols.push((
+                format!("damper_velocity_amplitude_{i}_m_per_s"),
+                self.damping.iter().map(|d| d.velocity_amplitudes[j]).collect(),
+            ));
+        }
+        cols
+    }
 }
 
 impl EquivalentLinearisation {
@@ -738,6 +850,8 @@ impl EquivalentLinearisation {
             response,
             damping,
             margins,
+            stations: self.stations(),
+            series_stiffness: self.series_stiffness(),
         })
     }
 

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 
 use trackride::Complex64;
-use trackride::{EquivalentLinearisation, LinearModel};
+use trackride::{EquivalentFrequencyResponse, EquivalentLinearisation, LinearModel};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, RunConfig, Simulation, SolverSettings, Vehicle};
 
 use crate::{bmp1_with, flat};
@@ -233,6 +233,55 @@ fn a_linear_damper_is_linearised_the_same_at_any_amplitude() {
         }
         assert_eq!(eq.damping[k].coefficients, vec![9000.0, 9000.0]);
     }
+}
+
+#[test]
+fn the_frf_table_is_the_zero_velocity_model_at_zero_amplitude_and_the_describing_function_above() {
+    let vehicle = bmp1_with(&["shock_absorber.wheels=[6,1]"]);
+    let speed = 30.0 / 3.6;
+    let freqs = [0.5, 1.39, 18.0];
+    let zero = EquivalentFrequencyResponse::of_vehicle(&vehicle, speed, &freqs, 0.0).unwrap();
+    assert_eq!(
+        zero.response,
+        linearise(&vehicle, speed)
+            .frequency_response(speed, &freqs)
+            .unwrap()
+    );
+    let c0 = EquivalentLinearisation::new(&vehicle, speed)
+        .unwrap()
+        .zero_amplitude_coefficients();
+    assert_eq!(zero.stations, vec![1, 6]);
+    assert_eq!(zero.series_stiffness, None);
+    for (d, m) in zero.damping.iter().zip(&zero.margins) {
+        assert_eq!((&d.coefficients, &d.velocity_amplitudes), (&c0, &vec![0.0, 0.0]));
+        assert_eq!((m.tyre_load_ratio, m.stroke_ratio), (0.0, 0.0));
+    }
+    let at = EquivalentFrequencyResponse::of_vehicle(&vehicle, speed, &freqs, 0.02).unwrap();
+    let direct = EquivalentLinearisation::new(&vehicle, speed)
+        .unwrap()
+        .frequency_response(&freqs, 0.02)
+        .unwrap();
+    assert_eq!(at, direct);
+    // The table: 10 columns, then two per damped station, one value per frequency.
+    let columns = at.columns();
+    let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names[..3], ["frequency_hz", "bounce_m_per_m", "bounce_phase_deg"]);
+    assert_eq!(
+        names[7..],
+        [
+            "road_amplitude_m",
+            "tyre_load_ratio",
+            "stroke_ratio",
+            "damper_coefficient_1_n_s_per_m",
+            "damper_velocity_amplitude_1_m_per_s",
+            "damper_coefficient_6_n_s_per_m",
+            "damper_velocity_amplitude_6_m_per_s",
+        ]
+    );
+    assert!(columns.iter().all(|(_, v)| v.len() == freqs.len()));
+    assert_eq!(columns[1].1[1], at.response.bounce[1].norm());
+    assert_eq!(columns[12].1[2], at.damping[2].coefficients[1]);
+    assert!(EquivalentFrequencyResponse::of_vehicle(&vehicle, 0.0, &freqs, 0.0).is_err());
 }
 
 /// Steady-state response of a simulated run to the sine road at one frequency.
