@@ -539,7 +539,7 @@ impl EquivalentFrequencyResponse {
 
     /// The columns of `trackride frf`'s `frf.csv`, names and one value per frequency:
     /// frequency \[Hz\]; bounce [m/m], pitch [rad/m] and seat acceleration [(m/s²)/m]
-    /// per metre of road amplitude, each with its phase [deg] against the road under the
+    /// per metre of road amplitude, each with its phase \[deg\] against the road under the
     /// front wheel; the road amplitude \[m\]; the tyre-load and stroke ratios [-]; per
     /// damped station its coefficient [N·s/m] and velocity amplitude [m/s].
     pub fn columns(&self) -> Vec<(String, Vec<f64>)> {
