@@ -137,10 +137,7 @@ impl Integrator {
                 "one or two sample intervals",
             ));
         }
-        self.settings().validate()?;
-        if !t0.is_finite() {
-            return Err(Error::invalid("solver.t0", t0, "a finite start time in s"));
-        }
+        super::check_start(self.settings(), sys, t0, y0)?;
         if !(t_end.is_finite() && t_end >= t0) {
             return Err(Error::invalid(
                 "solver.t_end",
@@ -156,13 +153,6 @@ impl Integrator {
             ));
         }
         let n = sys.dim();
-        if y0.len() != n {
-            return Err(Error::invalid(
-                "solver.y0",
-                format!("{} states", y0.len()),
-                format!("exactly {n} states (the system's dimension)"),
-            ));
-        }
         let mut samples = Samples::new(t0, t_end, dts)?;
         self.stepper.start(sys, t0, y0)?;
         self.out.resize(n, 0.0);

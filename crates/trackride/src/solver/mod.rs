@@ -252,6 +252,24 @@ impl Tolerances {
     }
 }
 
+/// The checks every entry point makes of a start: valid settings, a finite `t0` \[s\]
+/// and exactly one initial value per state of `sys`.
+fn check_start<S: OdeSystem>(settings: &SolverSettings, sys: &S, t0: f64, y0: &[f64]) -> Result<()> {
+    settings.validate()?;
+    if !t0.is_finite() {
+        return Err(Error::invalid("solver.t0", t0, "a finite start time in s"));
+    }
+    let n = sys.dim();
+    if y0.len() != n {
+        return Err(Error::invalid(
+            "solver.y0",
+            format!("{} states", y0.len()),
+            format!("exactly {n} states (the system's dimension)"),
+        ));
+    }
+    Ok(())
+}
+
 fn next_up(x: f64) -> f64 {
     // f64::next_up needs Rust 1.86; the workspace supports 1.85.
     if x.is_nan() || x == f64::INFINITY {

@@ -148,18 +148,8 @@ impl Stepper {
     /// `y0.len() != sys.dim()`; [`Error::NonFiniteState`] for a non-finite y0.
     pub fn start<S: OdeSystem>(&mut self, sys: &S, t0: f64, y0: &[f64]) -> Result<()> {
         self.started = false;
-        self.settings.validate()?;
-        if !t0.is_finite() {
-            return Err(Error::invalid("solver.t0", t0, "a finite start time in s"));
-        }
+        super::check_start(&self.settings, sys, t0, y0)?;
         let n = sys.dim();
-        if y0.len() != n {
-            return Err(Error::invalid(
-                "solver.y0",
-                format!("{} states", y0.len()),
-                format!("exactly {n} states (the system's dimension)"),
-            ));
-        }
         if self.y.len() != n {
             self.y.resize(n, 0.0);
             self.stages.resize(n);
