@@ -454,9 +454,14 @@ impl Damper {
             Damper::Linear { coefficient } => *coefficient > 0.0,
             Damper::Bilinear { compression, rebound } => *compression > 0.0 && *rebound > 0.0,
             Damper::Table { force, .. } => force.windows(2).all(|w| w[1] > w[0]),
-            // Strictly increasing knots give positive knot slopes and a strictly
-            // increasing cubic (Fritsch–Carlson's region, not its boundary).
-            Damper::Pchip(t) => t.force.windows(2).all(|w| w[1] > w[0]),
+            // Strictly increasing knots give positive interior knot slopes and a
+            // strictly increasing cubic; an end slope can still be limited to 0 (a
+            // steep rise after a gentle end segment), and the extrapolation is then flat.
+            Damper::Pchip(t) => {
+                t.force.windows(2).all(|w| w[1] > w[0])
+                    && t.slope[0] > 0.0
+                    && t.slope[t.slope.len() - 1] > 0.0
+            }
         }
     }
 
@@ -597,9 +602,15 @@ impl SeriesDamper {
             "N/m",
         )?;
         if !valve.is_strictly_increasing() {
+            let found = match &valve {
+                Damper::Pchip(t) if t.force.windows(2).all(|w| w[1] > w[0]) => {
+                    "a flat end (pchip's end slope limited to 0)"
+                }
+                _ => "a flat segment",
+            };
             return Err(Error::invalid(
                 "shock_absorber.force",
-                "a flat segment",
+                found,
                 "strictly increasing forces for model = \"series\" (the valve velocity must follow from the force)",
             ));
         }
@@ -902,8 +913,21 @@ mod tests {
         // Small amplitude: the slope at zero.
         let c0 = d.zero_velocity_coefficient();
         assert!((d.equivalent_coefficient(1e-6) - c0).abs() < 1e-4 * c0);
-        // A series element on the cubic valve is accepted (D⁻¹ exists).
+        // A series element on the cubic valve is accepted (D⁻¹ exists)...
         assert!(SeriesDamper::try_new(d, 1e6, 1e6).is_ok());
+        // ... but not where the end slope is limited to 0: the flat extrapolation has no
+        // inverse. (End slope ((2h0 + h1)·d0 − h0·d1)/(h0 + h1) < 0 for a gentle first
+        // segment before a steep one.)
+        let flat_end = Damper::try_table_with(
+            vec![-1.0, 0.0, 0.1],
+            vec![-100.0, 0.0, 5000.0],
+            TableInterpolation::Pchip,
+        )
+        .unwrap();
+        let Damper::Pchip(t) = &flat_end else { panic!() };
+        assert_eq!(t.knot_slopes()[0], 0.0);
+        let e = SeriesDamper::try_new(flat_end, 1e6, 1e6).unwrap_err().to_string();
+        assert!(e.contains("flat end"), "{e}");
     }
 
     #[test]

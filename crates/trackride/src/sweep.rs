@@ -659,19 +659,16 @@ pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
             )
         }
         _ => {
-            // The first evaluated speed at or above the limit, and the one before it.
+            // The first evaluated speed at or above the limit and the one before it:
+            // points[0] is below the limit and the last point reaches it, so
+            // p0 < limit ≤ p1.
             let i = points
                 .iter()
                 .position(|&(_, p)| p >= limit)
                 .unwrap_or(points.len() - 1)
                 .max(1);
             let ((v0, p0), (v1, p1)) = (points[i - 1], points[i]);
-            let speed = if p1 > p0 {
-                v0 + (v1 - v0) * ((limit - p0) / (p1 - p0)).clamp(0.0, 1.0)
-            } else {
-                v0
-            };
-            (speed, limit.min(p1).max(p0), None, None)
+            (v0 + (v1 - v0) * (limit - p0) / (p1 - p0), limit, None, None)
         }
     };
     Ok(SpeedLimit {
