@@ -52,7 +52,7 @@ pub struct RideLimitArgs {
     min_speed: f64,
     /// Speeds evaluated inside the bracket of the crossing, through which the local
     /// power law P ∝ v^b is fitted that gives the limit.
-    #[arg(long, default_value_t = trackride::INTERIOR_SPEEDS as u64, value_parser = clap::value_parser!(u64).range(1..=20))]
+    #[arg(long, default_value_t = trackride::INTERIOR_SPEEDS as u64, value_parser = clap::value_parser!(u64).range(1..=trackride::MAX_INTERIOR_SPEEDS as u64))]
     interior_speeds: u64,
     /// Relative tolerance of every run (dopri5).
     #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]

@@ -101,7 +101,8 @@ pub use comfort::{
 // Studies: sweeps and the ride-limited speed.
 pub use sweep::{
     cases, parse_set_list, speed_at_limit, speed_key_kmh, LimitKind, RideLimit, RideLimitRoad, SpeedLimit,
-    SweepAxis, SweepCase, SweepPlan, SweepRoad, BRACKET_FACTOR, INTERIOR_SPEEDS, SWEEP_METRICS,
+    SweepAxis, SweepCase, SweepPlan, SweepRoad, BRACKET_FACTOR, INTERIOR_SPEEDS, MAX_INTERIOR_SPEEDS,
+    SWEEP_METRICS,
 };
 
 // Errors.

@@ -545,6 +545,9 @@ pub struct SpeedLimit {
 
 /// Speeds evaluated inside the crossing's bracket by [`RideLimit`] by default.
 pub const INTERIOR_SPEEDS: usize = 3;
+/// Most speeds [`speed_at_limit`] evaluates inside the bracket: past a few, more points
+/// on a 25 % span of speed narrow the fit less than more realisations would.
+pub const MAX_INTERIOR_SPEEDS: usize = 20;
 
 /// Speed at which `power_at(v)` (for instance the mean absorbed power at the seat, in W,
 /// at speed v [m/s]) first reaches `limit`, searched between `v_min` and `v_max` [m/s].
@@ -571,7 +574,7 @@ pub const INTERIOR_SPEEDS: usize = 3;
 ///
 /// # Errors
 /// [`Error::InvalidValue`] for a limit that is not finite and > 0, speeds not finite
-/// with 0 < v_min < v_max, or `interior` = 0; [`Error::Numerics`] for a non-finite
+/// with 0 < v_min < v_max, or `interior` outside 1..=[`MAX_INTERIOR_SPEEDS`]; [`Error::Numerics`] for a non-finite
 /// power; and any error of `power_at`, returned unchanged.
 pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
     mut power_at: F,
@@ -593,11 +596,11 @@ pub fn speed_at_limit<F: FnMut(f64) -> Result<f64>>(
             format!("a finite speed above the minimum of {v_min} m/s"),
         ));
     }
-    if interior == 0 {
+    if !(1..=MAX_INTERIOR_SPEEDS).contains(&interior) {
         return Err(Error::invalid(
             "interior speeds",
-            0,
-            "at least 1 speed inside the bracket",
+            interior,
+            format!("from 1 to {MAX_INTERIOR_SPEEDS} speeds inside the bracket"),
         ));
     }
     let mut evaluations = 0usize;
@@ -978,6 +981,7 @@ mod tests {
         assert!(speed_at_limit(ok, 6.0, 0.0, 2.0, 1).is_err());
         assert!(speed_at_limit(ok, 6.0, 2.0, 2.0, 1).is_err());
         assert!(speed_at_limit(ok, 6.0, 1.0, 2.0, 0).is_err());
+        assert!(speed_at_limit(ok, 6.0, 1.0, 2.0, MAX_INTERIOR_SPEEDS + 1).is_err());
         assert!(matches!(
             speed_at_limit(|_| Ok(f64::NAN), 6.0, 1.0, 2.0, 1),
             Err(Error::Numerics { .. })

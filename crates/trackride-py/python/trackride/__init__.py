@@ -424,8 +424,8 @@ def ride_limit(
         scatter about the fitted law) and ``exponent`` (b); both NaN where no law was
         fitted.
     """
-    if int(interior_speeds) < 1:
-        raise ValueError(f"interior_speeds = {interior_speeds}: from 1 to 20")
+    if int(interior_speeds) < 1:  # a negative int would not convert to the binding's usize
+        raise ValueError(f"interior_speeds = {interior_speeds}: at least 1")
     rows = _trackride.ride_limit(
         _vehicle(vehicle),
         [_road(r) for r in roads],
