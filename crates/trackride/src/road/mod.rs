@@ -43,6 +43,9 @@ const ISO_FADE_LENGTH: f64 = 5.0;
 const ISO_MAX_DX: f64 = 0.5 / ISO_N_MAX;
 /// Largest grid spacing of any gridded road \[m\].
 const MAX_DX: f64 = 1.0;
+
+/// Largest elevation of a measured profile \[m\], above or below its datum.
+pub const MAX_ELEVATION: f64 = 1e4;
 /// Largest number of grid points a road may allocate (about 512 MiB of f64), so that a
 /// typo in the length or dx is refused instead of exhausting memory.
 const MAX_GRID_POINTS: usize = 1 << 26;
@@ -245,11 +248,21 @@ impl RoadProfile {
                 format!("as many values as x ({})", x.len()),
             ));
         }
-        if let Some(bad) = x.iter().find(|v| !v.is_finite()) {
-            return Err(Error::invalid("road.file.x", bad, "finite numbers (m)"));
+        if let Some(bad) = x.iter().find(|v| !(v.abs() <= spec::MAX_ROAD_LENGTH)) {
+            return Err(Error::invalid(
+                "road.file.x",
+                bad,
+                format!("numbers from -{0:e} to {0:e} (m)", spec::MAX_ROAD_LENGTH),
+            ));
         }
-        if let Some(bad) = z.iter().find(|v| !v.is_finite()) {
-            return Err(Error::invalid("road.file.z", bad, "finite numbers (m)"));
+        // A terrain's elevation, not only its roughness: the vehicle starts on it wherever
+        // it lies, so only a height beyond any on Earth is refused.
+        if let Some(bad) = z.iter().find(|v| !(v.abs() <= MAX_ELEVATION)) {
+            return Err(Error::invalid(
+                "road.file.z",
+                bad,
+                format!("numbers from -{MAX_ELEVATION:e} to {MAX_ELEVATION:e} (m)"),
+            ));
         }
         if let Some(i) = x.windows(2).position(|w| w[1] <= w[0]) {
             return Err(Error::invalid(

@@ -155,9 +155,16 @@ impl IsoClass {
 /// and [`RoadProfile::from_spec`] (which may get a spec built in code) agree.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Rule {
-    Finite,
-    NonNegative,
-    Positive,
+    /// A height or amplitude, |v| ≤ [`MAX_TERRAIN_HEIGHT`].
+    Height,
+    /// A position along the road, 0 ≤ v ≤ [`MAX_ROAD_LENGTH`].
+    Position,
+    /// A length along the road, 0 < v ≤ [`MAX_ROAD_LENGTH`].
+    Length,
+    /// A standard deviation of height, 0 ≤ v ≤ [`MAX_TERRAIN_HEIGHT`].
+    Roughness,
+    /// A decay rate, 0 < v ≤ [`MAX_DECAY_RATE`].
+    DecayRate,
     GridStep,
     IsoGridStep,
     Wavelength,
@@ -168,30 +175,50 @@ pub(super) enum Rule {
 /// radius) and cost the integrator steps without end (1e-300 m took minutes).
 pub(super) const MIN_WAVELENGTH: f64 = 0.1;
 
+/// Largest terrain height or amplitude \[m\]: ten times any road wheel's radius, so no
+/// feature of a road is beyond what a wheel could meet, and no statistic of a profile
+/// overflows (an amplitude of 1e300 m gave an infinite standard deviation).
+pub const MAX_TERRAIN_HEIGHT: f64 = 10.0;
+
+/// Largest position or length along a road \[m\] (1000 km).
+pub const MAX_ROAD_LENGTH: f64 = 1e6;
+
+/// Largest decay rate of the random road's autocorrelation \[1/m\]: a correlation length of
+/// 1 mm, finer than any grid the road is sampled on.
+const MAX_DECAY_RATE: f64 = 1e3;
+
 impl Rule {
     fn accepts(self, v: f64) -> bool {
         v.is_finite()
             && match self {
-                Rule::Finite => true,
-                Rule::NonNegative => v >= 0.0,
-                Rule::Positive => v > 0.0,
+                Rule::Height => v.abs() <= MAX_TERRAIN_HEIGHT,
+                Rule::Position => (0.0..=MAX_ROAD_LENGTH).contains(&v),
+                Rule::Length => v > 0.0 && v <= MAX_ROAD_LENGTH,
+                Rule::Roughness => (0.0..=MAX_TERRAIN_HEIGHT).contains(&v),
+                Rule::DecayRate => v > 0.0 && v <= MAX_DECAY_RATE,
                 Rule::GridStep => v > 0.0 && v <= MAX_DX,
                 Rule::IsoGridStep => v > 0.0 && v <= ISO_MAX_DX,
-                Rule::Wavelength => v >= MIN_WAVELENGTH,
+                Rule::Wavelength => (MIN_WAVELENGTH..=MAX_ROAD_LENGTH).contains(&v),
             }
     }
 
     fn allowed(self, unit: &str) -> String {
         match self {
-            Rule::Finite => format!("a finite number ({unit})"),
-            Rule::NonNegative => format!("a finite number >= 0 ({unit})"),
-            Rule::Positive => format!("a finite number > 0 ({unit})"),
+            Rule::Height => format!(
+                "a number from -{MAX_TERRAIN_HEIGHT} to {MAX_TERRAIN_HEIGHT} ({unit}), ten times any road wheel's radius"
+            ),
+            Rule::Position => format!("a number from 0 to {MAX_ROAD_LENGTH:e} ({unit})"),
+            Rule::Length => format!("a number > 0 and <= {MAX_ROAD_LENGTH:e} ({unit})"),
+            Rule::Roughness => format!("a number from 0 to {MAX_TERRAIN_HEIGHT} ({unit})"),
+            Rule::DecayRate => format!(
+                "a number > 0 and <= {MAX_DECAY_RATE:e} ({unit}): a correlation length of at least 1 mm"
+            ),
             Rule::GridStep => format!("a finite number > 0 and <= {MAX_DX} ({unit})"),
             Rule::IsoGridStep => format!(
                 "a finite number > 0 and <= {ISO_MAX_DX} ({unit}), so the grid resolves {ISO_N_MAX} cycle/m"
             ),
             Rule::Wavelength => format!(
-                "a finite number >= {MIN_WAVELENGTH} ({unit}): shorter waves are finer than a road wheel's contact resolves"
+                "a number from {MIN_WAVELENGTH} to {MAX_ROAD_LENGTH:e} ({unit}): shorter waves are finer than a road wheel's contact resolves"
             ),
         }
     }
@@ -201,13 +228,13 @@ impl Rule {
 pub(super) fn rule_of(kind: &str, key: &str) -> (Rule, &'static str) {
     match (kind, key) {
         ("sine", "wavelength") => (Rule::Wavelength, "m"),
-        (_, "length") => (Rule::Positive, "m"),
-        ("random", "rho") => (Rule::Positive, "1/m"),
-        ("random", "sigma") => (Rule::NonNegative, "m"),
+        (_, "length") => (Rule::Length, "m"),
+        ("random", "rho") => (Rule::DecayRate, "1/m"),
+        ("random", "sigma") => (Rule::Roughness, "m"),
         ("random", "dx") => (Rule::GridStep, "m"),
         ("iso8608", "dx") => (Rule::IsoGridStep, "m"),
-        (_, "at") => (Rule::NonNegative, "m"),
-        _ => (Rule::Finite, "m"),
+        (_, "at") => (Rule::Position, "m"),
+        _ => (Rule::Height, "m"),
     }
 }
 

@@ -201,6 +201,16 @@ fn bad_values_are_refused_with_their_key() {
         ("sine:amplitude=0.1,amplitude=0.2", "road.sine.amplitude"),
         ("file:", "road.file"),
         ("file", "road.file"),
+        // Beyond any terrain: statistics overflowed (an infinite standard deviation).
+        ("sine:amplitude=1e300", "road.sine.amplitude"),
+        ("sine:amplitude=-11", "road.sine.amplitude"),
+        ("sine:wavelength=1e300", "road.sine.wavelength"),
+        ("step:height=1e20", "road.step.height"),
+        ("bump:height=-1e5", "road.bump.height"),
+        ("ramp:length=1e300", "road.ramp.length"),
+        ("step:at=1e300", "road.step.at"),
+        ("random:sigma=1e300", "road.random.sigma"),
+        ("random:rho=1e300", "road.random.rho"),
     ];
     for (text, key) in cases {
         let err = parse(text).unwrap_err();
@@ -212,7 +222,7 @@ fn bad_values_are_refused_with_their_key() {
         Error::invalid(
             "road.sine.wavelength",
             "-6",
-            "a finite number >= 0.1 (m): shorter waves are finer than a road wheel's contact resolves"
+            "a number from 0.1 to 1e6 (m): shorter waves are finer than a road wheel's contact resolves"
         )
     );
     // Waves the contact cannot resolve, and that took minutes to integrate.

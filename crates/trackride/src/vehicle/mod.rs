@@ -553,6 +553,19 @@ impl Vehicle {
 
     /// Checks every physical range; the first violation is returned.
     pub fn validate(&self) -> Result<()> {
+        // The schema's ranges first, so that a value set in code (Python, the FMU) is
+        // refused with the same message as in a file.
+        for s in SCHEMA.iter().filter(|s| s.range.is_some()) {
+            match self.get(&dotted(s.section, s.key)) {
+                Ok(KeyValue::Number(v)) => s.check_number(None, v)?,
+                Ok(KeyValue::Numbers(v)) => {
+                    for (i, x) in v.iter().enumerate() {
+                        s.check_number(Some(i + 1), *x)?;
+                    }
+                }
+                _ => {}
+            }
+        }
         positive("hull.mass", self.hull.mass, "kg")?;
         positive("hull.pitch_inertia", self.hull.pitch_inertia, "kg·m²")?;
         within("hull.seat_x", self.hull.seat_x, -50.0, 50.0, "m forward of CG")?;

@@ -113,6 +113,29 @@ impl From<String> for KeyValue {
     }
 }
 
+impl SchemaKey {
+    /// What a number of this key may be, as a refusal says it.
+    pub fn allowed(&self) -> String {
+        match self.range {
+            Some(r) => format!("{} ({})", r.describe(), self.help),
+            None => format!("a finite number ({})", self.help),
+        }
+    }
+
+    /// Refuses a number (or one element of an array, `index` 1-based) outside the range.
+    pub(super) fn check_number(&self, index: Option<usize>, v: f64) -> Result<()> {
+        if v.is_finite() && self.range.is_none_or(|r| r.contains(v)) {
+            return Ok(());
+        }
+        let key = dotted(self.section, self.key);
+        let key = match index {
+            Some(i) => format!("{key}[{i}]"),
+            None => key,
+        };
+        Err(Error::invalid(key, v, self.allowed()))
+    }
+}
+
 /// The schema entry of a dotted key, or the refusal with the nearest valid key.
 pub(super) fn schema_entry(key: &str) -> Result<&'static SchemaKey> {
     let key = key.trim();
@@ -155,6 +178,58 @@ pub struct SchemaKey {
     pub required: bool,
     /// Unit and meaning, for messages.
     pub help: &'static str,
+    /// The values a number (or each number of an array) may take, if bounded.
+    pub range: Option<Range>,
+}
+
+/// The interval a numeric key's value must lie in, in the key's unit.
+///
+/// Every physical key has one: past it a model's numerics are no longer bounded (a
+/// radial-spring count, a float overflow) or the value is no physical vehicle's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower bound.
+    pub min: f64,
+    /// Whether the lower bound itself is excluded (a stiffness must be > 0).
+    pub min_excluded: bool,
+    /// Upper bound (included).
+    pub max: f64,
+}
+
+impl Range {
+    /// Whether `v` (finite) lies in the range.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite() && v <= self.max && (v > self.min || (v == self.min && !self.min_excluded))
+    }
+
+    /// The range as a message shows it, e.g. `a number in (0, 1e12]`.
+    pub fn describe(&self) -> String {
+        use crate::error::short_num;
+        let open = if self.min_excluded { '(' } else { '[' };
+        format!(
+            "a number in {open}{}, {}]",
+            short_num(self.min),
+            short_num(self.max)
+        )
+    }
+}
+
+/// [min, max].
+const fn from(min: f64, max: f64) -> Option<Range> {
+    Some(Range {
+        min,
+        min_excluded: false,
+        max,
+    })
+}
+
+/// (min, max].
+const fn above(min: f64, max: f64) -> Option<Range> {
+    Some(Range {
+        min,
+        min_excluded: true,
+        max,
+    })
 }
 
 pub(super) const fn k(
@@ -170,22 +245,83 @@ pub(super) const fn k(
         kind,
         required,
         help,
+        range: None,
+    }
+}
+
+/// A numeric key with its range.
+const fn n(
+    section: &'static str,
+    key: &'static str,
+    kind: ValueKind,
+    required: bool,
+    help: &'static str,
+    range: Option<Range>,
+) -> SchemaKey {
+    SchemaKey {
+        section,
+        key,
+        kind,
+        required,
+        help,
+        range,
     }
 }
 
 use ValueKind::{Integers, Number, Numbers, Text, Word};
 
 /// Every key a vehicle file may contain.
+///
+/// The ranges are wide enough for any road vehicle's half (a 1 kg model to a 1000 t
+/// one, a rubber tyre to a rigid one) and narrow enough that no float overflows and no
+/// model's discretisation grows without bound; the numerics that depend on several keys
+/// at once (the radial springs' count, the fastest time scale an explicit solver must
+/// follow) are checked where the model is built.
 pub const SCHEMA: &[SchemaKey] = &[
     k("", "name", Text, true, "vehicle name"),
-    k("hull", "mass", Number, true, "kg"),
-    k("hull", "pitch_inertia", Number, true, "kg·m²"),
-    k("hull", "seat_x", Number, true, "m forward of CG"),
-    k("road_wheels", "x", Numbers, true, "m forward of CG, front first"),
-    k("road_wheels", "mass", Number, true, "kg per wheel"),
-    k("road_wheels", "tire_stiffness", Number, true, "N/m"),
-    k("road_wheels", "radius", Number, true, "m"),
-    k("road_wheels", "tire_damping", Number, false, "N·s/m"),
+    n("hull", "mass", Number, true, "kg", from(1.0, 1e6)),
+    n("hull", "pitch_inertia", Number, true, "kg·m²", from(1e-3, 1e9)),
+    n(
+        "hull",
+        "seat_x",
+        Number,
+        true,
+        "m forward of CG",
+        from(-50.0, 50.0),
+    ),
+    n(
+        "road_wheels",
+        "x",
+        Numbers,
+        true,
+        "m forward of CG, front first",
+        from(-50.0, 50.0),
+    ),
+    n(
+        "road_wheels",
+        "mass",
+        Number,
+        true,
+        "kg per wheel",
+        from(1e-2, 1e5),
+    ),
+    n(
+        "road_wheels",
+        "tire_stiffness",
+        Number,
+        true,
+        "N/m",
+        above(0.0, 1e12),
+    ),
+    n("road_wheels", "radius", Number, true, "m", from(1e-3, 5.0)),
+    n(
+        "road_wheels",
+        "tire_damping",
+        Number,
+        false,
+        "N·s/m",
+        from(0.0, 1e7),
+    ),
     k(
         "road_wheels",
         "contact",
@@ -193,21 +329,50 @@ pub const SCHEMA: &[SchemaKey] = &[
         false,
         "contact model",
     ),
-    k(
+    n(
         "road_wheels",
         "contact_arc",
         Number,
         false,
         "deg, half-angle of the radial-spring arc",
+        above(0.0, 90.0),
     ),
-    k("torsion_bar", "diameter", Number, true, "m"),
-    k("torsion_bar", "length", Number, true, "m"),
-    k("torsion_bar", "shear_modulus", Number, true, "Pa"),
-    k("torsion_bar", "arm_length", Number, true, "m"),
-    k("torsion_bar", "assembly_angle", Number, true, "deg"),
-    k("torsion_bar", "max_twist", Number, true, "deg"),
-    k("torsion_bar", "bump_stop_stiffness", Number, true, "N/m"),
-    k("torsion_bar", "rebound_stop_stiffness", Number, true, "N/m"),
+    n("torsion_bar", "diameter", Number, true, "m", from(1e-3, 0.5)),
+    n("torsion_bar", "length", Number, true, "m", from(1e-2, 20.0)),
+    n(
+        "torsion_bar",
+        "shear_modulus",
+        Number,
+        true,
+        "Pa",
+        from(1e6, 1e12),
+    ),
+    n("torsion_bar", "arm_length", Number, true, "m", from(1e-3, 5.0)),
+    n(
+        "torsion_bar",
+        "assembly_angle",
+        Number,
+        true,
+        "deg",
+        above(0.0, 89.0),
+    ),
+    n("torsion_bar", "max_twist", Number, true, "deg", above(0.0, 174.0)),
+    n(
+        "torsion_bar",
+        "bump_stop_stiffness",
+        Number,
+        true,
+        "N/m",
+        from(0.0, 1e12),
+    ),
+    n(
+        "torsion_bar",
+        "rebound_stop_stiffness",
+        Number,
+        true,
+        "N/m",
+        from(0.0, 1e12),
+    ),
     k(
         "torsion_bar",
         "characteristic",
@@ -215,12 +380,13 @@ pub const SCHEMA: &[SchemaKey] = &[
         false,
         "spring kind",
     ),
-    k(
+    n(
         "torsion_bar",
         "rate",
         Number,
         false,
         "N/m, for characteristic = \"linear\"",
+        above(0.0, 1e12),
     ),
     k(
         "shock_absorber",
@@ -229,12 +395,13 @@ pub const SCHEMA: &[SchemaKey] = &[
         true,
         "1-based station numbers",
     ),
-    k(
+    n(
         "shock_absorber",
         "ratio",
         Number,
         true,
         "piston stroke per wheel travel",
+        from(1e-3, 10.0),
     ),
     k(
         "shock_absorber",
@@ -243,17 +410,46 @@ pub const SCHEMA: &[SchemaKey] = &[
         true,
         "damper kind",
     ),
-    k("shock_absorber", "coefficient", Number, false, "N·s/m"),
-    k("shock_absorber", "compression", Number, false, "N·s/m"),
-    k("shock_absorber", "rebound", Number, false, "N·s/m"),
-    k(
+    n(
+        "shock_absorber",
+        "coefficient",
+        Number,
+        false,
+        "N·s/m",
+        from(0.0, 1e8),
+    ),
+    n(
+        "shock_absorber",
+        "compression",
+        Number,
+        false,
+        "N·s/m",
+        from(0.0, 1e8),
+    ),
+    n(
+        "shock_absorber",
+        "rebound",
+        Number,
+        false,
+        "N·s/m",
+        from(0.0, 1e8),
+    ),
+    n(
         "shock_absorber",
         "velocity",
         Numbers,
         false,
         "m/s, rebound positive",
+        from(-100.0, 100.0),
     ),
-    k("shock_absorber", "force", Numbers, false, "N, rebound positive"),
+    n(
+        "shock_absorber",
+        "force",
+        Numbers,
+        false,
+        "N, rebound positive",
+        from(-1e8, 1e8),
+    ),
     k(
         "shock_absorber",
         "interpolation",
@@ -261,33 +457,71 @@ pub const SCHEMA: &[SchemaKey] = &[
         false,
         "how the table is read between knots",
     ),
-    k(
+    n(
         "shock_absorber",
         "stiffness_rebound",
         Number,
         false,
         "N/m, series compliance in rebound",
+        above(0.0, 1e12),
     ),
-    k(
+    n(
         "shock_absorber",
         "stiffness_compression",
         Number,
         false,
         "N/m, series compliance in compression",
+        above(0.0, 1e12),
     ),
-    k("track", "tension", Number, true, "N, static belt tension"),
-    k(
+    n(
+        "track",
+        "tension",
+        Number,
+        true,
+        "N, static belt tension",
+        from(0.0, 1e7),
+    ),
+    n(
         "track",
         "belt_stiffness",
         Number,
         true,
         "N/m, tension per metre of run length",
+        from(0.0, 1e10),
     ),
-    k("track", "thickness", Number, true, "m"),
-    k("track", "idler_x", Number, true, "m forward of CG"),
-    k("track", "idler_height", Number, true, "m above ground"),
-    k("track", "sprocket_x", Number, true, "m forward of CG"),
-    k("track", "sprocket_height", Number, true, "m above ground"),
+    n("track", "thickness", Number, true, "m", from(0.0, 0.5)),
+    n(
+        "track",
+        "idler_x",
+        Number,
+        true,
+        "m forward of CG",
+        from(-50.0, 50.0),
+    ),
+    n(
+        "track",
+        "idler_height",
+        Number,
+        true,
+        "m above ground",
+        from(0.0, 5.0),
+    ),
+    n(
+        "track",
+        "sprocket_x",
+        Number,
+        true,
+        "m forward of CG",
+        from(-50.0, 50.0),
+    ),
+    n(
+        "track",
+        "sprocket_height",
+        Number,
+        true,
+        "m above ground",
+        from(0.0, 5.0),
+    ),
 ];
 
 pub(super) const SECTIONS: &[&str] = &["hull", "road_wheels", "torsion_bar", "shock_absorber", "track"];
@@ -348,22 +582,18 @@ pub(super) fn check_value(s: &SchemaKey, v: &toml::Value) -> Result<toml::Value>
             _ => Err(bad(&format!("one of {}", words.join(", ")))),
         },
         Number => match num(v) {
-            Some(f) if f.is_finite() => Ok(toml::Value::Float(f)),
-            _ => Err(bad(&format!("a finite number ({})", s.help))),
+            Some(f) if s.range.is_none_or(|r| r.contains(f)) && f.is_finite() => Ok(toml::Value::Float(f)),
+            _ => Err(bad(&s.allowed())),
         },
         Numbers => match v {
             toml::Value::Array(a) => {
                 let mut out = Vec::with_capacity(a.len());
                 for (i, x) in a.iter().enumerate() {
                     match num(x) {
-                        Some(f) if f.is_finite() => out.push(toml::Value::Float(f)),
-                        _ => {
-                            return Err(Error::invalid(
-                                format!("{key}[{}]", i + 1),
-                                show(x),
-                                format!("a finite number ({})", s.help),
-                            ))
+                        Some(f) if s.range.is_none_or(|r| r.contains(f)) && f.is_finite() => {
+                            out.push(toml::Value::Float(f))
                         }
+                        _ => return Err(Error::invalid(format!("{key}[{}]", i + 1), show(x), s.allowed())),
                     }
                 }
                 Ok(toml::Value::Array(out))
