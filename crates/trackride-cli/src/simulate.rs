@@ -404,7 +404,7 @@ fn print_human(
     );
     outln!(
         "static: hull sinkage {:.1} mm, pitch {:.2} mrad, wheel loads {} N",
-        -eq.z_hull * 1e3,
+        eq.hull_sinkage() * 1e3,
         eq.pitch * 1e3,
         eq.tire_force
             .iter()

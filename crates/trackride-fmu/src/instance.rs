@@ -584,6 +584,7 @@ impl Instance {
             )
         };
         let model = HalfVehicleModel::new(&vehicle, road, speed).map_err(|e| format!("model: {e}"))?;
+        model.check_time_scales().map_err(|e| format!("model: {e}"))?;
         let eq = model
             .static_equilibrium()
             .map_err(|e| format!("static equilibrium: {e}"))?;

@@ -51,6 +51,16 @@ use crate::road::RoadProfile;
 /// Intervals of the static contact half-angle per spring spacing.
 const SPRINGS_PER_STATIC_HALF_PATCH: f64 = 4.0;
 
+/// Newton's last step \[m\] when it finds the effective ground's height: the height's
+/// resolution, so an effective ground within it of zero is level ground at zero.
+pub(crate) const EFFECTIVE_GROUND_TOLERANCE: f64 = 1e-10;
+
+/// Most springs on each side of the arc's lowest point. The count grows as the static
+/// patch narrows (a stiffer tyre); past this bound the tyre is stiffer than any rubber
+/// or track pad (about 3e9 N/m for a 10 kN load on a 0.4 m wheel with a 60° arc), and
+/// the memory and the time of a contact evaluation would grow without bound.
+pub const MAX_SPRINGS_PER_SIDE: usize = 1024;
+
 /// The radial-spring contact of one road wheel (all wheels share it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RadialContact {
@@ -142,7 +152,26 @@ impl RadialContact {
                 ),
             ));
         }
-        let half = (arc / (static_angle / SPRINGS_PER_STATIC_HALF_PATCH)).ceil() as usize;
+        let springs = (arc / (static_angle / SPRINGS_PER_STATIC_HALF_PATCH)).ceil();
+        if !(springs <= MAX_SPRINGS_PER_SIDE as f64) {
+            // The stiffest tyre whose static patch still spans four spacings of the
+            // densest arc: its sinkage gives cos θ_c = 1 − s/R.
+            let narrowest = SPRINGS_PER_STATIC_HALF_PATCH * arc / MAX_SPRINGS_PER_SIDE as f64;
+            let stiffest = static_load / (radius * (1.0 - narrowest.cos()));
+            let short = crate::error::short_num;
+            return Err(Error::invalid(
+                "road_wheels.tire_stiffness",
+                short(tire_stiffness),
+                format!(
+                    "at most {} N/m under radial contact for the mean wheel load of {} N: a stiffer \
+                     tyre's static patch is too narrow for the radial springs (use contact = \"point\" \
+                     for a rigid wheel)",
+                    short(stiffest),
+                    short(static_load)
+                ),
+            ));
+        }
+        let half = springs as usize;
         let spacing = arc / half as f64;
         let angles = (0..=2 * half).map(|j| (j as f64 - half as f64) * spacing);
         let offset = angles.clone().map(|a| radius * a.sin()).collect();
@@ -180,6 +209,13 @@ impl RadialContact {
     /// Half-angle of the loaded arc \[rad\].
     pub fn arc(&self) -> f64 {
         self.half as f64 * self.spacing
+    }
+
+    /// The largest vertical stiffness [N/m] and damping [N·s/m] the contact can reach,
+    /// with the whole arc in contact (on level ground, dF/ds = 2·k·θ_c).
+    pub fn largest_rates(&self) -> (f64, f64) {
+        let arc = self.half as f64 * self.spacing;
+        (2.0 * self.stiffness * arc, 2.0 * self.damping * arc)
     }
 
     /// Largest horizontal reach of the arc ahead of and behind the centre \[m\].
@@ -510,6 +546,12 @@ impl LevelGround {
         }
     }
 
+    /// The largest vertical stiffness [N/m] and damping [N·s/m] the contact can reach,
+    /// with the whole arc in contact: 2·k·θ_max and 2·c·θ_max.
+    pub fn largest_rates(&self) -> (f64, f64) {
+        (2.0 * self.stiffness * self.arc, 2.0 * self.damping * self.arc)
+    }
+
     /// Contact force \[N\], ≥ 0, at compression `p` \[m\] (ground above the wheel's lowest
     /// point) growing at `rate` [m/s]: Kelvin–Voigt, never pulling.
     #[inline]
@@ -610,7 +652,7 @@ pub fn effective_ground(
             // Newton converges quadratically: once a step is below 1e-10 m the height is
             // within round-off of the root, and the patch need not be integrated again
             // (its slope integral changes far less than its force).
-            if step.abs() <= 1e-10 {
+            if step.abs() <= EFFECTIVE_GROUND_TOLERANCE {
                 converged = true;
                 break;
             }

@@ -293,6 +293,14 @@ impl PchipTable {
     }
 }
 
+/// The magnitudes of a table's segment slopes [N·s/m].
+fn secants<'a>(velocity: &'a [f64], force: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+    velocity
+        .windows(2)
+        .zip(force.windows(2))
+        .map(|(v, f)| ((f[1] - f[0]) / (v[1] - v[0])).abs())
+}
+
 impl Damper {
     /// Builds the characteristic from the vehicle file's `[shock_absorber]` section.
     pub fn try_from_spec(s: &ShockAbsorberSpec) -> Result<Damper> {
@@ -462,6 +470,22 @@ impl Damper {
                     && t.slope[0] > 0.0
                     && t.slope[t.slope.len() - 1] > 0.0
             }
+        }
+    }
+
+    /// The largest slope dF/dv anywhere [N·s/m]: the stiffest damping a station can
+    /// meet, which bounds the time scale an explicit solver must follow.
+    pub fn largest_slope(&self) -> f64 {
+        match self {
+            Damper::Linear { coefficient } => *coefficient,
+            Damper::Bilinear { compression, rebound } => compression.max(*rebound),
+            Damper::Table { velocity, force } => secants(velocity, force).fold(0.0, f64::max),
+            // A monotone cubic's slope inside a segment is at most three times its
+            // secant (Fritsch & Carlson's region); the extrapolation keeps the end slopes.
+            Damper::Pchip(t) => secants(&t.velocity, &t.force)
+                .map(|d| 3.0 * d)
+                .chain(t.slope.iter().copied())
+                .fold(0.0, f64::max),
         }
     }
 

@@ -24,6 +24,255 @@ use crate::vehicle::{Contact, Vehicle};
 /// Gravitational acceleration [m/s²].
 pub const GRAVITY: f64 = 9.81;
 
+/// The fastest rate [1/s] (an angular frequency ω or a damping rate c/m) that a run may
+/// ask an explicit solver to follow. Dormand–Prince's stability region reaches about
+/// 3.3/h along both axes, so at this rate a step is at least some 16 µs and a 30 s run
+/// at most some 2·10⁶ steps: bounded in time. A road vehicle's wheel hop is 1e2 1/s.
+pub const MAX_RATE_PER_S: f64 = 2e5;
+
+/// One term of a rate bound: a stiffness [N/m] or a damping [N·s/m] that a key sets.
+#[derive(Debug, Clone, PartialEq)]
+struct RateTerm {
+    key: &'static str,
+    /// The key's value, in `unit`.
+    value: f64,
+    unit: &'static str,
+    /// Its stiffness or damping in the bound [N/m or N·s/m].
+    contribution: f64,
+    /// The contribution grows as value^exponent (a ratio acts squared).
+    exponent: f64,
+}
+
+/// An upper bound of one of the model's fastest rates: the stiffest and most strongly
+/// damped state a spring, tyre, stop, belt or damper can reach (a wheel on its bump
+/// stop, the whole contact arc loaded), not only the state at rest.
+#[derive(Debug, Clone, PartialEq)]
+struct RateBound {
+    what: &'static str,
+    /// ω = √(Σk/m) when true, c/m when false.
+    oscillation: bool,
+    /// The inertia the terms act on (kg or kg·m², the lever arms inside the terms).
+    inertia: f64,
+    /// The key and unit of the inertia.
+    inertia_key: (&'static str, &'static str),
+    /// Whether the inertia is named instead of a term: the hull's springs are the
+    /// wheels', so a hull rate beyond the bound means a hull far too light.
+    hull: bool,
+    terms: Vec<RateTerm>,
+}
+
+impl RateBound {
+    fn rate(&self) -> f64 {
+        let sum: f64 = self.terms.iter().map(|t| t.contribution).sum();
+        if self.oscillation {
+            (sum / self.inertia).sqrt()
+        } else {
+            sum / self.inertia
+        }
+    }
+
+    /// The refusal, naming the term that dominates and how far it may go.
+    fn refusal(&self) -> Option<Error> {
+        let rate = self.rate();
+        if rate <= MAX_RATE_PER_S {
+            return None;
+        }
+        let short = crate::error::short_num;
+        let hz = if self.oscillation {
+            format!(" ({} Hz)", short(rate / (2.0 * std::f64::consts::PI)))
+        } else {
+            String::new()
+        };
+        let why = format!(
+            "a value for which {} stays below {} 1/s: it reaches {} 1/s{hz}, faster than an explicit \
+             solver follows in bounded time",
+            self.what,
+            short(MAX_RATE_PER_S),
+            short(rate),
+        );
+        let (inertia_key, inertia_unit) = self.inertia_key;
+        let least = if self.oscillation {
+            self.inertia * (rate / MAX_RATE_PER_S).powi(2)
+        } else {
+            self.inertia * rate / MAX_RATE_PER_S
+        };
+        if self.hull {
+            return Some(Error::invalid(
+                inertia_key,
+                format!("{} {inertia_unit}", short(self.inertia)),
+                format!(
+                    "{why}; at least {} {inertia_unit} with the other keys as they are",
+                    short(least)
+                ),
+            ));
+        }
+        let top = self
+            .terms
+            .iter()
+            .max_by(|a, b| a.contribution.total_cmp(&b.contribution))?;
+        let allowed_sum = if self.oscillation {
+            MAX_RATE_PER_S * MAX_RATE_PER_S * self.inertia
+        } else {
+            MAX_RATE_PER_S * self.inertia
+        };
+        let others: f64 = self.terms.iter().map(|t| t.contribution).sum::<f64>() - top.contribution;
+        let room = (allowed_sum - others) / top.contribution;
+        let largest = if room > 0.0 && top.value > 0.0 {
+            format!(
+                "; at most {} {} with the other keys as they are,",
+                short(top.value * room.powf(1.0 / top.exponent)),
+                top.unit
+            )
+            .replace(" ,", ",")
+        } else {
+            ";".to_owned()
+        };
+        Some(Error::invalid(
+            top.key,
+            format!("{} {}", short(top.value), top.unit).trim_end(),
+            format!(
+                "{why}{largest} or {inertia_key} at least {} {inertia_unit}",
+                short(least)
+            ),
+        ))
+    }
+}
+
+/// Refuses a model whose fastest rate is beyond [`MAX_RATE_PER_S`], naming the key that
+/// dominates it. `tyre` is the contact's largest (stiffness, damping), `damper` the
+/// absorber's largest slope.
+fn check_time_scales(
+    vehicle: &Vehicle,
+    tyre: (f64, f64),
+    spring: &Spring,
+    damper: Option<f64>,
+) -> Result<()> {
+    let w = &vehicle.road_wheels;
+    let d = &vehicle.shock_absorber;
+    let term = |key, value, unit, contribution, exponent| RateTerm {
+        key,
+        value,
+        unit,
+        contribution,
+        exponent,
+    };
+    let (spring_key, spring_value, spring_unit, spring_rate, spring_exponent) =
+        spring.stiffest(&vehicle.torsion_bar);
+    let mut wheel = vec![
+        term("road_wheels.tire_stiffness", w.tire_stiffness, "N/m", tyre.0, 1.0),
+        term(
+            spring_key,
+            spring_value,
+            spring_unit,
+            spring_rate,
+            spring_exponent,
+        ),
+    ];
+    if let Some(t) = &vehicle.track {
+        // A string's lateral stiffness is T·(1/l₁ + 1/l₂) on its shortest spans, and a
+        // wheel stretches the run at most twice as fast as it moves.
+        let mut xs = w.x.clone();
+        xs.extend([t.idler_x, t.sprocket_x]);
+        xs.sort_by(f64::total_cmp);
+        let span = xs
+            .windows(2)
+            .map(|p| p[1] - p[0])
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-3);
+        wheel.push(term(
+            "track.belt_stiffness",
+            t.belt_stiffness,
+            "N/m",
+            4.0 * t.belt_stiffness,
+            1.0,
+        ));
+        wheel.push(term("track.tension", t.tension, "N", 2.0 * t.tension / span, 1.0));
+    }
+    let damped = d.wheels.len() as f64;
+    let r = d.ratio;
+    let c = damper.unwrap_or(0.0);
+    let mut wheel_damping = vec![term(
+        "road_wheels.tire_damping",
+        w.tire_damping,
+        "N·s/m",
+        tyre.1,
+        1.0,
+    )];
+    if damper.is_some() {
+        wheel_damping.push(term("shock_absorber.ratio", r, "", r * r * c, 2.0));
+    }
+    let n = w.x.len() as f64;
+    let sum_x2: f64 = w.x.iter().map(|x| x * x).sum();
+    let damped_x2: f64 = d
+        .wheels
+        .iter()
+        .filter_map(|s| w.x.get((*s - 1) as usize))
+        .map(|x| x * x)
+        .sum();
+    let hull = |what, oscillation, inertia, key, unit, contribution| RateBound {
+        what,
+        oscillation,
+        inertia,
+        inertia_key: (key, unit),
+        hull: true,
+        terms: vec![term(key, inertia, unit, contribution, 1.0)],
+    };
+    let (m_b, j) = (vehicle.hull.mass, vehicle.hull.pitch_inertia);
+    let bounds = [
+        RateBound {
+            what: "the wheel hop",
+            oscillation: true,
+            inertia: w.mass,
+            inertia_key: ("road_wheels.mass", "kg"),
+            hull: false,
+            terms: wheel,
+        },
+        RateBound {
+            what: "the wheel's damping",
+            oscillation: false,
+            inertia: w.mass,
+            inertia_key: ("road_wheels.mass", "kg"),
+            hull: false,
+            terms: wheel_damping,
+        },
+        hull("the hull's bounce", true, m_b, "hull.mass", "kg", n * spring_rate),
+        hull(
+            "the hull's pitch",
+            true,
+            j,
+            "hull.pitch_inertia",
+            "kg·m²",
+            sum_x2 * spring_rate,
+        ),
+        hull(
+            "the hull's damping in bounce",
+            false,
+            m_b,
+            "hull.mass",
+            "kg",
+            damped * r * r * c,
+        ),
+        hull(
+            "the hull's damping in pitch",
+            false,
+            j,
+            "hull.pitch_inertia",
+            "kg·m²",
+            damped_x2 * r * r * c,
+        ),
+    ];
+    match bounds
+        .iter()
+        .filter(|b| !(b.rate() <= MAX_RATE_PER_S))
+        .max_by(|a, b| a.rate().total_cmp(&b.rate()))
+    {
+        Some(b) => Err(b
+            .refusal()
+            .unwrap_or_else(|| Error::invalid("vehicle", "", "finite rates"))),
+        None => Ok(()),
+    }
+}
+
 /// Where each quantity sits in the state vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StateLayout {
@@ -154,8 +403,20 @@ pub struct StaticEquilibrium {
     pub susp_defl: Vec<f64>,
     /// Tyre (wheel) loads \[N\].
     pub tire_force: Vec<f64>,
+    /// Height of the ground each wheel rests on at t = 0 \[m\] (see
+    /// [`HalfVehicleModel::rest_ground`]; 0 on built-in roads).
+    pub ground: Vec<f64>,
     /// Newton iterations used.
     pub iterations: usize,
+}
+
+impl StaticEquilibrium {
+    /// How far the hull's CG sits below its free-state height over the ground the wheels
+    /// rest on (their mean height) \[m\], positive down.
+    pub fn hull_sinkage(&self) -> f64 {
+        let n = self.ground.len().max(1) as f64;
+        self.ground.iter().sum::<f64>() / n - self.z_hull
+    }
 }
 
 /// How the tyre meets the ground.
@@ -470,6 +731,9 @@ pub struct HalfVehicleModel {
     /// offsets behind the front wheel, x[i] − x[0] (≤ 0).
     track: WheelTrack,
     speed: f64,
+    /// Why a time integration of this model would not end in bounded time, if it would
+    /// not (a linear analysis of it still may).
+    too_fast: Option<Error>,
 }
 
 impl HalfVehicleModel {
@@ -568,7 +832,19 @@ impl HalfVehicleModel {
                 (road, TireContact::RadialExact(Box::new((contact, ceiling))))
             }
         };
+        let spring = Spring::try_from_spec(&vehicle.torsion_bar)?;
+        let tyre_rates = match &contact {
+            TireContact::Point => (wheels.tire_stiffness, wheels.tire_damping),
+            TireContact::Radial(rc) => rc.0.largest_rates(),
+            TireContact::RadialExact(rc) => rc.0.largest_rates(),
+        };
+        let damper_slope = (!vehicle.shock_absorber.wheels.is_empty()).then(|| match &absorber {
+            ShockAbsorber::Static(d) => d.largest_slope(),
+            ShockAbsorber::Series(sd) => sd.valve.largest_slope(),
+        });
+        let too_fast = check_time_scales(vehicle, tyre_rates, &spring, damper_slope).err();
         let mut model = HalfVehicleModel {
+            too_fast,
             layout: StateLayout { wheels: n, internal },
             hull_mass: vehicle.hull.mass,
             pitch_inertia: vehicle.hull.pitch_inertia,
@@ -582,7 +858,7 @@ impl HalfVehicleModel {
             tire_damping: wheels.tire_damping,
             contact,
             belt: vehicle.track.as_ref().map(TrackBelt::new),
-            spring: Spring::try_from_spec(&vehicle.torsion_bar)?,
+            spring,
             station_damper,
             ratio: vehicle.shock_absorber.ratio,
             track: WheelTrack::new(input, ground_offset),
@@ -590,11 +866,30 @@ impl HalfVehicleModel {
         };
         if model.belt.is_some() {
             let eq = model.static_equilibrium()?;
+            let ground = model.rest_ground();
             if let Some(belt) = &mut model.belt {
-                belt.fix_to_hull(eq.z_hull, eq.pitch, &model.x, &eq.z_wheel);
+                belt.fix_to_hull(
+                    eq.z_hull,
+                    eq.pitch,
+                    &model.x,
+                    &eq.z_wheel,
+                    (ground[0], ground[n - 1]),
+                );
             }
         }
         Ok(model)
+    }
+
+    /// Refuses a time integration of this model when one of its fastest rates (wheel hop,
+    /// damping, the hull's modes, bounded from above over every state the springs, stops,
+    /// tyres, belt and dampers can reach) is beyond [`MAX_RATE_PER_S`]: an explicit solver
+    /// would need steps without bound. The error names the key that dominates the rate and
+    /// the value it may take. A linear analysis (modes, frf) needs no such bound.
+    pub fn check_time_scales(&self) -> Result<()> {
+        match &self.too_fast {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
     }
 
     /// The track's ground run, if any.
@@ -616,6 +911,42 @@ impl HalfVehicleModel {
             }
             TireContact::Radial(rc) => rc.0.force(p, rate),
             TireContact::RadialExact(rc) => rc.0.force(0.0, 0.0, &LevelTerrain(p, rate)),
+        }
+    }
+
+    /// The height \[m\] of the level ground each wheel rests on at t = 0, as its contact
+    /// sees it: the terrain under a point contact, the envelope or the effective ground
+    /// under the others (under exact radial springs, the terrain under the wheel centre;
+    /// their force reads the terrain under the whole arc). Built-in roads give 0.
+    pub fn rest_ground(&self) -> Vec<f64> {
+        let radial = matches!(self.contact, TireContact::Radial(_));
+        (0..self.layout.wheels)
+            .map(|i| self.input().height(self.ground_position(i, 0.0)))
+            .map(|g| {
+                // The effective ground's round-off on level terrain is not terrain.
+                if radial && g.abs() <= crate::contact::EFFECTIVE_GROUND_TOLERANCE {
+                    0.0
+                } else {
+                    g
+                }
+            })
+            .collect()
+    }
+
+    /// Tyre force \[N\] of wheel i at height `z_w` \[m\] on the terrain under it at t = 0,
+    /// everything at rest; `ground` is [`HalfVehicleModel::rest_ground`].
+    fn rest_tire_force(&self, i: usize, z_w: f64, ground: &[f64]) -> f64 {
+        match &self.contact {
+            TireContact::RadialExact(rc) => {
+                let under = RoadUnder {
+                    profile: self.input(),
+                    x: self.ground_position(i, 0.0),
+                    speed: 0.0,
+                    ceiling: rc.1.at(self.ground_position(i, 0.0)),
+                };
+                rc.0.force(z_w, 0.0, &under)
+            }
+            _ => self.level_ground_tire_force(ground[i] - z_w, 0.0),
         }
     }
 
@@ -864,17 +1195,19 @@ impl HalfVehicleModel {
     /// beyond the seed's point tyre on level ground at rest: the radial contact's and the
     /// track's, with the track's ends at their static heights and its tension T0. Their
     /// Jacobian is by central differences: Newton only needs it approximately.
-    fn add_static_extras(&self, q: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+    fn add_static_extras(&self, q: &[f64], ground: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
         let n = self.layout.wheels;
         let m = n + 2;
-        let tire = |zw: f64| match &self.contact {
+        let tire = |i: usize, zw: f64| match &self.contact {
             TireContact::Point => 0.0,
-            _ => self.level_ground_tire_force(-zw, 0.0),
+            _ => self.rest_tire_force(i, zw, ground),
         };
         let belt = |z_wheel: &[f64], wheel_force: &mut [f64]| -> (f64, f64) {
             match &self.belt {
                 Some(b) => {
+                    // The ends' heights are above the ground under the nearest wheel.
                     let (front, rear) = b.end_heights();
+                    let (front, rear) = (front + ground[0], rear + ground[n - 1]);
                     let (xf, xr) = b.end_x();
                     let (_, qf, qr) =
                         b.forces_between(front, rear, &self.x, z_wheel, b.static_tension(), wheel_force);
@@ -891,7 +1224,7 @@ impl HalfVehicleModel {
         r[0] += hull;
         r[1] += moment;
         for i in 0..n {
-            r[2 + i] += tire(q[2 + i]) + wheel_force[i];
+            r[2 + i] += tire(i, q[2 + i]) + wheel_force[i];
         }
         let Some(jac) = jac else { return };
         let h = 1e-8;
@@ -899,7 +1232,7 @@ impl HalfVehicleModel {
         let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
         for j in 0..n {
             let zj = z[j];
-            jac[(2 + j) * m + 2 + j] += (tire(zj + h) - tire(zj - h)) / (2.0 * h);
+            jac[(2 + j) * m + 2 + j] += (tire(j, zj + h) - tire(j, zj - h)) / (2.0 * h);
             if self.belt.is_some() {
                 z[j] = zj + h;
                 let (hp, mp) = belt(&z, &mut plus);
@@ -916,8 +1249,43 @@ impl HalfVehicleModel {
         }
     }
 
-    /// Static equilibrium on flat ground by Newton's method on the nonlinear forces.
+    /// Static equilibrium by Newton's method on the nonlinear forces.
+    ///
+    /// # Errors
+    /// As the statics' validity check says (a station beyond full bump or on its rebound
+    /// stop, a wheel off the ground, a pitch beyond small angles) or Newton's failure; a
+    /// failure that only the track's static tension causes names `track.tension`.
     pub fn static_equilibrium(&self) -> Result<StaticEquilibrium> {
+        let result = self.solve_statics();
+        if let (Err(e), Some(belt)) = (&result, &self.belt) {
+            let tension = belt.static_tension();
+            let mut slack = self.clone();
+            slack.belt = None;
+            if tension > 0.0 && slack.solve_statics().is_ok() {
+                // The validity check's finding without its advice for the other key.
+                let why = match e {
+                    Error::InvalidValue { allowed, .. } => {
+                        let finding = allowed
+                            .find("at rest")
+                            .map_or(allowed.as_str(), |i| &allowed[i..]);
+                        finding.split("; ").next().unwrap_or(finding).to_owned()
+                    }
+                    other => other.to_string(),
+                };
+                return Err(Error::invalid(
+                    "track.tension",
+                    format!("{} N", crate::error::short_num(tension)),
+                    format!(
+                        "a static belt tension the stations carry: with it {why}; without it the \
+                         vehicle rests within its travel"
+                    ),
+                ));
+            }
+        }
+        result
+    }
+
+    fn solve_statics(&self) -> Result<StaticEquilibrium> {
         let n = self.layout.wheels;
         let m = n + 2;
         let kt = self.tire_stiffness;
@@ -925,12 +1293,15 @@ impl HalfVehicleModel {
         let wg = self.wheel_mass * GRAVITY;
         let point = matches!(self.contact, TireContact::Point);
         let extras = !point || self.belt.is_some();
+        // The ground each wheel rests on at t = 0: zero on built-in roads, where the
+        // arithmetic below is then the same as on level ground at zero.
+        let ground = self.rest_ground();
         // Start from equal loads on all stations: the lever arms fix the rest.
         let load = mg / n as f64;
         let mut q = vec![0.0; m];
         let k0 = self.spring.stiffness(1e-3).max(1.0);
         for i in 0..n {
-            q[2 + i] = -(load + wg) / kt;
+            q[2 + i] = ground[i] - (load + wg) / kt;
         }
         q[0] = q[2] - load / k0;
         let residual = |q: &[f64], r: &mut [f64], jac: Option<&mut [f64]>| {
@@ -945,7 +1316,7 @@ impl HalfVehicleModel {
                 let delta = q[2 + i] - q[0] - xi * q[1];
                 let fs = self.spring.force(delta);
                 let ks = self.spring.stiffness(delta);
-                let pen = -q[2 + i];
+                let pen = ground[i] - q[2 + i];
                 // Radial contact adds its force with the extras.
                 let ft = if point { kt * pen.max(0.0) } else { 0.0 };
                 let kti = if point && pen > 0.0 { kt } else { 0.0 };
@@ -964,7 +1335,7 @@ impl HalfVehicleModel {
                 }
             }
             if extras {
-                self.add_static_extras(q, r, jac);
+                self.add_static_extras(q, &ground, r, jac);
             }
         };
         let scale = mg + n as f64 * wg;
@@ -982,8 +1353,9 @@ impl HalfVehicleModel {
                 pitch: q[1],
                 z_wheel: q[2..].to_vec(),
                 tire_force: (0..n)
-                    .map(|i| self.level_ground_tire_force(-q[2 + i], 0.0))
+                    .map(|i| self.rest_tire_force(i, q[2 + i], &ground))
                     .collect(),
+                ground: ground.clone(),
                 susp_defl,
                 iterations,
             }

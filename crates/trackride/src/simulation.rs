@@ -620,6 +620,7 @@ impl Simulation {
             _ => Vec::new(),
         };
         let model = HalfVehicleModel::new(vehicle, road.clone(), config.speed)?;
+        model.check_time_scales()?;
         let equilibrium = model.static_equilibrium()?;
         if let crate::solver::Method::Rk4 { dt } = config.solver.method {
             check_rk4_step(&model, &equilibrium, dt)?;

@@ -329,6 +329,43 @@ impl Spring {
         }
     }
 
+    /// The largest wheel rate anywhere, stops included [N/m], with the key of `spec` that
+    /// sets it, that key's value and unit, and the power of the value the rate grows
+    /// with: the stiffest spring a station can meet.
+    pub fn stiffest(&self, spec: &TorsionBarSpec) -> (&'static str, f64, &'static str, f64, f64) {
+        match self {
+            Spring::TorsionBar(b) => {
+                let f = b.full_travel;
+                let bar = (0..=256)
+                    .map(|k| b.stiffness(f * k as f64 / 256.0))
+                    .fold(0.0, f64::max);
+                let bump = b.full_travel_rate + b.bump_stop_stiffness;
+                let rebound = b.free_rate + b.rebound_stop_stiffness;
+                if bump >= bar.max(rebound) {
+                    (
+                        "torsion_bar.bump_stop_stiffness",
+                        spec.bump_stop_stiffness,
+                        "N/m",
+                        bump,
+                        1.0,
+                    )
+                } else if rebound >= bar {
+                    (
+                        "torsion_bar.rebound_stop_stiffness",
+                        spec.rebound_stop_stiffness,
+                        "N/m",
+                        rebound,
+                        1.0,
+                    )
+                } else {
+                    // k_θ = π·d⁴·G/(32·L): the diameter is the bar's strongest lever.
+                    ("torsion_bar.diameter", spec.diameter, "m", bar, 4.0)
+                }
+            }
+            Spring::Linear { rate } => ("torsion_bar.rate", *rate, "N/m", *rate, 1.0),
+        }
+    }
+
     /// Stored energy \[J\], zero in the free state.
     pub fn potential_energy(&self, delta: f64) -> f64 {
         match self {

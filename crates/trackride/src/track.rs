@@ -208,18 +208,15 @@ impl TrackBelt {
     /// Fixes the ends to the hull so that at the static equilibrium (`z_b` \[m\], `phi`
     /// \[rad\], wheel heights `z_wheel` \[m\], wheels at `x` \[m\]) they are at their static
     /// heights, and records the run's length there as L_static.
-    pub fn fix_to_hull(&mut self, z_b: f64, phi: f64, x: &[f64], z_wheel: &[f64]) {
-        self.front.offset = self.front_height - (z_b + self.front.x * phi);
-        self.rear.offset = self.rear_height - (z_b + self.rear.x * phi);
+    ///
+    /// `ground` \[m\] is the height of the ground under the front and the rear wheel at
+    /// rest: the ends' heights are above it.
+    pub fn fix_to_hull(&mut self, z_b: f64, phi: f64, x: &[f64], z_wheel: &[f64], ground: (f64, f64)) {
+        let (front, rear) = (self.front_height + ground.0, self.rear_height + ground.1);
+        self.front.offset = front - (z_b + self.front.x * phi);
+        self.rear.offset = rear - (z_b + self.rear.x * phi);
         let mut q = vec![0.0; x.len()];
-        let (length, _, _) = self.forces_between(
-            self.front_height,
-            self.rear_height,
-            x,
-            z_wheel,
-            self.tension,
-            &mut q[..x.len()],
-        );
+        let (length, _, _) = self.forces_between(front, rear, x, z_wheel, self.tension, &mut q[..x.len()]);
         self.static_length = length;
     }
 
@@ -399,7 +396,7 @@ mod tests {
     fn tension_follows_the_length_and_never_pushes() {
         let mut belt = TrackBelt::new(&spec());
         let z = [-0.007; 4];
-        belt.fix_to_hull(-0.13, -0.01, &X, &z);
+        belt.fix_to_hull(-0.13, -0.01, &X, &z, (0.0, 0.0));
         let l0 = belt.static_length();
         assert_eq!(belt.tension_at(l0), 6000.0);
         assert!((belt.tension_at(l0 + 1e-3) - 8000.0).abs() < 1e-6);
