@@ -11,6 +11,7 @@ use serde_json::json;
 use trackride_fmu::{Causality, Interface, LIBRARY_FILE_NAME, MODEL_IDENTIFIER};
 
 use crate::common::{check_overrides, input_error, vehicle_source};
+use crate::input::{read_file, Limits};
 use crate::output::{check_output_file, FileSet};
 use crate::VehicleArgs;
 
@@ -73,20 +74,21 @@ pub fn run(a: &FmuArgs) -> Result<()> {
     check_output_file(&out, "--out")?;
     let lib = library_path(&a.library)?;
     let binary = match std::fs::metadata(&lib) {
-        Ok(m) if m.is_file() => {
-            std::fs::read(&lib).map_err(|e| anyhow!("cannot read {}: {e}", lib.display()))?
-        }
-        _ => {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             let how = if a.library.is_some() {
                 "--library".to_owned()
             } else {
                 format!("the FMU's binary {LIBRARY_FILE_NAME} beside the trackride executable")
             };
             return Err(input_error(format!(
-                "{how}: {} is not there (or not a file): build it with `cargo build --release --workspace` \
+                "{how}: {} is not there: build it with `cargo build --release --workspace` \
                  (or `-p trackride-fmu`), or name it with --library PATH",
                 lib.display()
             )));
+        }
+        _ => {
+            let max = Limits::library_bytes().map_err(input_error)?;
+            read_file(&lib, "FMU binary (--library)", max, "TRACKRIDE_MAX_LIBRARY_MB").map_err(input_error)?
         }
     };
     let entries: [(String, &[u8], u32); 3] = [

@@ -1,5 +1,5 @@
 //! Bounded reading of input files and of the numeric CSV records (road files, comfort
-//! records, rig records). Depends on `csv`, std and the library only, so that the fuzz targets and
+//! records, rig records). Depends on `csv`, `libc`, std and the library only, so that the fuzz targets and
 //! the property tests include this very file (`#[path]`) and exercise the code the
 //! binary runs. Errors are one line of text naming the file.
 
@@ -17,6 +17,9 @@ pub const DEFAULT_MAX_VEHICLE_MB: u64 = 16;
 pub const DEFAULT_MAX_LINE_KB: u64 = 1024;
 /// Most data rows of a CSV input by default (`TRACKRIDE_MAX_ROWS`).
 pub const DEFAULT_MAX_ROWS: u64 = 50_000_000;
+/// Largest FMU binary (`trackride fmu --library`) by default [MiB]
+/// (`TRACKRIDE_MAX_LIBRARY_MB`): a release build with debug information is about 20.
+pub const DEFAULT_MAX_LIBRARY_MB: u64 = 256;
 
 /// What an input may make the tool read.
 #[derive(Debug, Clone, Copy)]
@@ -59,26 +62,64 @@ impl Limits {
     pub fn vehicle_bytes() -> Result<u64, String> {
         Ok(env_limit("TRACKRIDE_MAX_VEHICLE_MB", DEFAULT_MAX_VEHICLE_MB)?.saturating_mul(1 << 20))
     }
+
+    /// The size limit of the FMU's binary [bytes].
+    pub fn library_bytes() -> Result<u64, String> {
+        Ok(env_limit("TRACKRIDE_MAX_LIBRARY_MB", DEFAULT_MAX_LIBRARY_MB)?.saturating_mul(1 << 20))
+    }
 }
 
-/// Reads a whole input file of at most `max` bytes. Only a regular file is read: a
-/// device (`/dev/zero`), a pipe or a folder is refused at once, before any byte, and a
-/// file that grows past the limit while it is read is refused at the limit.
-/// `what` names the input (`vehicle file`), `raise` how to raise the limit.
-pub fn read_file(path: &Path, what: &str, max: u64, raise: &str) -> Result<Vec<u8>, String> {
+/// Opens `path` for reading only if it is a regular file. The open itself never waits:
+/// a named pipe with no writer would otherwise block `open(2)` forever, so the file is
+/// opened with `O_NONBLOCK` and the opened handle (not the path, which may change in
+/// between) is checked. For a regular file `O_NONBLOCK` changes nothing.
+/// `what` names the input (`vehicle file`) in the refusal.
+pub fn open_regular(path: &Path, what: &str) -> Result<File, String> {
+    use std::os::unix::fs::OpenOptionsExt;
     let name = path.display();
-    let file = File::open(path).map_err(|e| format!("{name}: cannot read {what}: {e}"))?;
-    let meta = file
-        .metadata()
-        .map_err(|e| format!("{name}: cannot read {what}: {e}"))?;
-    if !meta.is_file() {
+    let not_regular = |meta: &std::fs::Metadata| {
         let kind = if meta.is_dir() {
             "a folder"
         } else {
             "not a regular file (a device, pipe or socket)"
         };
-        return Err(format!("{name}: is {kind}: the {what} must be a regular file"));
+        format!("{name}: is {kind}: the {what} must be a regular file")
+    };
+    let file = match std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY)
+        .open(path)
+    {
+        Ok(file) => file,
+        Err(e) => {
+            // A socket cannot be opened at all (ENXIO): say what it is rather than the
+            // kernel's "no such device or address".
+            return Err(match std::fs::metadata(path) {
+                Ok(meta) if !meta.is_file() => not_regular(&meta),
+                _ => format!("{name}: cannot read {what}: {e}"),
+            });
+        }
+    };
+    let meta = file
+        .metadata()
+        .map_err(|e| format!("{name}: cannot read {what}: {e}"))?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
     }
+    Ok(file)
+}
+
+/// Reads a whole input file of at most `max` bytes: the one way the tool reads a path
+/// it is given. Only a regular file is read ([`open_regular`]): a device (`/dev/zero`),
+/// a pipe, a socket or a folder is refused at once, before any byte, and a file that
+/// grows past the limit while it is read is refused at the limit.
+/// `what` names the input (`vehicle file`), `raise` how to raise the limit.
+pub fn read_file(path: &Path, what: &str, max: u64, raise: &str) -> Result<Vec<u8>, String> {
+    let name = path.display();
+    let file = open_regular(path, what)?;
+    let meta = file
+        .metadata()
+        .map_err(|e| format!("{name}: cannot read {what}: {e}"))?;
     let too_big = || {
         format!(
             "{name}: the {what} is larger than the limit of {} MiB (set {raise} to raise it)",

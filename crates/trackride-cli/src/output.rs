@@ -400,15 +400,15 @@ impl FolderLock {
     /// Locks `dir`'s marker; `None` if another process holds it.
     fn try_lock(dir: &Path, exclusive: bool) -> Result<Option<FolderLock>> {
         let path = dir.join(MARKER);
-        let file = match OpenOptions::new().read(true).open(&path) {
+        let file = match crate::input::open_regular(&path, "marker") {
             Ok(f) => f,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            Err(_) if fs::symlink_metadata(&path).is_err() => {
                 // An empty folder: nothing to lock against yet.
                 return Ok(Some(FolderLock {
                     _file: File::open(dir).with_context(|| format!("cannot open {}", dir.display()))?,
                 }));
             }
-            Err(e) => return Err(anyhow!("cannot open {}: {e}", path.display())),
+            Err(e) => return Err(input_error(e)),
         };
         let operation = if exclusive {
             rustix::fs::FlockOperation::NonBlockingLockExclusive
@@ -449,11 +449,11 @@ fn busy(dir: &Path) -> anyhow::Error {
 /// the sweep's) by an empty one.
 pub fn sweep_folder(target: &Path) -> Result<()> {
     let state = check_folder(target)?;
-    let mut marker = String::new();
-    if let Ok(f) = File::open(target.join(MARKER)) {
-        // A marker is one line; never read more of whatever stands in its place.
-        let _ = io::Read::read_to_string(&mut io::Read::take(f, 256), &mut marker);
-    }
+    // A marker is one line; never read more of whatever stands in its place.
+    let marker = crate::input::read_file(&target.join(MARKER), "marker", 256, "")
+        .ok()
+        .and_then(|b| String::from_utf8(b).ok())
+        .unwrap_or_default();
     let foreign = !marker.is_empty() && !marker.starts_with("made by trackride sweep");
     if state == FolderState::Replaceable && foreign && !target.join("results.csv").exists() {
         Staging::new(target, "sweep")?.commit()?;

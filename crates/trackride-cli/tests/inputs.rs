@@ -163,3 +163,144 @@ fn a_fuzzed_stiff_rig_record_is_fitted_in_seconds() {
         started.elapsed()
     );
 }
+
+/// Runs the binary in `dir`, killing it if it has not ended within `seconds` (an input
+/// that blocks must fail the test, not hang it).
+fn run_bounded(dir: &std::path::Path, args: &[&str], seconds: u64) -> Option<std::process::Output> {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trackride"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let end = Instant::now() + Duration::from_secs(seconds);
+    while Instant::now() < end {
+        if child.try_wait().unwrap().is_some() {
+            return Some(child.wait_with_output().unwrap());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+fn mkfifo(path: &std::path::Path) {
+    let ok = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "mkfifo {}", path.display());
+}
+
+#[test]
+fn named_pipes_and_sockets_are_refused_at_once_as_every_kind_of_input() {
+    let dir = scratch("in-fifo");
+    let rig = rig();
+    mkfifo(&dir.join("p"));
+    std::os::unix::fs::symlink("p", dir.join("link-to-p")).unwrap();
+    let _socket = std::os::unix::net::UnixListener::bind(dir.join("sock")).unwrap();
+    std::fs::write(dir.join("lib.so"), b"stand-in").unwrap();
+    let mut cases: Vec<Vec<String>> = Vec::new();
+    for p in ["p", "link-to-p", "sock"] {
+        let file = format!("file:{p}");
+        let more: Vec<Vec<&str>> = vec![
+            vec!["modes", "--vehicle", p],
+            vec!["simulate", "--vehicle", p],
+            vec!["simulate", "--road", &file],
+            vec!["road", "--road", &file],
+            vec!["sweep", "--road", &file],
+            vec!["sweep", "--vehicle", p],
+            vec!["ride-limit", "--road", &file],
+            vec!["ride-limit", "--vehicle", p],
+            vec!["comfort", "--input", p],
+            vec!["damper", "fit", p],
+            vec!["damper", "fit", &rig, p],
+            vec!["damper", "fit", &rig, "--vehicle", p],
+            vec!["damper", "bench", "--vehicle", p],
+            vec!["frf", "--vehicle", p],
+            vec!["suspension", "--vehicle", p],
+            vec!["fmu", "--vehicle", p, "--library", "lib.so"],
+            vec!["fmu", "--library", p],
+        ];
+        cases.extend(
+            more.into_iter()
+                .map(|a| a.into_iter().map(String::from).collect()),
+        );
+    }
+    for args in &cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let started = Instant::now();
+        let Some(o) = run_bounded(&dir, &refs, 10) else {
+            panic!("{args:?}: still running after 10 s (blocked on the input)");
+        };
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("regular file"), "{args:?}: {err}");
+        assert!(
+            started.elapsed() < Duration::from_secs(5),
+            "{args:?}: took {:?}",
+            started.elapsed()
+        );
+    }
+    // A sweep's record, and the marker of its folder, as pipes.
+    let sweep = [
+        "sweep",
+        "--speeds",
+        "10km/h",
+        "--duration",
+        "1s",
+        "--out",
+        "sw",
+        "--resume",
+    ];
+    assert_eq!(run_bounded(&dir, &sweep[..7], 60).unwrap().status.code(), Some(0));
+    for file in ["sw/sweep_inputs.json", "sw/results.csv", "sw/.trackride-output"] {
+        let kept = dir.join(format!("{file}.kept"));
+        std::fs::rename(dir.join(file), &kept).unwrap();
+        mkfifo(&dir.join(file));
+        let Some(o) = run_bounded(&dir, &sweep, 10) else {
+            panic!("{file}: still running after 10 s (blocked on the pipe)");
+        };
+        assert_eq!(o.status.code(), Some(2), "{file}: {}", stderr(&o));
+        std::fs::remove_file(dir.join(file)).unwrap();
+        std::fs::rename(&kept, dir.join(file)).unwrap();
+    }
+}
+
+#[test]
+fn the_fmu_binary_is_read_within_a_limit() {
+    let dir = scratch("in-fmu-lib");
+    let big = std::fs::File::create(dir.join("big.so")).unwrap();
+    big.set_len(3 << 20).unwrap();
+    let args = ["fmu", "--library", "big.so", "--out", "v.fmu"];
+    let o = trackride_env(&dir, &args, &[("TRACKRIDE_MAX_LIBRARY_MB", "2")]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("big.so") && err.contains("2 MiB") && err.contains("TRACKRIDE_MAX_LIBRARY_MB"),
+        "{err}"
+    );
+    assert!(!dir.join("v.fmu").exists());
+    for bad in ["0", "-1", "lots", ""] {
+        let o = trackride_env(&dir, &args, &[("TRACKRIDE_MAX_LIBRARY_MB", bad)]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("TRACKRIDE_MAX_LIBRARY_MB"),
+            "{bad}: {}",
+            stderr(&o)
+        );
+    }
+    let o = trackride_env(&dir, &args, &[("TRACKRIDE_MAX_LIBRARY_MB", "4")]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A folder or a device as the binary.
+    std::fs::create_dir(dir.join("d.so")).unwrap();
+    for lib in ["d.so", "/dev/zero"] {
+        let o = trackride_env(&dir, &["fmu", "--library", lib, "--out", "w.fmu"], &[]);
+        assert_eq!(o.status.code(), Some(2), "{lib}: {}", stderr(&o));
+    }
+}
