@@ -273,8 +273,9 @@ fn check_folder(target: &Path) -> Result<FolderState> {
             "--out {shown}: is {what}, not a folder: give a new or trackride-made folder"
         )));
     }
-    let marked =
-        fs::symlink_metadata(target.join(MARKER)).is_ok_and(|m| m.is_file()) || earlier_output(target);
+    // Only the marker proves that trackride made a folder: file names do not (a user's
+    // `icons/logo.svg` is named as a plot is).
+    let marked = fs::symlink_metadata(target.join(MARKER)).is_ok_and(|m| m.is_file());
     let empty = fs::read_dir(target)
         .map_err(|e| input_error(format!("--out {shown}: cannot read the folder: {e}")))?
         .next()
@@ -283,71 +284,9 @@ fn check_folder(target: &Path) -> Result<FolderState> {
         Ok(FolderState::Replaceable)
     } else {
         Err(input_error(format!(
-            "--out {shown}: a non-empty folder that trackride did not make (no {MARKER} in it): give a new folder, or empty this one"
+            "--out {shown}: a non-empty folder that trackride did not make (no {MARKER} in it): give a missing path, an empty folder, or a folder that trackride made"
         )))
     }
-}
-
-/// Files that trackride's commands write into an output folder.
-const OUTPUT_FILES: [&str; 17] = [
-    "timeseries.csv",
-    "summary.json",
-    "report.html",
-    "suspension.csv",
-    "suspension.json",
-    "frf.csv",
-    "frf.json",
-    "peaks.csv",
-    "damper.toml",
-    "vehicle_fitted.toml",
-    "ride_limit.csv",
-    "ride_limit.json",
-    "results.csv",
-    "sweep_inputs.json",
-    "road.csv",
-    "road.svg",
-    MARKER,
-];
-
-/// Folders that trackride's commands write into an output folder (their own, and the
-/// other commands' default folders inside `trackride-out/`).
-const OUTPUT_FOLDERS: [&str; 6] = [
-    "records",
-    "suspension",
-    "damper-bench",
-    "damper-fit",
-    "frf",
-    "ride-limit",
-];
-
-/// True for a folder without a marker whose every entry is named as trackride names its
-/// output: the output of a trackride from before the markers, which its users rerun.
-fn earlier_output(dir: &Path) -> bool {
-    let Ok(entries) = fs::read_dir(dir) else {
-        return false;
-    };
-    entries.flatten().all(|e| {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Ok(kind) = e.file_type() else {
-            return false;
-        };
-        if kind.is_dir() {
-            OUTPUT_FOLDERS.contains(&name.as_str()) || name.contains(".tmp-")
-        } else if kind.is_file() {
-            let numbered = |prefix: &str, ext: &str| {
-                name.strip_prefix(prefix)
-                    .and_then(|r| r.strip_suffix(ext))
-                    .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-            };
-            OUTPUT_FILES.contains(&name.as_str())
-                || name.ends_with(".svg")
-                || (name.starts_with("damper_") && name.ends_with(".toml"))
-                || numbered("results.", ".csv")
-                || numbered("sweep_inputs.", ".json")
-        } else {
-            false
-        }
-    })
 }
 
 /// Name of this process's staging folder or temporary file for `name`; the process id

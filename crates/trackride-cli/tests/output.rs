@@ -325,36 +325,152 @@ fn concurrent_roads_into_one_file_end_as_one_pair() {
 }
 
 #[test]
-fn folders_of_an_earlier_trackride_without_a_marker_are_still_replaced() {
-    let dir = scratch("out-earlier");
+fn only_the_marker_makes_a_folder_replaceable_whatever_its_files_are_named() {
+    let dir = scratch("out-marker");
+    // Folders of a user's whose files are named as trackride names its output: each
+    // is refused, and every byte stays.
+    let hostile: [&[(&str, &str)]; 8] = [
+        &[("logo.svg", "<svg/>")],
+        &[("timeseries.csv", "t\n0\n")],
+        &[("summary.json", "{}"), ("report.html", "<p>mine</p>")],
+        &[("results.csv", "id\n"), ("sweep_inputs.json", "{}")],
+        &[("results.3.csv", "id\n")],
+        &[("damper_front.toml", "x = 1")],
+        &[("frf/notes.txt", "mine")],
+        &[("records/run.csv", "mine"), ("peaks.csv", "mine")],
+    ];
+    for (k, files) in hostile.iter().enumerate() {
+        let folder = format!("user{k}");
+        for (name, text) in files.iter() {
+            let path = dir.join(&folder).join(name);
+            fs::create_dir_all(path.parent().unwrap()).unwrap();
+            fs::write(&path, text).unwrap();
+        }
+        for args in [
+            vec!["simulate", "--duration", "1s", "--out", &folder],
+            vec!["simulate", "--duration", "1s", "--no-plots", "--out", &folder],
+            vec!["suspension", "--out", &folder],
+            vec!["frf", "--points", "20", "--out", &folder],
+            vec![
+                "sweep",
+                "--speeds",
+                "10km/h",
+                "--duration",
+                "1s",
+                "--out",
+                &folder,
+            ],
+        ] {
+            let o = trackride(&dir, &args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+            assert!(
+                err.contains(&folder) && err.contains("an empty folder") && err.contains("a missing path"),
+                "{args:?}: {err}"
+            );
+            for (name, text) in files.iter() {
+                let kept = fs::read_to_string(dir.join(&folder).join(name));
+                assert_eq!(kept.ok().as_deref(), Some(*text), "{args:?}: {name}");
+            }
+            assert!(!dir.join(&folder).join(".trackride-output").exists(), "{args:?}");
+        }
+    }
+    // The example of the report: a folder of icons.
+    fs::create_dir(dir.join("icons")).unwrap();
+    fs::write(dir.join("icons/logo.svg"), "<svg/>\n").unwrap();
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--out", "icons"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("icons")), ["logo.svg"]);
+
+    // A marked folder is replaced; without its marker the same folder is refused.
     assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(0));
     fs::remove_file(dir.join("out/.trackride-output")).unwrap();
-    fs::write(dir.join("out/hull_response.svg"), "<svg/>").unwrap();
-    fs::create_dir(dir.join("out/frf")).unwrap();
-    let o = run(&dir, &short("out", &[]));
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(dir.join("out/.trackride-output").exists() && dir.join("out/frf").is_dir());
-    // One file of the user's among them: not trackride's folder.
-    fs::remove_file(dir.join("out/.trackride-output")).unwrap();
-    fs::write(dir.join("out/notes.txt"), "mine").unwrap();
     let o = run(&dir, &short("out", &[]));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert_eq!(fs::read_to_string(dir.join("out/notes.txt")).unwrap(), "mine");
+    assert_eq!(names(&dir.join("out")), ["summary.json", "timeseries.csv"]);
+    // A marker that is not a file is no marker.
+    fs::create_dir(dir.join("out/.trackride-output")).unwrap();
+    assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(2));
+    fs::remove_dir(dir.join("out/.trackride-output")).unwrap();
+    std::os::unix::fs::symlink("/etc/hostname", dir.join("out/.trackride-output")).unwrap();
+    assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(2));
 
-    // An earlier sweep's folder resumes.
-    let sweep = [
-        "sweep",
-        "--speeds",
-        "10,20km/h",
-        "--duration",
-        "2s",
-        "--out",
-        "sw",
-    ];
+    // A sweep's folder without its marker is not resumed either.
+    let sweep = ["sweep", "--speeds", "10km/h", "--duration", "1s", "--out", "sw"];
     assert_eq!(trackride(&dir, &sweep).status.code(), Some(0));
     fs::remove_file(dir.join("sw/.trackride-output")).unwrap();
+    let before = names(&dir.join("sw"));
     let mut resume = sweep.to_vec();
     resume.push("--resume");
     let o = trackride(&dir, &resume);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("sw")), before);
+
+    // An empty folder may be used, by every command.
+    for args in [
+        vec!["simulate", "--duration", "1s", "--no-plots", "--out", "e1"],
+        vec!["suspension", "--out", "e2"],
+        vec!["sweep", "--speeds", "10km/h", "--duration", "1s", "--out", "e3"],
+    ] {
+        let out = args[args.len() - 1];
+        fs::create_dir(dir.join(out)).unwrap();
+        let o = trackride(&dir, &args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(dir.join(out).join(".trackride-output").is_file(), "{args:?}");
+    }
+}
+
+#[test]
+fn every_folder_trackride_makes_carries_its_marker() {
+    let dir = scratch("out-every-marker");
+    let runs: [&[&str]; 7] = [
+        &["suspension"],
+        &["frf", "--points", "20"],
+        &["damper", "bench", "--freqs", "1", "--amplitudes", "10mm"],
+        &["simulate", "--duration", "1s"],
+        &[
+            "sweep",
+            "--speeds",
+            "10km/h",
+            "--duration",
+            "1s",
+            "--out",
+            "a/b/sw",
+        ],
+        &["road", "--length", "10", "--out", "c/d/road.csv"],
+        &["fmu", "--library", "lib.so", "--out", "e/f/v.fmu"],
+    ];
+    fs::write(dir.join("lib.so"), b"stand-in").unwrap();
+    for args in runs {
+        let o = trackride(&dir, args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    }
+    for folder in [
+        "trackride-out",
+        "trackride-out/suspension",
+        "trackride-out/frf",
+        "trackride-out/damper-bench",
+        "a",
+        "a/b",
+        "a/b/sw",
+        "c",
+        "c/d",
+        "e",
+        "e/f",
+    ] {
+        assert!(
+            dir.join(folder).join(".trackride-output").is_file(),
+            "{folder}: {:?}",
+            names(&dir.join(folder))
+        );
+    }
+    // simulate replaced trackride-out/ and kept the other commands' folders in it.
+    assert!(dir.join("trackride-out/suspension/suspension.csv").is_file());
+    assert!(dir.join("trackride-out/frf/frf.csv").is_file());
+    assert!(dir.join("trackride-out/damper-bench/peaks.csv").is_file());
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--no-plots"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.join("trackride-out/frf/frf.csv").is_file());
+    assert!(!dir.join("trackride-out/report.html").exists());
 }
