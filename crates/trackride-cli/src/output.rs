@@ -808,22 +808,31 @@ pub fn free_space(path: &Path) -> Option<u64> {
 }
 
 /// Refuses (exit 2) a run whose output, about `bytes`, would not fit in the free space
-/// of `dir`'s file system; `what` describes the output and how to make it smaller.
+/// of `dir`'s file system with the margin of [`space_margin`]; `what` describes the
+/// output and how to make it smaller.
 pub fn check_space(dir: &Path, bytes: u64, what: &str) -> Result<()> {
     let Some(free) = free_space(dir) else {
         return Ok(());
     };
-    // Keep a margin: the file system is shared with everything else on the machine.
-    let need = bytes.saturating_add(bytes / 20).saturating_add(1 << 20);
+    let need = bytes.saturating_add(space_margin(bytes));
     if need > free {
         return Err(input_error(format!(
-            "{what} would take about {}, and only {} is free on the file system of {}",
+            "{what} would take about {} (with a margin of 5 % plus 64 KiB, {}), and only {} is free on the file system of {}",
             human_bytes(bytes),
+            human_bytes(need),
             human_bytes(free),
             dir.display()
         )));
     }
     Ok(())
+}
+
+/// What a run keeps free beyond its estimate: 5 % for the estimate's error (CSV numbers
+/// vary in length) and 64 KiB for the small files beside the estimated one (the marker,
+/// summary.json) and the file system's own blocks. Small, so that a run that fits on a
+/// small file system is accepted.
+pub fn space_margin(bytes: u64) -> u64 {
+    (bytes / 20).saturating_add(64 << 10)
 }
 
 /// `1.5 GB`-style size (decimal units, as `df -H`).

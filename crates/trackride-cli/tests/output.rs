@@ -474,3 +474,108 @@ fn every_folder_trackride_makes_carries_its_marker() {
     assert!(dir.join("trackride-out/frf/frf.csv").is_file());
     assert!(!dir.join("trackride-out/report.html").exists());
 }
+
+/// A tmpfs of `size` mounted at `dir`, unmounted when dropped.
+struct SmallFs(std::path::PathBuf);
+
+impl SmallFs {
+    fn mount(dir: &std::path::Path, size: &str) -> Option<SmallFs> {
+        fs::create_dir_all(dir).unwrap();
+        let o = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .output()
+            .ok()?;
+        if o.status.success() {
+            Some(SmallFs(dir.to_path_buf()))
+        } else {
+            // Printed for whoever reads the test log: the test then checks nothing.
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!(
+                    "skipped: cannot mount a {size} tmpfs at {} ({})\n",
+                    dir.display(),
+                    String::from_utf8_lossy(&o.stderr).trim()
+                ),
+            );
+            None
+        }
+    }
+}
+
+impl Drop for SmallFs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_run_that_fits_a_small_file_system_is_accepted_and_one_that_does_not_is_refused() {
+    let dir = scratch("out-small-fs");
+    let Some(_fs) = SmallFs::mount(&dir.join("small"), "1m") else {
+        return;
+    };
+    // About 93 kB of output on 1 MiB: it fits.
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--out", "small/out"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.join("small/out/report.html").is_file());
+    let o = trackride(
+        &dir,
+        &["simulate", "--duration", "3s", "--no-plots", "--out", "small/b"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = trackride(&dir, &["road", "--length", "100", "--out", "small/road.csv"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = trackride(
+        &dir,
+        &[
+            "sweep",
+            "--speeds",
+            "10,20km/h",
+            "--duration",
+            "1s",
+            "--out",
+            "small/sw",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // 60 s (about 5.6 MB) does not: refused with the figure and the stated margin, and
+    // nothing is left behind.
+    let before = names(&dir.join("small"));
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--duration",
+            "60s",
+            "--no-plots",
+            "--out",
+            "small/big",
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("timeseries.csv")
+            && err.contains("free")
+            && err.contains("5 %")
+            && err.contains("64 KiB"),
+        "{err}"
+    );
+    assert_eq!(names(&dir.join("small")), before);
+    let o = trackride(
+        &dir,
+        &[
+            "road",
+            "--length",
+            "20000",
+            "--dx",
+            "0.001",
+            "--out",
+            "small/long.csv",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("small")), before);
+}
