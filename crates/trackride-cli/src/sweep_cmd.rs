@@ -344,6 +344,83 @@ fn free_generation(dir: &Path) -> u32 {
         .unwrap_or(u32::MAX)
 }
 
+/// The record of the sweep that `--resume` carries on, checked whole before anything in
+/// the folder changes: results.csv with this sweep's header, and sweep_inputs.json with
+/// this sweep's settings and input files. A record that is missing, unreadable or does
+/// not match is refused: resuming it would mix rows of other settings with new ones.
+fn resumable(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<Results> {
+    let path = dir.join(RESULTS);
+    let inputs_path = dir.join(INPUTS);
+    let start_over = "run without --resume to start over";
+    let results = read_results(&path)?.ok_or_else(|| {
+        input_error(format!(
+            "{}: missing or empty: there is no sweep to resume in {} ({start_over})",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    let header = p.sweep.header();
+    if results.header != header {
+        return Err(input_error(format!(
+            "{}: header differs from this sweep's columns (file: {}; this sweep: {}): use the same --vary/multi-value --set keys as the run that wrote it, or {start_over}",
+            path.display(),
+            results.header.join(","),
+            header.join(",")
+        )));
+    }
+    let unreadable = |why: String| {
+        input_error(format!(
+            "{}: {why}: the record of the sweep's settings is needed to resume it ({start_over})",
+            inputs_path.display()
+        ))
+    };
+    // Bounded as every input: the record is a few hundred bytes.
+    let bytes =
+        crate::input::read_file(&inputs_path, "sweep record", 1 << 20, "a smaller file").map_err(|e| {
+            let why = e
+                .strip_prefix(&format!("{}: ", inputs_path.display()))
+                .unwrap_or(&e)
+                .to_owned();
+            unreadable(why)
+        })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| unreadable(format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
+    let old: Value = serde_json::from_str(&text).map_err(|e| unreadable(format!("not JSON ({e})")))?;
+    let Some(old) = old.as_object() else {
+        return Err(unreadable("not a JSON object".into()));
+    };
+    let inputs = inputs_json(a, p);
+    let new = inputs.as_object().into_iter().flatten();
+    let shown = |v: Option<&Value>| match v {
+        Some(v) => v.to_string(),
+        None => "nothing".to_owned(),
+    };
+    for (k, v) in new {
+        if old.get(k) == Some(v) {
+            continue;
+        }
+        if k == "vehicle_sha256" || k == "road_files_sha256" {
+            return Err(input_error(format!(
+                "{}: written with other input files ({k} differs: the vehicle or a road file changed since): resume with the same files, or {start_over}",
+                path.display()
+            )));
+        }
+        return Err(input_error(format!(
+            "{}: written with {k} = {}, this sweep has {k} = {} (record {}): resume with the same settings, or {start_over}",
+            path.display(),
+            shown(old.get(k)),
+            shown(Some(v)),
+            inputs_path.display()
+        )));
+    }
+    if let Some(k) = old.keys().find(|k| inputs.get(k.as_str()).is_none()) {
+        return Err(unreadable(format!(
+            "holds `{k}`, which this trackride does not record"
+        )));
+    }
+    Ok(results)
+}
+
 /// Opens results.csv for this sweep: new (header only) or, with `--resume`, the kept
 /// rows of the old one. Returns the writer and the ids already done. Nothing in the
 /// folder changes before every check has passed; a new sweep keeps the rows of an
@@ -355,46 +432,8 @@ fn open_results(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<(csv::Writer<File
     let inputs = inputs_json(a, p);
     let inputs_text = serde_json::to_string_pretty(&inputs)? + "\n";
     let mut done = HashSet::new();
-    let existing = if a.resume { read_results(&path)? } else { None };
-    if let Some(Results {
-        header: old_header,
-        rows,
-        unfinished,
-    }) = existing
-    {
-        if old_header != header {
-            return Err(input_error(format!(
-                "{}: header differs from this sweep's columns (file: {}; this sweep: {}): use the same --vary/multi-value --set keys as the run that wrote it, or run without --resume to start over",
-                path.display(),
-                old_header.join(","),
-                header.join(",")
-            )));
-        }
-        // Bounded as every input: the record is a few hundred bytes.
-        let record = crate::input::read_file(&inputs_path, "sweep record", 1 << 20, "a smaller file");
-        if let Some(text) = record.ok().and_then(|b| String::from_utf8(b).ok()) {
-            let old: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
-            for (k, v) in inputs.as_object().into_iter().flatten() {
-                if old.get(k) != Some(v) {
-                    let shown = |v: Option<&Value>| match v {
-                        Some(v) => v.to_string(),
-                        None => "nothing (a record of an older trackride)".to_owned(),
-                    };
-                    if k == "vehicle_sha256" || k == "road_files_sha256" {
-                        return Err(input_error(format!(
-                            "{}: written with other input files ({k} differs: the vehicle or a road file changed since): resume with the same files, or run without --resume to start over",
-                            path.display()
-                        )));
-                    }
-                    return Err(input_error(format!(
-                        "{}: written with {k} = {}, this sweep has {k} = {}: resume with the same settings, or run without --resume to start over",
-                        path.display(),
-                        shown(old.get(k)),
-                        shown(Some(v))
-                    )));
-                }
-            }
-        }
+    if a.resume {
+        let Results { rows, unfinished, .. } = resumable(a, p, dir)?;
         let status = header.len() - 1;
         let mut kept = Vec::new();
         for r in &rows {
@@ -413,7 +452,7 @@ fn open_results(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<(csv::Writer<File
             // Replaced by a rename, so that an interruption here keeps the old file whole.
             replace_file(dir, RESULTS, &csv_text(&header, &kept)?)?;
         }
-        replace_file(dir, INPUTS, inputs_text.as_bytes())?;
+        // The record matches this sweep (resumable checked it): it stays as it is.
         let file = OpenOptions::new()
             .append(true)
             .open(&path)
@@ -496,6 +535,10 @@ pub fn run(a: &SweepArgs) -> Result<()> {
         (p.sweep.cases().len() as u64).saturating_mul(RESULT_BYTES_PER_CASE),
         &format!("{} cases: results.csv", p.sweep.cases().len()),
     )?;
+    if a.resume {
+        // Refused before sweep_folder, which may create the folder or write its marker.
+        resumable(a, &p, &a.out)?;
+    }
     sweep_folder(&a.out)?;
     // Held to the end: a second sweep into this folder is refused, and a run of another
     // command cannot replace the folder under this one.

@@ -276,3 +276,276 @@ fn a_sweep_into_another_commands_folder_starts_clean() {
     assert!(!dir.join("out/timeseries.csv").exists());
     assert!(dir.join("out/results.csv").exists());
 }
+
+/// Every file and folder under `dir` with its bytes (folders as `/`).
+fn snapshot(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut all = std::collections::BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        let Ok(entries) = fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries {
+            let path = e.unwrap().path();
+            let name = path.strip_prefix(dir).unwrap().display().to_string();
+            let meta = fs::symlink_metadata(&path).unwrap();
+            if meta.is_dir() {
+                all.insert(format!("{name}/"), Vec::new());
+                todo.push(path);
+            } else if meta.is_file() {
+                all.insert(name, fs::read(&path).unwrap());
+            } else {
+                all.insert(format!("{name} ({:?})", meta.file_type()), Vec::new());
+            }
+        }
+    }
+    all
+}
+
+#[test]
+fn a_resume_whose_record_is_missing_unreadable_or_inconsistent_refuses_and_changes_nothing() {
+    let dir = scratch("sw-record");
+    assert_eq!(trackride(&dir, &small(&[])).status.code(), Some(0));
+    let status = std::process::Command::new("cp")
+        .args(["-a", "out", "pristine"])
+        .current_dir(&dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = dir.join("out");
+    let inputs = out.join("sweep_inputs.json");
+    let results = out.join("results.csv");
+    let original = fs::read_to_string(&inputs).unwrap();
+    let header = fs::read_to_string(&results)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_owned();
+    type Edit = Box<dyn Fn()>;
+    let (i2, r2, o2) = (inputs.clone(), results.clone(), original.clone());
+    let cases: Vec<(&str, Edit, &[&str])> = vec![
+        (
+            "no inputs record",
+            Box::new({
+                let p = i2.clone();
+                move || fs::remove_file(&p).unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs not JSON",
+            Box::new({
+                let p = i2.clone();
+                move || fs::write(&p, "{ not json").unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs not an object",
+            Box::new({
+                let p = i2.clone();
+                move || fs::write(&p, "[1, 2]\n").unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs empty object",
+            Box::new({
+                let p = i2.clone();
+                move || fs::write(&p, "{}\n").unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs empty file",
+            Box::new({
+                let p = i2.clone();
+                move || fs::write(&p, "").unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs not UTF-8",
+            Box::new({
+                let p = i2.clone();
+                move || fs::write(&p, b"{\"vehicle\": \"\xff\xfe\"}").unwrap()
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs a folder",
+            Box::new({
+                let p = i2.clone();
+                move || {
+                    fs::remove_file(&p).unwrap();
+                    fs::create_dir(&p).unwrap()
+                }
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs a dangling symlink",
+            Box::new({
+                let p = i2.clone();
+                move || {
+                    fs::remove_file(&p).unwrap();
+                    std::os::unix::fs::symlink("gone.json", &p).unwrap()
+                }
+            }),
+            &["sweep_inputs.json"],
+        ),
+        (
+            "inputs one key missing",
+            Box::new({
+                let (p, o) = (i2.clone(), o2.clone());
+                move || {
+                    let mut v: serde_json::Value = serde_json::from_str(&o).unwrap();
+                    v.as_object_mut().unwrap().remove("rtol");
+                    fs::write(&p, v.to_string()).unwrap()
+                }
+            }),
+            &["rtol"],
+        ),
+        (
+            "inputs another duration",
+            Box::new({
+                let (p, o) = (i2.clone(), o2.clone());
+                move || {
+                    let mut v: serde_json::Value = serde_json::from_str(&o).unwrap();
+                    v["duration_s"] = 3.0.into();
+                    fs::write(&p, v.to_string()).unwrap()
+                }
+            }),
+            &["duration_s"],
+        ),
+        (
+            "no results",
+            Box::new({
+                let p = r2.clone();
+                move || fs::remove_file(&p).unwrap()
+            }),
+            &["results.csv"],
+        ),
+        (
+            "results empty",
+            Box::new({
+                let p = r2.clone();
+                move || fs::write(&p, "").unwrap()
+            }),
+            &["results.csv"],
+        ),
+        (
+            "results a folder",
+            Box::new({
+                let p = r2.clone();
+                move || {
+                    fs::remove_file(&p).unwrap();
+                    fs::create_dir(&p).unwrap()
+                }
+            }),
+            &["results.csv"],
+        ),
+        (
+            "results not UTF-8",
+            Box::new({
+                let (p, h) = (r2.clone(), header.clone());
+                move || {
+                    let mut bytes = format!("{h}\n").into_bytes();
+                    bytes.extend_from_slice(b"\xff,\xfe\n");
+                    fs::write(&p, bytes).unwrap()
+                }
+            }),
+            &["results.csv"],
+        ),
+        (
+            "results a short row",
+            Box::new({
+                let (p, h) = (r2.clone(), header.clone());
+                move || fs::write(&p, format!("{h}\nv=10km/h|road=random,10\n")).unwrap()
+            }),
+            &["results.csv", "fields"],
+        ),
+        (
+            "results another header",
+            Box::new({
+                let p = r2.clone();
+                move || fs::write(&p, "id,speed\n").unwrap()
+            }),
+            &["results.csv", "header"],
+        ),
+    ];
+    for (name, edit, needles) in &cases {
+        fs::remove_dir_all(&out).unwrap();
+        let status = std::process::Command::new("cp")
+            .args(["-a", "pristine", "out"])
+            .current_dir(&dir)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        edit();
+        let before = snapshot(&out);
+        // The report's case: another duration once the record is gone; and the same
+        // settings, which must not start over either.
+        for args in [small(&["--resume"]), {
+            let mut a = small(&["--resume"]);
+            a[4] = "3s";
+            a
+        }] {
+            if *name == "inputs another duration" && args[4] == "3s" {
+                // The record then says 3 s: a resume with 3 s matches it.
+                continue;
+            }
+            let o = trackride(&dir, &args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{name} {args:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{name}: {err}");
+            assert!(!err.contains("panicked"), "{name}: {err}");
+            // With another duration too, the first difference found may be the duration.
+            if args[4] == "2s" {
+                for n in needles.iter() {
+                    assert!(err.contains(n), "{name}: should name `{n}`: {err}");
+                }
+            }
+            assert!(snapshot(&out) == before, "{name} {args:?}: the folder changed");
+        }
+    }
+    // A resume into a folder that does not exist creates nothing.
+    let o = trackride(
+        &dir,
+        &[
+            "sweep",
+            "--speeds",
+            "10km/h",
+            "--duration",
+            "2s",
+            "--out",
+            "none",
+            "--resume",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!dir.join("none").exists());
+    // An empty folder has nothing to resume either, and stays empty.
+    fs::create_dir(dir.join("empty")).unwrap();
+    let o = trackride(
+        &dir,
+        &[
+            "sweep",
+            "--speeds",
+            "10km/h",
+            "--duration",
+            "2s",
+            "--out",
+            "empty",
+            "--resume",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(crate::names(&dir.join("empty")).is_empty());
+    // The whole record resumes.
+    fs::remove_dir_all(&out).unwrap();
+    fs::rename(dir.join("pristine"), &out).unwrap();
+    let o = trackride(&dir, &small(&["--resume"]));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
