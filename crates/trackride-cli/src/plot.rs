@@ -174,7 +174,10 @@ fn write_figure(path: &Path, title: &str, x_label: &str, panels: &[Panel], log_x
         .with_context(|| format!("cannot draw chart '{}' for {}", title, path.display()))?;
     // Rendered to memory first so a drawing error never leaves a half-written
     // file behind.
-    std::fs::write(path, svg).with_context(|| format!("cannot write chart '{}' to {}", title, path.display()))
+    // plotters escapes markup but passes control characters (from a vehicle's name) through.
+    let svg = crate::report::legal_markup(&svg);
+    std::fs::write(path, svg.as_bytes())
+        .with_context(|| format!("cannot write chart '{}' to {}", title, path.display()))
 }
 
 /// Convenience: a figure with one panel.

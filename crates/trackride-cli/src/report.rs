@@ -136,7 +136,8 @@ impl Report {
 
     /// Writes the report to `path`.
     pub fn write(&self, path: &Path) -> Result<()> {
-        std::fs::write(path, self.to_html())
+        // The figures come from files: whatever escaped their writer is replaced here.
+        std::fs::write(path, legal_markup(&self.to_html()).as_bytes())
             .with_context(|| format!("cannot write report {}", path.display()))
     }
 }
@@ -159,10 +160,31 @@ fn escape(text: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&#39;"),
+            c if !markup_char(c) => out.push('\u{fffd}'),
             _ => out.push(c),
         }
     }
     out
+}
+
+/// False for the characters that XML 1.0 does not allow (C0 controls but tab, LF and CR;
+/// U+FFFE and U+FFFF) and that HTML reads as errors (DEL, the C1 controls): an SVG with
+/// one does not parse, and a report shows garbage. Such a character in a vehicle's name
+/// is replaced by U+FFFD wherever the name is written as markup.
+pub fn markup_char(c: char) -> bool {
+    !matches!(c, '\u{0}'..='\u{8}' | '\u{b}' | '\u{c}' | '\u{e}'..='\u{1f}' | '\u{7f}'..='\u{9f}' | '\u{fffe}' | '\u{ffff}')
+}
+
+/// `text` with every character that [`markup_char`] refuses replaced by U+FFFD.
+pub fn legal_markup(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.chars().all(markup_char) {
+        std::borrow::Cow::Borrowed(text)
+    } else {
+        text.chars()
+            .map(|c| if markup_char(c) { c } else { '\u{fffd}' })
+            .collect::<String>()
+            .into()
+    }
 }
 
 /// The `<svg>` element of an SVG document, ready to sit inside HTML: an XML

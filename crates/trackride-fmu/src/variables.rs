@@ -618,6 +618,11 @@ fn guid_of(text: &str) -> String {
     )
 }
 
+/// Text for XML 1.0 element content and quoted attribute values alike. Characters that
+/// XML 1.0 does not allow at all (C0 controls but tab, LF and CR; U+FFFE, U+FFFF), not
+/// even as a character reference, become U+FFFD: a tool that reads the description
+/// refuses the whole file for one of them. Tab, LF and CR are written as references, so
+/// that an attribute keeps them (a parser turns them into spaces when written raw).
 fn xml_escape(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
@@ -627,6 +632,10 @@ fn xml_escape(s: &str) -> String {
             '>' => o.push_str("&gt;"),
             '"' => o.push_str("&quot;"),
             '\'' => o.push_str("&apos;"),
+            '\t' => o.push_str("&#9;"),
+            '\n' => o.push_str("&#10;"),
+            '\r' => o.push_str("&#13;"),
+            '\u{0}'..='\u{1f}' | '\u{fffe}' | '\u{ffff}' => o.push('\u{fffd}'),
             c => o.push(c),
         }
     }
