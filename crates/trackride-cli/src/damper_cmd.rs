@@ -13,7 +13,7 @@ use trackride::{run_rig_test as run_test, GasForce, RigPeaks, RigRecord, RigTest
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::{check_space, Staging};
 use crate::plot::{write_chart, write_panels, Panel, Series};
-use crate::units::{parse_frequency_list, parse_length_list, QuantityList};
+use crate::units::{parse_count, parse_frequency_list, parse_length_list, QuantityList};
 use crate::{OutArgs, VehicleArgs};
 
 /// `trackride damper ...`
@@ -63,10 +63,10 @@ pub struct BenchArgs {
     #[arg(long, default_value = "10,20,30,40,50mm", value_parser = parse_length_list, allow_hyphen_values = true)]
     amplitudes: QuantityList,
     /// Recorded cycles per test.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value = "2", value_parser = parse_count, allow_hyphen_values = true)]
     cycles: usize,
     /// Samples per cycle.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value = "400", value_parser = parse_count, allow_hyphen_values = true)]
     samples_per_cycle: usize,
     #[command(flatten)]
     out: OutArgs,

@@ -19,7 +19,7 @@ use trackride::{EquivalentFrequencyResponse, LinearModel};
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::Staging;
 use crate::plot::{write_panels_log_x, Panel, Series};
-use crate::units::{parse_length, parse_speed};
+use crate::units::{parse_count, parse_length, parse_positive, parse_speed};
 use crate::{OutArgs, VehicleArgs};
 
 /// Arguments of `trackride modes`.
@@ -41,18 +41,18 @@ pub struct FrfArgs {
     #[arg(long, default_value = "20km/h", value_parser = parse_speed, allow_hyphen_values = true)]
     speed: f64,
     /// Lowest frequency [Hz].
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value = "0.1", value_parser = parse_positive, allow_hyphen_values = true)]
     f_min: f64,
     /// Highest frequency [Hz].
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value = "30", value_parser = parse_positive, allow_hyphen_values = true)]
     f_max: f64,
     /// Frequencies, logarithmically spaced.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value = "400", value_parser = parse_count, allow_hyphen_values = true)]
     points: usize,
     /// Road amplitude to linearise the dampers at (`50mm`, `0.05` m): each damper takes
     /// its describing-function coefficient at the piston velocity this road produces,
     /// frequency by frequency. 0 linearises them at zero velocity (small motions).
-    #[arg(long, default_value = "0", value_parser = parse_amplitude)]
+    #[arg(long, default_value = "0", value_parser = parse_amplitude, allow_hyphen_values = true)]
     amplitude: f64,
     #[command(flatten)]
     out: OutArgs,

@@ -39,7 +39,7 @@ pub struct RideLimitArgs {
     #[arg(long, default_value_t = ABSORBED_POWER_LIMIT_W, value_parser = parse_power, allow_hyphen_values = true)]
     power: f64,
     /// Road realisations averaged per speed on random roads.
-    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=1000), allow_hyphen_values = true)]
     seeds: u64,
     /// Distance simulated at every speed (the same terrain at each speed), e.g. 300m.
     #[arg(long, default_value = "300m", value_parser = parse_length, allow_hyphen_values = true)]
@@ -52,7 +52,7 @@ pub struct RideLimitArgs {
     min_speed: f64,
     /// Speeds evaluated inside the bracket of the crossing, through which the local
     /// power law P ∝ v^b is fitted that gives the limit.
-    #[arg(long, default_value_t = trackride::INTERIOR_SPEEDS as u64, value_parser = clap::value_parser!(u64).range(1..=trackride::MAX_INTERIOR_SPEEDS as u64))]
+    #[arg(long, default_value_t = trackride::INTERIOR_SPEEDS as u64, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=trackride::MAX_INTERIOR_SPEEDS as i64), allow_hyphen_values = true)]
     interior_speeds: u64,
     /// Relative tolerance of every run (dopri5).
     #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]

@@ -94,6 +94,14 @@ pub fn parse_positive(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A count (points, cycles, samples): a whole number; its range is checked with the
+/// other settings, which word it.
+pub fn parse_count(text: &str) -> Result<usize, String> {
+    text.trim()
+        .parse::<usize>()
+        .map_err(|_| format!("`{text}`: expected a whole number ≥ 0"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -423,3 +423,106 @@ fn a_track_key_on_a_vehicle_without_a_track_asks_for_the_rest() {
         none,
     );
 }
+
+#[test]
+fn negative_numbers_reach_the_value_check_of_every_numeric_flag() {
+    let cases: [(&str, &[&str], &[&str]); 22] = [
+        (
+            "frf-amp-mm",
+            &["frf", "--amplitude", "-5mm"],
+            &["--amplitude", "-5mm", "> 0"],
+        ),
+        (
+            "frf-amp-m",
+            &["frf", "--amplitude", "-0.05"],
+            &["--amplitude", "-0.05", "> 0"],
+        ),
+        (
+            "frf-amp-cm",
+            &["frf", "--amplitude", "-5cm"],
+            &["--amplitude", "-5cm"],
+        ),
+        (
+            "frf-speed",
+            &["frf", "--speed", "-20km/h"],
+            &["--speed", "-20km/h", "> 0"],
+        ),
+        ("frf-fmin", &["frf", "--f-min", "-1"], &["--f-min", "-1", "> 0"]),
+        (
+            "frf-fmin-inf",
+            &["frf", "--f-min", "-inf"],
+            &["--f-min", "-inf", "> 0"],
+        ),
+        ("frf-fmax", &["frf", "--f-max", "-30"], &["--f-max", "-30", "> 0"]),
+        (
+            "frf-points",
+            &["frf", "--points", "-5"],
+            &["--points", "-5", "whole number"],
+        ),
+        (
+            "bench-cycles",
+            &["damper", "bench", "--cycles", "-2"],
+            &["--cycles", "-2", "whole number"],
+        ),
+        (
+            "bench-samples",
+            &["damper", "bench", "--samples-per-cycle", "-400"],
+            &["--samples-per-cycle", "-400", "whole number"],
+        ),
+        (
+            "bench-amps",
+            &["damper", "bench", "--amplitudes", "-10mm"],
+            &["--amplitudes", "-10mm"],
+        ),
+        (
+            "bench-freqs",
+            &["damper", "bench", "--freqs", "-1,2"],
+            &["--freqs", "-1"],
+        ),
+        (
+            "rl-seeds",
+            &["ride-limit", "--seeds", "-1"],
+            &["--seeds", "-1", "1..=1000"],
+        ),
+        (
+            "rl-interior",
+            &["ride-limit", "--interior-speeds", "-3"],
+            &["--interior-speeds", "-3", "1..=20"],
+        ),
+        ("rl-power", &["ride-limit", "--power", "-6"], &["--power", "-6"]),
+        (
+            "rl-distance",
+            &["ride-limit", "--distance", "-300m"],
+            &["--distance", "-300m", "> 0"],
+        ),
+        (
+            "sim-speed",
+            &["simulate", "--speed", "-20km/h"],
+            &["--speed", "-20km/h", "> 0"],
+        ),
+        (
+            "sim-duration",
+            &["simulate", "--duration", "-5s"],
+            &["--duration", "-5s", "> 0"],
+        ),
+        ("road-dx", &["road", "--dx", "-1cm"], &["--dx", "-1cm", "> 0"]),
+        (
+            "sweep-speeds",
+            &["sweep", "--speeds", "-10,20km/h"],
+            &["--speeds", "-10"],
+        ),
+        (
+            "sweep-dt-out",
+            &["sweep", "--dt-out", "-1ms"],
+            &["--dt-out", "-1ms", "> 0"],
+        ),
+        (
+            "sweep-duration",
+            &["sweep", "--duration", "-1min"],
+            &["--duration", "-1min", "> 0"],
+        ),
+    ];
+    for (name, args, needles) in cases {
+        refused(name, args, needles, none);
+    }
+}
