@@ -201,15 +201,18 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     // Through a Value, whose map orders the keys, as summary.json always has.
     let json = serde_json::to_value(&report)?;
     write_json(&staging.path("summary.json"), &json)?;
+    let mut written = vec!["timeseries.csv".to_owned(), "summary.json".to_owned()];
     if !a.no_plots {
-        write_plots(&staging, &plot, &vehicle)?;
+        written.extend(write_plots(&staging, &plot, &vehicle)?);
         write_report(&staging, &report, &json, &vehicle, &spec, &config)?;
+        written.push("report.html".to_owned());
     }
     let out = staging.commit()?;
     if a.out.json {
         outln!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print_human(&vehicle, &spec, &config, &sim, &summary, &timing, &out);
+        print_human(&vehicle, &spec, &config, &sim, &summary, &timing);
+        outln!("wrote {}/ ({})", out.display(), written.join(", "));
     }
     Ok(())
 }
@@ -256,7 +259,8 @@ fn write_rows(
     Ok(())
 }
 
-fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()> {
+/// Writes the plots; returns their file names.
+fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<Vec<String>> {
     write_panels(
         &staging.path("hull_response.svg"),
         &format!("{}: hull response", vehicle.name),
@@ -314,7 +318,14 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle) -> Result<()>
         "deflection [mm]",
         &defl,
     )?;
-    Ok(())
+    Ok([
+        "hull_response.svg",
+        "seat_acceleration.svg",
+        "road.svg",
+        "suspension_deflection.svg",
+    ]
+    .map(String::from)
+    .to_vec())
 }
 
 fn write_report(
@@ -391,7 +402,6 @@ fn print_human(
     sim: &Simulation,
     s: &RunSummary,
     timing: &Timing,
-    out: &std::path::Path,
 ) {
     let eq = sim.equilibrium();
     outln!(
@@ -468,9 +478,5 @@ fn print_human(
         timing.integration.as_secs_f64() * 1e3,
         config.duration / timing.integration.as_secs_f64().max(1e-9),
         timing.output.as_secs_f64() * 1e3
-    );
-    outln!(
-        "wrote {}/ (timeseries.csv, summary.json, *.svg, report.html)",
-        out.display()
     );
 }

@@ -579,3 +579,63 @@ fn a_run_that_fits_a_small_file_system_is_accepted_and_one_that_does_not_is_refu
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(names(&dir.join("small")), before);
 }
+
+#[test]
+fn the_wrote_line_names_only_what_was_written() {
+    let dir = scratch("out-wrote");
+    for (args, written, absent) in [
+        (
+            vec!["simulate", "--duration", "1s", "--no-plots", "--out", "a"],
+            vec!["timeseries.csv", "summary.json"],
+            vec!["svg", "report.html"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--duration",
+                "1s",
+                "--no-plots",
+                "--road",
+                "sine",
+                "--out",
+                "b",
+            ],
+            vec!["timeseries.csv", "summary.json"],
+            vec!["svg", "report.html"],
+        ),
+        (
+            vec!["simulate", "--duration", "1s", "--out", "c"],
+            vec![
+                "timeseries.csv",
+                "summary.json",
+                "report.html",
+                "hull_response.svg",
+            ],
+            vec![],
+        ),
+    ] {
+        let o = trackride(&dir, &args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        let out = crate::stdout(&o);
+        let wrote = out
+            .lines()
+            .find(|l| l.starts_with("wrote "))
+            .unwrap_or_else(|| panic!("{args:?}: {out}"));
+        let folder = dir.join(args[args.len() - 1]);
+        for file in written {
+            assert!(wrote.contains(file), "{args:?}: {wrote}");
+            assert!(folder.join(file).is_file(), "{args:?}: {file}");
+        }
+        for text in absent {
+            assert!(!wrote.contains(text), "{args:?}: {wrote}");
+        }
+        // Every file named is there.
+        let listed = wrote
+            .split_once('(')
+            .map(|(_, r)| r.trim_end_matches(')'))
+            .unwrap_or("");
+        for name in listed.split(", ") {
+            assert!(folder.join(name).exists(), "{args:?}: {name} listed but absent");
+        }
+    }
+}
