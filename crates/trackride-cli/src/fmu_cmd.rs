@@ -26,6 +26,7 @@ pub struct FmuArgs {
     out: Option<PathBuf>,
     /// The FMU's binary, the `trackride-fmu` cdylib (default: `libtrackride_fmu.so`
     /// beside the trackride executable, where `cargo build --release --workspace` puts it).
+    /// A regular file of at most `TRACKRIDE_MAX_LIBRARY_MB` (256) MiB.
     #[arg(long)]
     library: Option<PathBuf>,
     /// Print the summary as JSON.
