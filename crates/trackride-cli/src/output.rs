@@ -273,8 +273,9 @@ fn check_folder(target: &Path) -> Result<FolderState> {
             "--out {shown}: is {what}, not a folder: give a new or trackride-made folder"
         )));
     }
-    let marked =
-        fs::symlink_metadata(target.join(MARKER)).is_ok_and(|m| m.is_file()) || earlier_output(target);
+    // Only the marker proves that trackride made a folder: file names do not (a user's
+    // `icons/logo.svg` is named as a plot is).
+    let marked = fs::symlink_metadata(target.join(MARKER)).is_ok_and(|m| m.is_file());
     let empty = fs::read_dir(target)
         .map_err(|e| input_error(format!("--out {shown}: cannot read the folder: {e}")))?
         .next()
@@ -283,71 +284,9 @@ fn check_folder(target: &Path) -> Result<FolderState> {
         Ok(FolderState::Replaceable)
     } else {
         Err(input_error(format!(
-            "--out {shown}: a non-empty folder that trackride did not make (no {MARKER} in it): give a new folder, or empty this one"
+            "--out {shown}: a non-empty folder that trackride did not make (no {MARKER} in it): give a missing path, an empty folder, or a folder that trackride made"
         )))
     }
-}
-
-/// Files that trackride's commands write into an output folder.
-const OUTPUT_FILES: [&str; 17] = [
-    "timeseries.csv",
-    "summary.json",
-    "report.html",
-    "suspension.csv",
-    "suspension.json",
-    "frf.csv",
-    "frf.json",
-    "peaks.csv",
-    "damper.toml",
-    "vehicle_fitted.toml",
-    "ride_limit.csv",
-    "ride_limit.json",
-    "results.csv",
-    "sweep_inputs.json",
-    "road.csv",
-    "road.svg",
-    MARKER,
-];
-
-/// Folders that trackride's commands write into an output folder (their own, and the
-/// other commands' default folders inside `trackride-out/`).
-const OUTPUT_FOLDERS: [&str; 6] = [
-    "records",
-    "suspension",
-    "damper-bench",
-    "damper-fit",
-    "frf",
-    "ride-limit",
-];
-
-/// True for a folder without a marker whose every entry is named as trackride names its
-/// output: the output of a trackride from before the markers, which its users rerun.
-fn earlier_output(dir: &Path) -> bool {
-    let Ok(entries) = fs::read_dir(dir) else {
-        return false;
-    };
-    entries.flatten().all(|e| {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Ok(kind) = e.file_type() else {
-            return false;
-        };
-        if kind.is_dir() {
-            OUTPUT_FOLDERS.contains(&name.as_str()) || name.contains(".tmp-")
-        } else if kind.is_file() {
-            let numbered = |prefix: &str, ext: &str| {
-                name.strip_prefix(prefix)
-                    .and_then(|r| r.strip_suffix(ext))
-                    .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
-            };
-            OUTPUT_FILES.contains(&name.as_str())
-                || name.ends_with(".svg")
-                || (name.starts_with("damper_") && name.ends_with(".toml"))
-                || numbered("results.", ".csv")
-                || numbered("sweep_inputs.", ".json")
-        } else {
-            false
-        }
-    })
 }
 
 /// Name of this process's staging folder or temporary file for `name`; the process id
@@ -400,15 +339,15 @@ impl FolderLock {
     /// Locks `dir`'s marker; `None` if another process holds it.
     fn try_lock(dir: &Path, exclusive: bool) -> Result<Option<FolderLock>> {
         let path = dir.join(MARKER);
-        let file = match OpenOptions::new().read(true).open(&path) {
+        let file = match crate::input::open_regular(&path, "marker") {
             Ok(f) => f,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            Err(_) if fs::symlink_metadata(&path).is_err() => {
                 // An empty folder: nothing to lock against yet.
                 return Ok(Some(FolderLock {
                     _file: File::open(dir).with_context(|| format!("cannot open {}", dir.display()))?,
                 }));
             }
-            Err(e) => return Err(anyhow!("cannot open {}: {e}", path.display())),
+            Err(e) => return Err(input_error(e)),
         };
         let operation = if exclusive {
             rustix::fs::FlockOperation::NonBlockingLockExclusive
@@ -449,11 +388,11 @@ fn busy(dir: &Path) -> anyhow::Error {
 /// the sweep's) by an empty one.
 pub fn sweep_folder(target: &Path) -> Result<()> {
     let state = check_folder(target)?;
-    let mut marker = String::new();
-    if let Ok(f) = File::open(target.join(MARKER)) {
-        // A marker is one line; never read more of whatever stands in its place.
-        let _ = io::Read::read_to_string(&mut io::Read::take(f, 256), &mut marker);
-    }
+    // A marker is one line; never read more of whatever stands in its place.
+    let marker = crate::input::read_file(&target.join(MARKER), "marker", 256, "")
+        .ok()
+        .and_then(|b| String::from_utf8(b).ok())
+        .unwrap_or_default();
     let foreign = !marker.is_empty() && !marker.starts_with("made by trackride sweep");
     if state == FolderState::Replaceable && foreign && !target.join("results.csv").exists() {
         Staging::new(target, "sweep")?.commit()?;
@@ -869,22 +808,31 @@ pub fn free_space(path: &Path) -> Option<u64> {
 }
 
 /// Refuses (exit 2) a run whose output, about `bytes`, would not fit in the free space
-/// of `dir`'s file system; `what` describes the output and how to make it smaller.
+/// of `dir`'s file system with the margin of [`space_margin`]; `what` describes the
+/// output and how to make it smaller.
 pub fn check_space(dir: &Path, bytes: u64, what: &str) -> Result<()> {
     let Some(free) = free_space(dir) else {
         return Ok(());
     };
-    // Keep a margin: the file system is shared with everything else on the machine.
-    let need = bytes.saturating_add(bytes / 20).saturating_add(1 << 20);
+    let need = bytes.saturating_add(space_margin(bytes));
     if need > free {
         return Err(input_error(format!(
-            "{what} would take about {}, and only {} is free on the file system of {}",
+            "{what} would take about {} (with a margin of 5 % plus 64 KiB, {}), and only {} is free on the file system of {}",
             human_bytes(bytes),
+            human_bytes(need),
             human_bytes(free),
             dir.display()
         )));
     }
     Ok(())
+}
+
+/// What a run keeps free beyond its estimate: 5 % for the estimate's error (CSV numbers
+/// vary in length) and 64 KiB for the small files beside the estimated one (the marker,
+/// summary.json) and the file system's own blocks. Small, so that a run that fits on a
+/// small file system is accepted.
+pub fn space_margin(bytes: u64) -> u64 {
+    (bytes / 20).saturating_add(64 << 10)
 }
 
 /// `1.5 GB`-style size (decimal units, as `df -H`).

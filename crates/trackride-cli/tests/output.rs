@@ -325,36 +325,317 @@ fn concurrent_roads_into_one_file_end_as_one_pair() {
 }
 
 #[test]
-fn folders_of_an_earlier_trackride_without_a_marker_are_still_replaced() {
-    let dir = scratch("out-earlier");
+fn only_the_marker_makes_a_folder_replaceable_whatever_its_files_are_named() {
+    let dir = scratch("out-marker");
+    // Folders of a user's whose files are named as trackride names its output: each
+    // is refused, and every byte stays.
+    let hostile: [&[(&str, &str)]; 8] = [
+        &[("logo.svg", "<svg/>")],
+        &[("timeseries.csv", "t\n0\n")],
+        &[("summary.json", "{}"), ("report.html", "<p>mine</p>")],
+        &[("results.csv", "id\n"), ("sweep_inputs.json", "{}")],
+        &[("results.3.csv", "id\n")],
+        &[("damper_front.toml", "x = 1")],
+        &[("frf/notes.txt", "mine")],
+        &[("records/run.csv", "mine"), ("peaks.csv", "mine")],
+    ];
+    for (k, files) in hostile.iter().enumerate() {
+        let folder = format!("user{k}");
+        for (name, text) in files.iter() {
+            let path = dir.join(&folder).join(name);
+            fs::create_dir_all(path.parent().unwrap()).unwrap();
+            fs::write(&path, text).unwrap();
+        }
+        for args in [
+            vec!["simulate", "--duration", "1s", "--out", &folder],
+            vec!["simulate", "--duration", "1s", "--no-plots", "--out", &folder],
+            vec!["suspension", "--out", &folder],
+            vec!["frf", "--points", "20", "--out", &folder],
+            vec![
+                "sweep",
+                "--speeds",
+                "10km/h",
+                "--duration",
+                "1s",
+                "--out",
+                &folder,
+            ],
+        ] {
+            let o = trackride(&dir, &args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+            assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+            assert!(
+                err.contains(&folder) && err.contains("an empty folder") && err.contains("a missing path"),
+                "{args:?}: {err}"
+            );
+            for (name, text) in files.iter() {
+                let kept = fs::read_to_string(dir.join(&folder).join(name));
+                assert_eq!(kept.ok().as_deref(), Some(*text), "{args:?}: {name}");
+            }
+            assert!(!dir.join(&folder).join(".trackride-output").exists(), "{args:?}");
+        }
+    }
+    // The example of the report: a folder of icons.
+    fs::create_dir(dir.join("icons")).unwrap();
+    fs::write(dir.join("icons/logo.svg"), "<svg/>\n").unwrap();
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--out", "icons"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("icons")), ["logo.svg"]);
+
+    // A marked folder is replaced; without its marker the same folder is refused.
     assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(0));
     fs::remove_file(dir.join("out/.trackride-output")).unwrap();
-    fs::write(dir.join("out/hull_response.svg"), "<svg/>").unwrap();
-    fs::create_dir(dir.join("out/frf")).unwrap();
-    let o = run(&dir, &short("out", &[]));
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(dir.join("out/.trackride-output").exists() && dir.join("out/frf").is_dir());
-    // One file of the user's among them: not trackride's folder.
-    fs::remove_file(dir.join("out/.trackride-output")).unwrap();
-    fs::write(dir.join("out/notes.txt"), "mine").unwrap();
     let o = run(&dir, &short("out", &[]));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert_eq!(fs::read_to_string(dir.join("out/notes.txt")).unwrap(), "mine");
+    assert_eq!(names(&dir.join("out")), ["summary.json", "timeseries.csv"]);
+    // A marker that is not a file is no marker.
+    fs::create_dir(dir.join("out/.trackride-output")).unwrap();
+    assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(2));
+    fs::remove_dir(dir.join("out/.trackride-output")).unwrap();
+    std::os::unix::fs::symlink("/etc/hostname", dir.join("out/.trackride-output")).unwrap();
+    assert_eq!(run(&dir, &short("out", &[])).status.code(), Some(2));
 
-    // An earlier sweep's folder resumes.
-    let sweep = [
-        "sweep",
-        "--speeds",
-        "10,20km/h",
-        "--duration",
-        "2s",
-        "--out",
-        "sw",
-    ];
+    // A sweep's folder without its marker is not resumed either.
+    let sweep = ["sweep", "--speeds", "10km/h", "--duration", "1s", "--out", "sw"];
     assert_eq!(trackride(&dir, &sweep).status.code(), Some(0));
     fs::remove_file(dir.join("sw/.trackride-output")).unwrap();
+    let before = names(&dir.join("sw"));
     let mut resume = sweep.to_vec();
     resume.push("--resume");
     let o = trackride(&dir, &resume);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("sw")), before);
+
+    // An empty folder may be used, by every command.
+    for args in [
+        vec!["simulate", "--duration", "1s", "--no-plots", "--out", "e1"],
+        vec!["suspension", "--out", "e2"],
+        vec!["sweep", "--speeds", "10km/h", "--duration", "1s", "--out", "e3"],
+    ] {
+        let out = args[args.len() - 1];
+        fs::create_dir(dir.join(out)).unwrap();
+        let o = trackride(&dir, &args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(dir.join(out).join(".trackride-output").is_file(), "{args:?}");
+    }
+}
+
+#[test]
+fn every_folder_trackride_makes_carries_its_marker() {
+    let dir = scratch("out-every-marker");
+    let runs: [&[&str]; 7] = [
+        &["suspension"],
+        &["frf", "--points", "20"],
+        &["damper", "bench", "--freqs", "1", "--amplitudes", "10mm"],
+        &["simulate", "--duration", "1s"],
+        &[
+            "sweep",
+            "--speeds",
+            "10km/h",
+            "--duration",
+            "1s",
+            "--out",
+            "a/b/sw",
+        ],
+        &["road", "--length", "10", "--out", "c/d/road.csv"],
+        &["fmu", "--library", "lib.so", "--out", "e/f/v.fmu"],
+    ];
+    fs::write(dir.join("lib.so"), b"stand-in").unwrap();
+    for args in runs {
+        let o = trackride(&dir, args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+    }
+    for folder in [
+        "trackride-out",
+        "trackride-out/suspension",
+        "trackride-out/frf",
+        "trackride-out/damper-bench",
+        "a",
+        "a/b",
+        "a/b/sw",
+        "c",
+        "c/d",
+        "e",
+        "e/f",
+    ] {
+        assert!(
+            dir.join(folder).join(".trackride-output").is_file(),
+            "{folder}: {:?}",
+            names(&dir.join(folder))
+        );
+    }
+    // simulate replaced trackride-out/ and kept the other commands' folders in it.
+    assert!(dir.join("trackride-out/suspension/suspension.csv").is_file());
+    assert!(dir.join("trackride-out/frf/frf.csv").is_file());
+    assert!(dir.join("trackride-out/damper-bench/peaks.csv").is_file());
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--no-plots"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.join("trackride-out/frf/frf.csv").is_file());
+    assert!(!dir.join("trackride-out/report.html").exists());
+}
+
+/// A tmpfs of `size` mounted at `dir`, unmounted when dropped.
+struct SmallFs(std::path::PathBuf);
+
+impl SmallFs {
+    fn mount(dir: &std::path::Path, size: &str) -> Option<SmallFs> {
+        fs::create_dir_all(dir).unwrap();
+        let o = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .output()
+            .ok()?;
+        if o.status.success() {
+            Some(SmallFs(dir.to_path_buf()))
+        } else {
+            // Printed for whoever reads the test log: the test then checks nothing.
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!(
+                    "skipped: cannot mount a {size} tmpfs at {} ({})\n",
+                    dir.display(),
+                    String::from_utf8_lossy(&o.stderr).trim()
+                ),
+            );
+            None
+        }
+    }
+}
+
+impl Drop for SmallFs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_run_that_fits_a_small_file_system_is_accepted_and_one_that_does_not_is_refused() {
+    let dir = scratch("out-small-fs");
+    let Some(_fs) = SmallFs::mount(&dir.join("small"), "1m") else {
+        return;
+    };
+    // About 93 kB of output on 1 MiB: it fits.
+    let o = trackride(&dir, &["simulate", "--duration", "1s", "--out", "small/out"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(dir.join("small/out/report.html").is_file());
+    let o = trackride(
+        &dir,
+        &["simulate", "--duration", "3s", "--no-plots", "--out", "small/b"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = trackride(&dir, &["road", "--length", "100", "--out", "small/road.csv"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = trackride(
+        &dir,
+        &[
+            "sweep",
+            "--speeds",
+            "10,20km/h",
+            "--duration",
+            "1s",
+            "--out",
+            "small/sw",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // 60 s (about 5.6 MB) does not: refused with the figure and the stated margin, and
+    // nothing is left behind.
+    let before = names(&dir.join("small"));
+    let o = trackride(
+        &dir,
+        &[
+            "simulate",
+            "--duration",
+            "60s",
+            "--no-plots",
+            "--out",
+            "small/big",
+        ],
+    );
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("timeseries.csv")
+            && err.contains("free")
+            && err.contains("5 %")
+            && err.contains("64 KiB"),
+        "{err}"
+    );
+    assert_eq!(names(&dir.join("small")), before);
+    let o = trackride(
+        &dir,
+        &[
+            "road",
+            "--length",
+            "20000",
+            "--dx",
+            "0.001",
+            "--out",
+            "small/long.csv",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(names(&dir.join("small")), before);
+}
+
+#[test]
+fn the_wrote_line_names_only_what_was_written() {
+    let dir = scratch("out-wrote");
+    for (args, written, absent) in [
+        (
+            vec!["simulate", "--duration", "1s", "--no-plots", "--out", "a"],
+            vec!["timeseries.csv", "summary.json"],
+            vec!["svg", "report.html"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--duration",
+                "1s",
+                "--no-plots",
+                "--road",
+                "sine",
+                "--out",
+                "b",
+            ],
+            vec!["timeseries.csv", "summary.json"],
+            vec!["svg", "report.html"],
+        ),
+        (
+            vec!["simulate", "--duration", "1s", "--out", "c"],
+            vec![
+                "timeseries.csv",
+                "summary.json",
+                "report.html",
+                "hull_response.svg",
+            ],
+            vec![],
+        ),
+    ] {
+        let o = trackride(&dir, &args);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        let out = crate::stdout(&o);
+        let wrote = out
+            .lines()
+            .find(|l| l.starts_with("wrote "))
+            .unwrap_or_else(|| panic!("{args:?}: {out}"));
+        let folder = dir.join(args[args.len() - 1]);
+        for file in written {
+            assert!(wrote.contains(file), "{args:?}: {wrote}");
+            assert!(folder.join(file).is_file(), "{args:?}: {file}");
+        }
+        for text in absent {
+            assert!(!wrote.contains(text), "{args:?}: {wrote}");
+        }
+        // Every file named is there.
+        let listed = wrote
+            .split_once('(')
+            .map(|(_, r)| r.trim_end_matches(')'))
+            .unwrap_or("");
+        for name in listed.split(", ") {
+            assert!(folder.join(name).exists(), "{args:?}: {name} listed but absent");
+        }
+    }
 }
