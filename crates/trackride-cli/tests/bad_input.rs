@@ -338,7 +338,7 @@ fn bad_keys_of_the_complete_model_are_refused_naming_the_key() {
             "tyre-damping",
             "tire_damping = 3000.0",
             "tire_damping = -5.0",
-            &["road_wheels.tire_damping", "-5", "from 0"],
+            &["road_wheels.tire_damping", "-5", "[0, 1e7]"],
         ),
         (
             "tension",
@@ -380,7 +380,7 @@ fn bad_keys_of_the_complete_model_are_refused_naming_the_key() {
             "no-arc",
             "contact_arc = 60.0",
             "contact_arc = 0.0",
-            &["road_wheels.contact_arc", "cover some terrain"],
+            &["road_wheels.contact_arc", "(0, 90]"],
         ),
         (
             "arc-under-patch",

@@ -5,7 +5,7 @@
 
 use trackride::{analyse_record as analyse, GasForceOption, MeasuredRecord};
 use trackride::{comfort_metrics, Weighting};
-use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, Vehicle};
+use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
 
 use super::input::{self, Limits};
 
@@ -120,6 +120,99 @@ pub fn rig_record(data: &[u8]) {
     for gas in [GasForceOption::Auto, GasForceOption::Known(-250.0)] {
         if let Ok(an) = analyse(&record, gas) {
             let _ = trackride::fit_damper(std::slice::from_ref(&an), an.frequency);
+        }
+    }
+}
+
+/// One `--set` value from fuzzer bytes: a raw f64, a decimal with an extreme exponent
+/// and either sign, or a special word, so that every exponent, NaN, ±0, subnormals and
+/// infinities come up, written as a user would.
+fn set_value(bytes: &[u8]) -> String {
+    let b = |i: usize| bytes.get(i).copied().unwrap_or(0);
+    let sign = if b(1) & 1 == 1 { "-" } else { "" };
+    match b(0) % 4 {
+        0 => {
+            let mut raw = [0u8; 8];
+            for (i, r) in raw.iter_mut().enumerate() {
+                *r = b(2 + i);
+            }
+            format!("{:e}", f64::from_le_bytes(raw))
+        }
+        1 => format!("{sign}{}.{}e{}", b(2) % 10, b(3), i32::from(b(4)) - 128 + i32::from(b(5) % 3) * 100),
+        2 => ["nan", "inf", "-inf", "0", "-0", "1e308", "5e-324", "2.2250738585072014e-308"][usize::from(b(2) % 8)].to_owned(),
+        _ => format!("{sign}{}", u64::from_le_bytes([b(2), b(3), b(4), 0, 0, 0, 0, 0])),
+    }
+}
+
+/// Up to three `--set` overrides of numeric keys (a key byte, then ten value bytes each)
+/// on the built-in BMP-1 (complete or seed, by the first byte): a value outside its key's
+/// range is refused naming that key; an accepted vehicle builds its model, finds its
+/// statics or refuses them, and a model the time-scale check accepts runs 50 ms in
+/// bounded steps without a panic.
+pub fn set_values(data: &[u8]) {
+    let Some((&which, rest)) = data.split_first() else {
+        return;
+    };
+    let keys: Vec<&trackride::SchemaKey> = trackride::SCHEMA.iter().filter(|s| s.range.is_some()).collect();
+    let mut sets = Vec::new();
+    let mut outside = Vec::new();
+    for chunk in rest.chunks(11).take(3) {
+        let key = keys[usize::from(chunk[0]) % keys.len()];
+        let name = format!("{}.{}", key.section, key.key);
+        let value = set_value(&chunk[1..]);
+        let range = key.range.expect("filtered");
+        let parsed: f64 = value.parse().unwrap_or(f64::NAN);
+        if !range.contains(parsed) {
+            outside.push(name.clone());
+        }
+        sets.push(if matches!(key.kind, trackride::ValueKind::Numbers) {
+            format!("{name}=[{value}]")
+        } else {
+            format!("{name}={value}")
+        });
+    }
+    let base = if which & 1 == 0 { Vehicle::bmp1() } else { Vehicle::bmp1_seed() };
+    let vehicle = match base.with_overrides(&sets) {
+        Ok(v) => v,
+        Err(e) => {
+            if let Some(first) = outside.first() {
+                let shown = e.to_string();
+                // A key given twice is refused as such before its range is read.
+                assert!(
+                    shown.contains(first.as_str()) || shown.contains("each key once"),
+                    "{sets:?}: refused as `{shown}`, not naming {first}"
+                );
+            }
+            return;
+        }
+    };
+    assert!(outside.is_empty(), "{sets:?}: accepted although {outside:?} are out of range");
+    let road = RoadProfile::from_spec(&"sine:amplitude=0.02,wavelength=3".parse().expect("a spec"), 2.0)
+        .expect("a road");
+    let Ok(model) = HalfVehicleModel::new(&vehicle, road.clone(), 5.0) else {
+        return;
+    };
+    if model.check_time_scales().is_err() || model.static_equilibrium().is_err() {
+        return;
+    }
+    // The time-scale bound keeps a 50 ms run below some 3000 steps; a budget of 10⁵
+    // makes a run that needs more an error here, not a hang.
+    let defaults = RunConfig::default();
+    let config = RunConfig {
+        speed: 5.0,
+        duration: 0.05,
+        dt_out: 0.01,
+        solver: trackride::SolverSettings {
+            max_steps: 100_000,
+            ..defaults.solver
+        },
+    };
+    if let Ok(sim) = Simulation::new(&vehicle, &road, config) {
+        if let Err(e) = sim.run(|_| {}) {
+            assert!(
+                !matches!(e, trackride::Error::TooManySteps { .. }),
+                "{sets:?}: a run the time-scale check accepted took more than 10⁵ steps for 50 ms"
+            );
         }
     }
 }

@@ -82,6 +82,11 @@ proptest! {
 
 
     #[test]
+    fn set_values(data in proptest::collection::vec(any::<u8>(), 0..40)) {
+        entry::set_values(&data);
+    }
+
+    #[test]
     fn rig_records_from_scratch(data in csv_like()) {
         entry::rig_record(&data);
     }

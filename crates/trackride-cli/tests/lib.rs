@@ -4,6 +4,7 @@ mod bad_input;
 mod bad_table;
 mod comfort_cmd;
 mod end_to_end;
+mod extremes;
 mod fmu_cmd;
 mod fuzz_inputs;
 mod inputs;

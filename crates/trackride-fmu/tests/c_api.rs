@@ -176,6 +176,33 @@ fn bad_use_is_an_error_with_a_message() {
 }
 
 #[test]
+fn extreme_parameters_are_an_error_at_initialisation_not_an_abort() {
+    let f = fmu("extreme");
+    let cb = callbacks();
+    // 1e20 asked for 3 GB of radial springs and aborted the host; 1e17 ran for minutes.
+    for (key, value, words) in [
+        ("road_wheels.tire_stiffness", 1e20, "road_wheels.tire_stiffness"),
+        ("road_wheels.tire_stiffness", 1e17, "road_wheels.tire_stiffness"),
+        ("road_wheels.tire_stiffness", 1e11, "road_wheels.tire_stiffness"),
+        ("road_wheels.tire_stiffness", 1e-300, "road_wheels.tire_stiffness"),
+        ("road_wheels.mass", 1e-3, "road_wheels.mass"),
+        ("hull.pitch_inertia", 1e300, "hull.pitch_inertia"),
+        ("torsion_bar.shear_modulus", 1e30, "torsion_bar.shear_modulus"),
+        ("track.tension", 1e7, "track.tension"),
+    ] {
+        let c = instantiate(&f, &cb);
+        unsafe {
+            assert_eq!(fmi2SetReal(c, [vr(&f, key)].as_ptr(), 1, [value].as_ptr()), FMI2_OK);
+            assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+            let mut s = 0;
+            let log = logged(|| s = fmi2ExitInitializationMode(c));
+            expect_error(&log, s, words);
+            fmi2FreeInstance(c);
+        }
+    }
+}
+
+#[test]
 fn a_saved_state_rolls_back_bit_for_bit() {
     let f = fmu("state");
     let cb = callbacks();

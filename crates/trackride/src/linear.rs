@@ -113,13 +113,15 @@ impl LinearModel {
         Ok(LinearModel::about_equilibrium(&model, &eq))
     }
 
-    /// Linearises `model` about `eq` (flat road, at rest).
+    /// Linearises `model` about `eq` at rest, on the level ground each wheel rests on
+    /// there (`eq.ground`; zero on built-in roads).
     pub fn about_equilibrium(model: &HalfVehicleModel, eq: &StaticEquilibrium) -> LinearModel {
         let dim = model.dim();
         let wheels = model.layout.wheels;
         let p = model.layout.positions();
         let y0 = model.rest_state(eq);
-        let road0 = vec![0.0; wheels];
+        let still = vec![0.0; wheels];
+        let road0 = if eq.ground.len() == wheels { eq.ground.clone() } else { still.clone() };
         let mut a = vec![0.0; dim * dim];
         let mut b = vec![0.0; dim * wheels];
         let (mut fp, mut fm) = (vec![0.0; dim], vec![0.0; dim]);
@@ -135,9 +137,9 @@ impl LinearModel {
                 1e-9
             };
             y[j] = y0[j] + h;
-            model.rhs_with_road(&y, &road0, &road0, &mut fp);
+            model.rhs_with_road(&y, &road0, &still, &mut fp);
             y[j] = y0[j] - h;
-            model.rhs_with_road(&y, &road0, &road0, &mut fm);
+            model.rhs_with_road(&y, &road0, &still, &mut fm);
             y[j] = y0[j];
             for i in 0..dim {
                 a[i * dim + j] = (fp[i] - fm[i]) / (2.0 * h);
@@ -146,18 +148,18 @@ impl LinearModel {
         let mut road = road0.clone();
         for k in 0..wheels {
             let h = 1e-7;
-            road[k] = h;
-            model.rhs_with_road(&y0, &road, &road0, &mut fp);
-            road[k] = -h;
-            model.rhs_with_road(&y0, &road, &road0, &mut fm);
-            road[k] = 0.0;
+            road[k] = road0[k] + h;
+            model.rhs_with_road(&y0, &road, &still, &mut fp);
+            road[k] = road0[k] - h;
+            model.rhs_with_road(&y0, &road, &still, &mut fm);
+            road[k] = road0[k];
             for i in 0..dim {
                 b[i * wheels + k] = (fp[i] - fm[i]) / (2.0 * h);
             }
         }
         // The same step as the state velocities: road rates enter like them (tyre damping).
         let mut b_rate = vec![0.0; dim * wheels];
-        let mut rate = road0.clone();
+        let mut rate = still.clone();
         for k in 0..wheels {
             let h = 1e-6;
             rate[k] = h;

@@ -1276,8 +1276,9 @@ impl HalfVehicleModel {
                     "track.tension",
                     format!("{} N", crate::error::short_num(tension)),
                     format!(
-                        "a static belt tension the stations carry: with it {why}; without it the \
-                         vehicle rests within its travel"
+                        "a static belt tension the stations carry under a hull.mass of {} kg: with \
+                         it {why}; without it the vehicle rests within its travel",
+                        crate::error::short_num(self.hull_mass)
                     ),
                 ));
             }

@@ -23,6 +23,10 @@ pub struct RigTest {
     pub samples_per_cycle: usize,
 }
 
+/// Most samples in one rig record (2·10⁵, 6.4 MB of its four columns): a sinusoidal
+/// stroke is resolved to 0.1 % by a few hundred samples per cycle.
+pub const MAX_RECORD_SAMPLES: usize = 200_000;
+
 impl RigTest {
     /// A test recording 2 cycles at 400 samples per cycle.
     pub fn new(frequency: f64, amplitude: f64) -> RigTest {
@@ -54,6 +58,21 @@ impl RigTest {
                 "rig.samples_per_cycle",
                 self.samples_per_cycle,
                 "at least 1 cycle of at least 8 samples",
+            ));
+        }
+        // A record is kept whole (its loops and peaks are read off it), and a bench runs
+        // 25 of them: memory grows with the product.
+        let samples = self.cycles.saturating_mul(self.samples_per_cycle);
+        if samples > MAX_RECORD_SAMPLES {
+            return Err(Error::invalid(
+                "rig.samples_per_cycle",
+                format!("{} × {} cycles", self.samples_per_cycle, self.cycles),
+                format!(
+                    "at most {MAX_RECORD_SAMPLES} samples per record (cycles × samples per cycle): at \
+                     {} cycles, at most {} samples per cycle",
+                    self.cycles,
+                    MAX_RECORD_SAMPLES / self.cycles.max(1)
+                ),
             ));
         }
         Ok(())

@@ -16,7 +16,7 @@ use crate::track::TrackSpec;
 mod schema;
 
 use schema::*;
-pub use schema::{KeyValue, SchemaKey, ValueKind, SCHEMA};
+pub use schema::{KeyValue, Range, SchemaKey, ValueKind, SCHEMA};
 
 /// The built-in BMP-1 vehicle file (`vehicles/bmp1.toml`), embedded so that the
 /// default run needs no file: the physically complete model (tyre damping, radial-spring
