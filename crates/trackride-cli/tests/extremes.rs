@@ -134,7 +134,14 @@ fn a_run_too_fast_for_any_explicit_solver_is_refused_naming_the_key_and_the_boun
         }
     }
     // The mass of 0.01 kg is named even where the damper dominates the wheel's rate.
-    let args = ["simulate", "--set", "road_wheels.mass=0.01", "--duration", "1s", "--no-plots"];
+    let args = [
+        "simulate",
+        "--set",
+        "road_wheels.mass=0.01",
+        "--duration",
+        "1s",
+        "--no-plots",
+    ];
     let o = bounded(&dir, &args, 30.0);
     refused_naming(&o, &args, "road_wheels.mass");
 }
@@ -216,7 +223,10 @@ fn a_sweep_with_a_case_the_model_refuses_does_not_die() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("1 of 2 cases failed"), "{}", stderr(&o));
     let results = std::fs::read_to_string(dir.join("trackride-sweep/results.csv")).unwrap();
-    assert!(results.contains("road_wheels.tire_stiffness"), "the failed case says why: {results}");
+    assert!(
+        results.contains("road_wheels.tire_stiffness"),
+        "the failed case says why: {results}"
+    );
 }
 
 /// The rig keeps each record whole: a record of 10⁷ samples grew to 3.9 GB.
@@ -339,18 +349,37 @@ fn a_road_file_uneven_under_the_wheels_starts_in_equilibrium() {
             let set = format!("road_wheels.contact={contact}");
             let out = format!("{file}-{contact}");
             let args = [
-                "simulate", "--road", &road, "--set", &set, "--speed", "0.01m/s", "--duration", "1s",
-                "--no-plots", "--out", &out,
+                "simulate",
+                "--road",
+                &road,
+                "--set",
+                &set,
+                "--speed",
+                "0.01m/s",
+                "--duration",
+                "1s",
+                "--no-plots",
+                "--out",
+                &out,
             ];
             let o = trackride(&dir, &args);
             assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
             let csv = std::fs::read_to_string(dir.join(&out).join("timeseries.csv")).unwrap();
             let mut lines = csv.lines();
             let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-            let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+            let first: Vec<f64> = lines
+                .next()
+                .unwrap()
+                .split(',')
+                .map(|v| v.parse().unwrap())
+                .collect();
             let col = |name: &str| first[header.iter().position(|h| *h == name).unwrap()];
             for name in ["acc_hull", "acc_pitch", "acc_seat"] {
-                assert!(col(name).abs() < 1e-6, "{args:?}: {name} = {} at t = 0", col(name));
+                assert!(
+                    col(name).abs() < 1e-6,
+                    "{args:?}: {name} = {} at t = 0",
+                    col(name)
+                );
             }
         }
     }

@@ -138,8 +138,23 @@ fn set_value(bytes: &[u8]) -> String {
             }
             format!("{:e}", f64::from_le_bytes(raw))
         }
-        1 => format!("{sign}{}.{}e{}", b(2) % 10, b(3), i32::from(b(4)) - 128 + i32::from(b(5) % 3) * 100),
-        2 => ["nan", "inf", "-inf", "0", "-0", "1e308", "5e-324", "2.2250738585072014e-308"][usize::from(b(2) % 8)].to_owned(),
+        1 => format!(
+            "{sign}{}.{}e{}",
+            b(2) % 10,
+            b(3),
+            i32::from(b(4)) - 128 + i32::from(b(5) % 3) * 100
+        ),
+        2 => [
+            "nan",
+            "inf",
+            "-inf",
+            "0",
+            "-0",
+            "1e308",
+            "5e-324",
+            "2.2250738585072014e-308",
+        ][usize::from(b(2) % 8)]
+        .to_owned(),
         _ => format!("{sign}{}", u64::from_le_bytes([b(2), b(3), b(4), 0, 0, 0, 0, 0])),
     }
 }
@@ -171,7 +186,11 @@ pub fn set_values(data: &[u8]) {
             format!("{name}={value}")
         });
     }
-    let base = if which & 1 == 0 { Vehicle::bmp1() } else { Vehicle::bmp1_seed() };
+    let base = if which & 1 == 0 {
+        Vehicle::bmp1()
+    } else {
+        Vehicle::bmp1_seed()
+    };
     let vehicle = match base.with_overrides(&sets) {
         Ok(v) => v,
         Err(e) => {
@@ -186,7 +205,10 @@ pub fn set_values(data: &[u8]) {
             return;
         }
     };
-    assert!(outside.is_empty(), "{sets:?}: accepted although {outside:?} are out of range");
+    assert!(
+        outside.is_empty(),
+        "{sets:?}: accepted although {outside:?} are out of range"
+    );
     let road = RoadProfile::from_spec(&"sine:amplitude=0.02,wavelength=3".parse().expect("a spec"), 2.0)
         .expect("a road");
     let Ok(model) = HalfVehicleModel::new(&vehicle, road.clone(), 5.0) else {

@@ -323,54 +323,36 @@ fn a_resume_whose_record_is_missing_unreadable_or_inconsistent_refuses_and_chang
         .unwrap()
         .to_owned();
     type Edit = Box<dyn Fn()>;
+    fn write_edit(p: &std::path::Path, text: impl AsRef<[u8]> + 'static) -> Edit {
+        let p = p.to_owned();
+        Box::new(move || fs::write(&p, text.as_ref()).unwrap())
+    }
+    fn remove_edit(p: &std::path::Path) -> Edit {
+        let p = p.to_owned();
+        Box::new(move || fs::remove_file(&p).unwrap())
+    }
     let (i2, r2, o2) = (inputs.clone(), results.clone(), original.clone());
     let cases: Vec<(&str, Edit, &[&str])> = vec![
-        (
-            "no inputs record",
-            Box::new({
-                let p = i2.clone();
-                move || fs::remove_file(&p).unwrap()
-            }),
-            &["sweep_inputs.json"],
-        ),
+        ("no inputs record", remove_edit(&i2), &["sweep_inputs.json"]),
         (
             "inputs not JSON",
-            Box::new({
-                let p = i2.clone();
-                move || fs::write(&p, "{ not json").unwrap()
-            }),
+            write_edit(&i2, "{ not json"),
             &["sweep_inputs.json"],
         ),
         (
             "inputs not an object",
-            Box::new({
-                let p = i2.clone();
-                move || fs::write(&p, "[1, 2]\n").unwrap()
-            }),
+            write_edit(&i2, "[1, 2]\n"),
             &["sweep_inputs.json"],
         ),
         (
             "inputs empty object",
-            Box::new({
-                let p = i2.clone();
-                move || fs::write(&p, "{}\n").unwrap()
-            }),
+            write_edit(&i2, "{}\n"),
             &["sweep_inputs.json"],
         ),
-        (
-            "inputs empty file",
-            Box::new({
-                let p = i2.clone();
-                move || fs::write(&p, "").unwrap()
-            }),
-            &["sweep_inputs.json"],
-        ),
+        ("inputs empty file", write_edit(&i2, ""), &["sweep_inputs.json"]),
         (
             "inputs not UTF-8",
-            Box::new({
-                let p = i2.clone();
-                move || fs::write(&p, b"{\"vehicle\": \"\xff\xfe\"}").unwrap()
-            }),
+            write_edit(&i2, b"{\"vehicle\": \"\xff\xfe\"}"),
             &["sweep_inputs.json"],
         ),
         (
@@ -419,22 +401,8 @@ fn a_resume_whose_record_is_missing_unreadable_or_inconsistent_refuses_and_chang
             }),
             &["duration_s"],
         ),
-        (
-            "no results",
-            Box::new({
-                let p = r2.clone();
-                move || fs::remove_file(&p).unwrap()
-            }),
-            &["results.csv"],
-        ),
-        (
-            "results empty",
-            Box::new({
-                let p = r2.clone();
-                move || fs::write(&p, "").unwrap()
-            }),
-            &["results.csv"],
-        ),
+        ("no results", remove_edit(&r2), &["results.csv"]),
+        ("results empty", write_edit(&r2, ""), &["results.csv"]),
         (
             "results a folder",
             Box::new({
@@ -468,10 +436,7 @@ fn a_resume_whose_record_is_missing_unreadable_or_inconsistent_refuses_and_chang
         ),
         (
             "results another header",
-            Box::new({
-                let p = r2.clone();
-                move || fs::write(&p, "id,speed\n").unwrap()
-            }),
+            write_edit(&r2, "id,speed\n"),
             &["results.csv", "header"],
         ),
     ];

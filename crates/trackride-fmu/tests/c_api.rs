@@ -192,7 +192,10 @@ fn extreme_parameters_are_an_error_at_initialisation_not_an_abort() {
     ] {
         let c = instantiate(&f, &cb);
         unsafe {
-            assert_eq!(fmi2SetReal(c, [vr(&f, key)].as_ptr(), 1, [value].as_ptr()), FMI2_OK);
+            assert_eq!(
+                fmi2SetReal(c, [vr(&f, key)].as_ptr(), 1, [value].as_ptr()),
+                FMI2_OK
+            );
             assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
             let mut s = 0;
             let log = logged(|| s = fmi2ExitInitializationMode(c));

@@ -121,7 +121,11 @@ impl LinearModel {
         let p = model.layout.positions();
         let y0 = model.rest_state(eq);
         let still = vec![0.0; wheels];
-        let road0 = if eq.ground.len() == wheels { eq.ground.clone() } else { still.clone() };
+        let road0 = if eq.ground.len() == wheels {
+            eq.ground.clone()
+        } else {
+            still.clone()
+        };
         let mut a = vec![0.0; dim * dim];
         let mut b = vec![0.0; dim * wheels];
         let (mut fp, mut fm) = (vec![0.0; dim], vec![0.0; dim]);

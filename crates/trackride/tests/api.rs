@@ -28,7 +28,8 @@ fn modes_need_neither_road_nor_speed() {
     let vehicle = Vehicle::bmp1();
     // Level under every wheel's arc at t = 0: the statics rest on the terrain there, and
     // on a road that rises under the front wheel's arc they differ from level ground's.
-    let road: RoadProfile = RoadProfile::from_spec(&"step:height=0.1,at=5".parse::<RoadSpec>().unwrap(), 200.0).unwrap();
+    let road: RoadProfile =
+        RoadProfile::from_spec(&"step:height=0.1,at=5".parse::<RoadSpec>().unwrap(), 200.0).unwrap();
     let model = HalfVehicleModel::new(&vehicle, road, 40.0 / 3.6).unwrap();
     let eq = model.static_equilibrium().unwrap();
     let on_road = LinearModel::about_equilibrium(&model, &eq).modes().unwrap();

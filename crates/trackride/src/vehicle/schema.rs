@@ -239,14 +239,7 @@ pub(super) const fn k(
     required: bool,
     help: &'static str,
 ) -> SchemaKey {
-    SchemaKey {
-        section,
-        key,
-        kind,
-        required,
-        help,
-        range: None,
-    }
+    n(section, key, kind, required, help, None)
 }
 
 /// A numeric key with its range.
