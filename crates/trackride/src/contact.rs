@@ -153,7 +153,7 @@ impl RadialContact {
             ));
         }
         let springs = (arc / (static_angle / SPRINGS_PER_STATIC_HALF_PATCH)).ceil();
-        if !(springs <= MAX_SPRINGS_PER_SIDE as f64) {
+        if springs.is_nan() || springs > MAX_SPRINGS_PER_SIDE as f64 {
             // The stiffest tyre whose static patch still spans four spacings of the
             // densest arc: its sinkage gives cos θ_c = 1 − s/R.
             let narrowest = SPRINGS_PER_STATIC_HALF_PATCH * arc / MAX_SPRINGS_PER_SIDE as f64;

@@ -263,7 +263,7 @@ fn check_time_scales(
     ];
     match bounds
         .iter()
-        .filter(|b| !(b.rate() <= MAX_RATE_PER_S))
+        .filter(|b| b.rate().is_nan() || b.rate() > MAX_RATE_PER_S)
         .max_by(|a, b| a.rate().total_cmp(&b.rate()))
     {
         Some(b) => Err(b

@@ -248,7 +248,7 @@ impl RoadProfile {
                 format!("as many values as x ({})", x.len()),
             ));
         }
-        if let Some(bad) = x.iter().find(|v| !(v.abs() <= spec::MAX_ROAD_LENGTH)) {
+        if let Some(bad) = x.iter().find(|v| v.is_nan() || v.abs() > spec::MAX_ROAD_LENGTH) {
             return Err(Error::invalid(
                 "road.file.x",
                 bad,
@@ -257,7 +257,7 @@ impl RoadProfile {
         }
         // A terrain's elevation, not only its roughness: the vehicle starts on it wherever
         // it lies, so only a height beyond any on Earth is refused.
-        if let Some(bad) = z.iter().find(|v| !(v.abs() <= MAX_ELEVATION)) {
+        if let Some(bad) = z.iter().find(|v| v.is_nan() || v.abs() > MAX_ELEVATION) {
             return Err(Error::invalid(
                 "road.file.z",
                 bad,
