@@ -65,7 +65,7 @@ pub use road::{IsoClass, RoadProfile, RoadSpec};
 // The model and a run of it.
 pub use model::{
     DrivenModel, HalfVehicleModel, HeldInputs, StateLayout, StateView, StaticEquilibrium, StationState,
-    GRAVITY,
+    GRAVITY, MAX_RATE_PER_S,
 };
 pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
 pub use simulation::{
