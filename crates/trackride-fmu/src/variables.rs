@@ -177,10 +177,9 @@ const UNITS: &[(&str, Option<BaseUnit>)] = &[
     ("m/s1.75", None),
 ];
 
-/// The FMI unit of a schema key, from the unit its help text starts with.
-fn key_unit(help: &str) -> &'static str {
-    let first = help.split([',', ' ']).next().unwrap_or("");
-    match first {
+/// The FMI unit of a schema key's SI unit.
+fn key_unit(unit: &str) -> &'static str {
+    match unit {
         "kg" => "kg",
         "kg·m²" => "kg.m2",
         "m" => "m",
@@ -238,7 +237,7 @@ impl Interface {
             if probe.set(&key, value.clone()).is_err() {
                 continue;
             }
-            let unit = key_unit(s.help);
+            let unit = key_unit(s.unit);
             match value {
                 KeyValue::Number(v) => push(
                     key.clone(),

@@ -30,6 +30,13 @@ pub enum DamperModel {
     Series,
 }
 
+words!(DamperModel {
+    Linear => "linear",
+    Bilinear => "bilinear",
+    Table => "table",
+    Series => "series",
+});
+
 /// How a damper table is read between its knots.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -41,6 +48,11 @@ pub enum TableInterpolation {
     /// with a continuous slope, never overshooting the data.
     Pchip,
 }
+
+words!(TableInterpolation {
+    Linear => "linear",
+    Pchip => "pchip",
+});
 
 /// Shock absorbers: which stations carry one and their characteristic.
 /// Piston velocity and force are rebound (extension) positive.

@@ -28,6 +28,33 @@
 //! ```
 #![warn(missing_docs)]
 
+/// The words of a vehicle-file key that names an enum's variant, in one list: the
+/// schema's allowed words, [`Vehicle::get`]'s text and the parser's reading all come
+/// from it.
+macro_rules! words {
+    ($ty:ident { $($variant:ident => $word:literal),+ $(,)? }) => {
+        impl $ty {
+            /// The words a vehicle file may give, in the variants' order.
+            pub const NAMES: &'static [&'static str] = &[$($word),+];
+
+            /// The word of `v` in a vehicle file.
+            pub fn name(v: $ty) -> &'static str {
+                match v {
+                    $($ty::$variant => $word),+
+                }
+            }
+
+            /// The variant a vehicle file's word names, if any.
+            pub fn from_name(word: &str) -> Option<$ty> {
+                match word {
+                    $($word => Some($ty::$variant),)+
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
 // The modules are private: the API is the set re-exported below, grouped by what a user
 // does with it.
 mod comfort;

@@ -781,12 +781,14 @@ impl HalfVehicleModel {
         if wheels.contact != Contact::Point && mean_load / wheels.tire_stiffness >= 0.5 * radius {
             let short = crate::error::short_num;
             return Err(Error::invalid(
-                "hull.mass",
-                short(vehicle.hull.mass),
+                "road_wheels.tire_stiffness",
+                short(wheels.tire_stiffness),
                 format!(
-                    "a mass the tyres carry: its mean wheel load of {} N sinks the tyres {} m, beyond \
-                     half the contact radius of {} m",
+                    "at least {} N/m for the mean wheel load of {} N (hull.mass = {} kg): softer, the \
+                     tyres sink {} m, beyond half the contact radius of {} m",
+                    short(2.0 * mean_load / radius),
                     short(mean_load),
+                    short(vehicle.hull.mass),
                     short(mean_load / wheels.tire_stiffness),
                     short(radius)
                 ),

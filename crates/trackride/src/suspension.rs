@@ -39,6 +39,11 @@ pub enum SpringCharacteristic {
     Linear,
 }
 
+words!(SpringCharacteristic {
+    Geometric => "geometric",
+    Linear => "linear",
+});
+
 /// Torsion bar and trailing arm of one station (all stations identical).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TorsionBarSpec {

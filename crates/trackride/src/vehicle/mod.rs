@@ -6,7 +6,7 @@
 //! [`SCHEMA`] (with the nearest valid key suggested), each value's type is checked,
 //! then serde builds the typed [`Vehicle`] and [`Vehicle::validate`] checks physics.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::damper::{DamperModel, ShockAbsorber, ShockAbsorberSpec, TableInterpolation};
 use crate::error::{nearest, positive, within, Error, Result};
@@ -28,7 +28,7 @@ pub const BMP1_TOML: &str = include_str!("../../vehicles/bmp1.toml");
 pub const BMP1_SEED_TOML: &str = include_str!("../../vehicles/bmp1-seed.toml");
 
 /// A complete half-vehicle (one side) description.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Vehicle {
     /// Display name, e.g. `BMP-1`.
     pub name: String,
@@ -46,7 +46,7 @@ pub struct Vehicle {
 }
 
 /// Sprung mass of one side.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Hull {
     /// Sprung mass carried by this side \[kg\].
     pub mass: f64,
@@ -57,7 +57,7 @@ pub struct Hull {
 }
 
 /// How a road wheel takes its input from the profile.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Contact {
     /// Point contact under the wheel centre (the seed's model).
@@ -75,8 +75,15 @@ pub enum Contact {
     RadialExact,
 }
 
+words!(Contact {
+    Point => "point",
+    Envelope => "envelope",
+    Radial => "radial",
+    RadialExact => "radial-exact",
+});
+
 /// Road-wheel stations and tyres.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RoadWheels {
     /// Wheel positions forward of the hull CG \[m\], front first, strictly decreasing.
     pub x: Vec<f64>,
@@ -121,6 +128,54 @@ impl RoadWheels {
 }
 
 impl Vehicle {
+    /// A vehicle with every required number unset (NaN) and every optional key at its
+    /// default: what the file parser writes the file's keys into.
+    fn unset() -> Vehicle {
+        Vehicle {
+            name: String::new(),
+            hull: Hull {
+                mass: f64::NAN,
+                pitch_inertia: f64::NAN,
+                seat_x: f64::NAN,
+            },
+            road_wheels: RoadWheels {
+                x: Vec::new(),
+                mass: f64::NAN,
+                tire_stiffness: f64::NAN,
+                tire_damping: 0.0,
+                radius: f64::NAN,
+                contact: Contact::default(),
+                contact_arc: None,
+            },
+            torsion_bar: TorsionBarSpec {
+                diameter: f64::NAN,
+                length: f64::NAN,
+                shear_modulus: f64::NAN,
+                arm_length: f64::NAN,
+                assembly_angle: f64::NAN,
+                max_twist: f64::NAN,
+                bump_stop_stiffness: f64::NAN,
+                rebound_stop_stiffness: f64::NAN,
+                characteristic: SpringCharacteristic::default(),
+                rate: None,
+            },
+            shock_absorber: ShockAbsorberSpec {
+                wheels: Vec::new(),
+                ratio: f64::NAN,
+                model: DamperModel::Table,
+                coefficient: None,
+                compression: None,
+                rebound: None,
+                velocity: None,
+                force: None,
+                interpolation: None,
+                stiffness_rebound: None,
+                stiffness_compression: None,
+            },
+            track: None,
+        }
+    }
+
     /// The built-in BMP-1: the physically complete model (`vehicles/bmp1.toml`).
     pub fn bmp1() -> Vehicle {
         // The embedded file is part of the build and covered by tests, so failure is a bug.
@@ -143,7 +198,9 @@ impl Vehicle {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
-        let mut checked = toml::Table::new();
+        // Each present key is checked against its type and range and written through the
+        // schema; absent optional keys keep the defaults of `Vehicle::unset`.
+        let mut vehicle = Vehicle::unset();
         for s in SCHEMA {
             let present = if s.section.is_empty() {
                 table.get(s.key)
@@ -151,18 +208,7 @@ impl Vehicle {
                 table.get(s.section).and_then(|t| t.get(s.key))
             };
             match present {
-                Some(v) => {
-                    let v = check_value(s, v)?;
-                    if s.section.is_empty() {
-                        checked.insert(s.key.to_owned(), v);
-                    } else {
-                        checked
-                            .entry(s.section)
-                            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-                            .as_table_mut()
-                            .map(|t| t.insert(s.key.to_owned(), v));
-                    }
-                }
+                Some(v) => (s.write)(&mut vehicle, &KeyValue::from_toml(&check_value(s, v)?)),
                 None if s.required
                     && (!OPTIONAL_SECTIONS.contains(&s.section) || table.contains_key(s.section)) =>
                 {
@@ -174,9 +220,6 @@ impl Vehicle {
                 None => {}
             }
         }
-        let vehicle = Vehicle::deserialize(toml::Value::Table(checked)).map_err(|e| Error::Parse {
-            message: format!("vehicle schema: {}", one_line(e.message())),
-        })?;
         vehicle.validate()?;
         for o in overrides {
             if let Some((key, value)) = o.split_once('=') {
@@ -206,7 +249,7 @@ impl Vehicle {
                 let contact = self.road_wheels.contact;
                 let reads_radius = !matches!(contact, Contact::Point);
                 let reads_arc = matches!(contact, Contact::Radial | Contact::RadialExact);
-                let model = format!("road_wheels.contact = \"{}\"", contact_name(contact));
+                let model = format!("road_wheels.contact = \"{}\"", Contact::name(contact));
                 let base = ["x", "mass", "tire_stiffness", "tire_damping", "contact"];
                 match name {
                     "radius" if !reads_radius => not_read(model, &base),
@@ -264,7 +307,7 @@ impl Vehicle {
                     let mut all = vec!["wheels", "ratio", "model"];
                     all.extend_from_slice(reads);
                     not_read(
-                        format!("shock_absorber.model = \"{}\"", damper_model_name(s.model)),
+                        format!("shock_absorber.model = \"{}\"", DamperModel::name(s.model)),
                         &all,
                     )
                 }
@@ -346,95 +389,15 @@ impl Vehicle {
     /// The value of one vehicle-file key (`section.key`); an optional key the vehicle does
     /// not set gives its default (absent track keys an error).
     pub fn get(&self, key: &str) -> Result<KeyValue> {
-        schema_entry(key)?;
-        let (section, name) = key.split_once('.').unwrap_or(("", key));
-        let n = |v: f64| Ok(KeyValue::Number(v));
-        let opt = |v: Option<f64>| {
-            v.map(KeyValue::Number).ok_or_else(|| Error::MissingKey {
-                key: key.to_owned(),
-                allowed: "not set in this vehicle".into(),
-            })
-        };
-        let (h, w, b, d) = (
-            &self.hull,
-            &self.road_wheels,
-            &self.torsion_bar,
-            &self.shock_absorber,
-        );
-        match (section, name) {
-            ("", "name") => Ok(KeyValue::Text(self.name.clone())),
-            ("hull", "mass") => n(h.mass),
-            ("hull", "pitch_inertia") => n(h.pitch_inertia),
-            ("hull", "seat_x") => n(h.seat_x),
-            ("road_wheels", "x") => Ok(KeyValue::Numbers(w.x.clone())),
-            ("road_wheels", "mass") => n(w.mass),
-            ("road_wheels", "tire_stiffness") => n(w.tire_stiffness),
-            ("road_wheels", "tire_damping") => n(w.tire_damping),
-            ("road_wheels", "radius") => n(w.radius),
-            ("road_wheels", "contact") => Ok(KeyValue::Text(contact_name(w.contact).into())),
-            ("road_wheels", "contact_arc") => n(w.contact_arc.unwrap_or(DEFAULT_CONTACT_ARC_DEG)),
-            ("torsion_bar", "diameter") => n(b.diameter),
-            ("torsion_bar", "length") => n(b.length),
-            ("torsion_bar", "shear_modulus") => n(b.shear_modulus),
-            ("torsion_bar", "arm_length") => n(b.arm_length),
-            ("torsion_bar", "assembly_angle") => n(b.assembly_angle),
-            ("torsion_bar", "max_twist") => n(b.max_twist),
-            ("torsion_bar", "bump_stop_stiffness") => n(b.bump_stop_stiffness),
-            ("torsion_bar", "rebound_stop_stiffness") => n(b.rebound_stop_stiffness),
-            ("torsion_bar", "characteristic") => Ok(KeyValue::Text(
-                match b.characteristic {
-                    SpringCharacteristic::Geometric => "geometric",
-                    SpringCharacteristic::Linear => "linear",
-                }
-                .into(),
-            )),
-            ("torsion_bar", "rate") => opt(b.rate),
-            ("shock_absorber", "wheels") => Ok(KeyValue::Integers(d.wheels.clone())),
-            ("shock_absorber", "ratio") => n(d.ratio),
-            ("shock_absorber", "model") => Ok(KeyValue::Text(damper_model_name(d.model).into())),
-            ("shock_absorber", "coefficient") => opt(d.coefficient),
-            ("shock_absorber", "compression") => opt(d.compression),
-            ("shock_absorber", "rebound") => opt(d.rebound),
-            ("shock_absorber", "stiffness_rebound") => opt(d.stiffness_rebound),
-            ("shock_absorber", "stiffness_compression") => opt(d.stiffness_compression),
-            ("shock_absorber", "interpolation") => Ok(KeyValue::Text(
-                match d.interpolation.unwrap_or_default() {
-                    TableInterpolation::Linear => "linear",
-                    TableInterpolation::Pchip => "pchip",
-                }
-                .into(),
-            )),
-            ("shock_absorber", "velocity") => {
-                d.velocity
-                    .clone()
-                    .map(KeyValue::Numbers)
-                    .ok_or_else(|| Error::MissingKey {
-                        key: key.into(),
-                        allowed: "not set in this vehicle".into(),
-                    })
-            }
-            ("shock_absorber", "force") => {
-                d.force
-                    .clone()
-                    .map(KeyValue::Numbers)
-                    .ok_or_else(|| Error::MissingKey {
-                        key: key.into(),
-                        allowed: "not set in this vehicle".into(),
-                    })
-            }
-            ("track", _) => {
-                let t = self.track.as_ref().ok_or_else(|| Error::MissingKey {
-                    key: key.into(),
-                    allowed: "the vehicle has no [track]".into(),
-                })?;
-                t.fields()
-                    .into_iter()
-                    .find(|(k, _)| *k == name)
-                    .map(|(_, v)| KeyValue::Number(v))
-                    .ok_or_else(|| unknown_dotted(key))
-            }
-            _ => Err(unknown_dotted(key)),
-        }
+        let s = schema_entry(key)?;
+        (s.read)(self).ok_or_else(|| Error::MissingKey {
+            key: key.to_owned(),
+            allowed: if s.section == "track" {
+                "the vehicle has no [track]".into()
+            } else {
+                "not set in this vehicle".into()
+            },
+        })
     }
 
     /// Assigns one key's value to its field, with the schema's type check; the vehicle is
@@ -442,101 +405,7 @@ impl Vehicle {
     fn set_field(&mut self, key: &str, value: &KeyValue) -> Result<()> {
         let s = schema_entry(key)?;
         let value = KeyValue::from_toml(&check_value(s, &value.to_toml())?);
-        let (section, name) = (s.section, s.key);
-        let num = || value.as_number().unwrap_or(f64::NAN);
-        let word = || match &value {
-            KeyValue::Text(t) => t.clone(),
-            other => other.to_string(),
-        };
-        let numbers = || match &value {
-            KeyValue::Numbers(v) => v.clone(),
-            KeyValue::Integers(v) => v.iter().map(|i| *i as f64).collect(),
-            KeyValue::Number(v) => vec![*v],
-            KeyValue::Text(_) => Vec::new(),
-        };
-        let (h, w, b, d) = (
-            &mut self.hull,
-            &mut self.road_wheels,
-            &mut self.torsion_bar,
-            &mut self.shock_absorber,
-        );
-        match (section, name) {
-            ("", "name") => self.name = word(),
-            ("hull", "mass") => h.mass = num(),
-            ("hull", "pitch_inertia") => h.pitch_inertia = num(),
-            ("hull", "seat_x") => h.seat_x = num(),
-            ("road_wheels", "x") => w.x = numbers(),
-            ("road_wheels", "mass") => w.mass = num(),
-            ("road_wheels", "tire_stiffness") => w.tire_stiffness = num(),
-            ("road_wheels", "tire_damping") => w.tire_damping = num(),
-            ("road_wheels", "radius") => w.radius = num(),
-            ("road_wheels", "contact") => {
-                w.contact = match word().as_str() {
-                    "point" => Contact::Point,
-                    "envelope" => Contact::Envelope,
-                    "radial" => Contact::Radial,
-                    _ => Contact::RadialExact,
-                }
-            }
-            ("road_wheels", "contact_arc") => w.contact_arc = Some(num()),
-            ("torsion_bar", "diameter") => b.diameter = num(),
-            ("torsion_bar", "length") => b.length = num(),
-            ("torsion_bar", "shear_modulus") => b.shear_modulus = num(),
-            ("torsion_bar", "arm_length") => b.arm_length = num(),
-            ("torsion_bar", "assembly_angle") => b.assembly_angle = num(),
-            ("torsion_bar", "max_twist") => b.max_twist = num(),
-            ("torsion_bar", "bump_stop_stiffness") => b.bump_stop_stiffness = num(),
-            ("torsion_bar", "rebound_stop_stiffness") => b.rebound_stop_stiffness = num(),
-            ("torsion_bar", "characteristic") => {
-                b.characteristic = match word().as_str() {
-                    "linear" => SpringCharacteristic::Linear,
-                    _ => SpringCharacteristic::Geometric,
-                }
-            }
-            ("torsion_bar", "rate") => b.rate = Some(num()),
-            ("shock_absorber", "wheels") => {
-                d.wheels = match &value {
-                    KeyValue::Integers(v) => v.clone(),
-                    _ => Vec::new(),
-                }
-            }
-            ("shock_absorber", "ratio") => d.ratio = num(),
-            ("shock_absorber", "model") => {
-                d.model = match word().as_str() {
-                    "linear" => DamperModel::Linear,
-                    "bilinear" => DamperModel::Bilinear,
-                    "series" => DamperModel::Series,
-                    _ => DamperModel::Table,
-                }
-            }
-            ("shock_absorber", "coefficient") => d.coefficient = Some(num()),
-            ("shock_absorber", "compression") => d.compression = Some(num()),
-            ("shock_absorber", "rebound") => d.rebound = Some(num()),
-            ("shock_absorber", "velocity") => d.velocity = Some(numbers()),
-            ("shock_absorber", "force") => d.force = Some(numbers()),
-            ("shock_absorber", "interpolation") => {
-                d.interpolation = Some(match word().as_str() {
-                    "pchip" => TableInterpolation::Pchip,
-                    _ => TableInterpolation::Linear,
-                })
-            }
-            ("shock_absorber", "stiffness_rebound") => d.stiffness_rebound = Some(num()),
-            ("shock_absorber", "stiffness_compression") => d.stiffness_compression = Some(num()),
-            ("track", name) => {
-                let t = self.track.get_or_insert_with(TrackSpec::unset);
-                let v = num();
-                match name {
-                    "tension" => t.tension = v,
-                    "belt_stiffness" => t.belt_stiffness = v,
-                    "thickness" => t.thickness = v,
-                    "idler_x" => t.idler_x = v,
-                    "idler_height" => t.idler_height = v,
-                    "sprocket_x" => t.sprocket_x = v,
-                    _ => t.sprocket_height = v,
-                }
-            }
-            _ => return Err(unknown_dotted(key)),
-        }
+        (s.write)(self, &value);
         Ok(())
     }
 
@@ -646,24 +515,6 @@ impl Vehicle {
         )?;
         ShockAbsorber::try_from_spec(&self.shock_absorber)?;
         Ok(())
-    }
-}
-
-fn contact_name(c: Contact) -> &'static str {
-    match c {
-        Contact::Point => "point",
-        Contact::Envelope => "envelope",
-        Contact::Radial => "radial",
-        Contact::RadialExact => "radial-exact",
-    }
-}
-
-fn damper_model_name(m: DamperModel) -> &'static str {
-    match m {
-        DamperModel::Linear => "linear",
-        DamperModel::Bilinear => "bilinear",
-        DamperModel::Table => "table",
-        DamperModel::Series => "series",
     }
 }
 

@@ -2,6 +2,7 @@
 //! typed value of a key.
 
 use super::*;
+use serde::Deserialize;
 
 /// The value of a vehicle-file key, as [`Vehicle::set`] takes it and [`Vehicle::get`]
 /// gives it: the units are those of the key (see the README's vehicle table).
@@ -19,6 +20,37 @@ pub enum KeyValue {
 }
 
 impl KeyValue {
+    /// The value as one number (NaN if it is none): for writing a checked value.
+    pub(super) fn number(&self) -> f64 {
+        self.as_number().unwrap_or(f64::NAN)
+    }
+
+    /// The value as an array of numbers.
+    pub(super) fn numbers(&self) -> Vec<f64> {
+        match self {
+            KeyValue::Numbers(v) => v.clone(),
+            KeyValue::Integers(v) => v.iter().map(|i| *i as f64).collect(),
+            KeyValue::Number(v) => vec![*v],
+            KeyValue::Text(_) => Vec::new(),
+        }
+    }
+
+    /// The value as an array of integers (empty if it is none).
+    pub(super) fn integers(&self) -> Vec<i64> {
+        match self {
+            KeyValue::Integers(v) => v.clone(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The value as text.
+    pub(super) fn text(&self) -> String {
+        match self {
+            KeyValue::Text(t) => t.clone(),
+            other => other.to_string(),
+        }
+    }
+
     /// The number, if it is one.
     pub fn as_number(&self) -> Option<f64> {
         match self {
@@ -165,7 +197,10 @@ pub enum ValueKind {
     Integers,
 }
 
-/// One key of the vehicle-file schema.
+/// One key of the vehicle-file schema, the one place a key is described: its name,
+/// type, unit, range and meaning, and how it is read from and written to a [`Vehicle`].
+/// The file parser, [`Vehicle::get`] and [`Vehicle::set`], `--set`, sweep axes and the
+/// FMU's parameters all go through it.
 #[derive(Debug, Clone, Copy)]
 pub struct SchemaKey {
     /// Section (`""` for top level).
@@ -176,10 +211,18 @@ pub struct SchemaKey {
     pub kind: ValueKind,
     /// Whether the key must be present.
     pub required: bool,
+    /// SI unit of the value (`""` for a ratio, a word, a name or station numbers).
+    pub unit: &'static str,
     /// Unit and meaning, for messages.
     pub help: &'static str,
     /// The values a number (or each number of an array) may take, if bounded.
     pub range: Option<Range>,
+    /// The key's value in a vehicle (an absent optional key gives its default), or
+    /// `None` when the vehicle does not set it (a damper coefficient of a table damper,
+    /// a track key of a vehicle without a track).
+    pub(super) read: fn(&Vehicle) -> Option<KeyValue>,
+    /// Stores a value already checked against `kind` and `range`.
+    pub(super) write: fn(&mut Vehicle, &KeyValue),
 }
 
 /// The interval a numeric key's value must lie in, in the key's unit.
@@ -232,36 +275,79 @@ const fn above(min: f64, max: f64) -> Option<Range> {
     })
 }
 
-pub(super) const fn k(
-    section: &'static str,
-    key: &'static str,
-    kind: ValueKind,
-    required: bool,
-    help: &'static str,
-) -> SchemaKey {
-    n(section, key, kind, required, help, None)
-}
-
-/// A numeric key with its range.
-const fn n(
-    section: &'static str,
-    key: &'static str,
-    kind: ValueKind,
-    required: bool,
-    help: &'static str,
-    range: Option<Range>,
-) -> SchemaKey {
-    SchemaKey {
-        section,
-        key,
-        kind,
-        required,
-        help,
-        range,
-    }
-}
-
 use ValueKind::{Integers, Number, Numbers, Text, Word};
+
+/// Reads and writes a field of the vehicle, by its path.
+macro_rules! number {
+    ($($f:ident).+) => {
+        (|v: &Vehicle| Some(KeyValue::Number(v.$($f).+)), |v: &mut Vehicle, x: &KeyValue| v.$($f).+ = x.number())
+    };
+}
+
+/// An optional number: absent is `None`, or `default` if one is given.
+macro_rules! optional {
+    ($($f:ident).+) => {
+        (|v: &Vehicle| v.$($f).+.map(KeyValue::Number), |v: &mut Vehicle, x: &KeyValue| v.$($f).+ = Some(x.number()))
+    };
+    ($($f:ident).+ or $default:expr) => {
+        (
+            |v: &Vehicle| Some(KeyValue::Number(v.$($f).+.unwrap_or($default))),
+            |v: &mut Vehicle, x: &KeyValue| v.$($f).+ = Some(x.number()),
+        )
+    };
+}
+
+/// An optional array of numbers.
+macro_rules! numbers {
+    ($($f:ident).+) => {
+        (
+            |v: &Vehicle| v.$($f).+.clone().map(KeyValue::Numbers),
+            |v: &mut Vehicle, x: &KeyValue| v.$($f).+ = Some(x.numbers()),
+        )
+    };
+}
+
+/// A key of the optional `[track]` section: writing one creates the section.
+macro_rules! track {
+    ($f:ident) => {
+        (
+            |v: &Vehicle| v.track.as_ref().map(|t| KeyValue::Number(t.$f)),
+            |v: &mut Vehicle, x: &KeyValue| v.track.get_or_insert_with(TrackSpec::unset).$f = x.number(),
+        )
+    };
+}
+
+/// A word naming one of an enum's variants.
+macro_rules! word {
+    ($($f:ident).+, $ty:ty) => {
+        (
+            |v: &Vehicle| Some(KeyValue::Text(<$ty>::name(v.$($f).+).into())),
+            |v: &mut Vehicle, x: &KeyValue| {
+                if let Some(w) = <$ty>::from_name(&x.text()) {
+                    v.$($f).+ = w
+                }
+            },
+        )
+    };
+}
+
+/// One schema entry: (section, key, kind, required, unit, help, range, (read, write)).
+macro_rules! key {
+    ($section:expr, $key:expr, $kind:expr, $required:expr, $unit:expr, $help:expr, $range:expr, $access:expr) => {{
+        let (read, write) = $access;
+        SchemaKey {
+            section: $section,
+            key: $key,
+            kind: $kind,
+            required: $required,
+            unit: $unit,
+            help: $help,
+            range: $range,
+            read,
+            write,
+        }
+    }};
+}
 
 /// Every key a vehicle file may contain.
 ///
@@ -271,249 +357,411 @@ use ValueKind::{Integers, Number, Numbers, Text, Word};
 /// at once (the radial springs' count, the fastest time scale an explicit solver must
 /// follow) are checked where the model is built.
 pub const SCHEMA: &[SchemaKey] = &[
-    k("", "name", Text, true, "vehicle name"),
-    n("hull", "mass", Number, true, "kg", from(1.0, 1e6)),
-    n("hull", "pitch_inertia", Number, true, "kg·m²", from(1e-3, 1e9)),
-    n(
+    key!(
+        "",
+        "name",
+        Text,
+        true,
+        "",
+        "vehicle name",
+        None,
+        (
+            |v: &Vehicle| Some(KeyValue::Text(v.name.clone())),
+            |v: &mut Vehicle, x: &KeyValue| v.name = x.text(),
+        )
+    ),
+    key!(
+        "hull",
+        "mass",
+        Number,
+        true,
+        "kg",
+        "kg",
+        from(1.0, 1e6),
+        number!(hull.mass)
+    ),
+    key!(
+        "hull",
+        "pitch_inertia",
+        Number,
+        true,
+        "kg·m²",
+        "kg·m²",
+        from(1e-3, 1e9),
+        number!(hull.pitch_inertia)
+    ),
+    key!(
         "hull",
         "seat_x",
         Number,
         true,
+        "m",
         "m forward of CG",
         from(-50.0, 50.0),
+        number!(hull.seat_x)
     ),
-    n(
+    key!(
         "road_wheels",
         "x",
         Numbers,
         true,
+        "m",
         "m forward of CG, front first",
         from(-50.0, 50.0),
+        (
+            |v: &Vehicle| Some(KeyValue::Numbers(v.road_wheels.x.clone())),
+            |v: &mut Vehicle, x: &KeyValue| v.road_wheels.x = x.numbers(),
+        )
     ),
-    n(
+    key!(
         "road_wheels",
         "mass",
         Number,
         true,
+        "kg",
         "kg per wheel",
         from(1e-2, 1e5),
+        number!(road_wheels.mass)
     ),
-    n(
+    key!(
         "road_wheels",
         "tire_stiffness",
         Number,
         true,
         "N/m",
+        "N/m",
         above(0.0, 1e12),
+        number!(road_wheels.tire_stiffness)
     ),
-    n("road_wheels", "radius", Number, true, "m", from(1e-3, 5.0)),
-    n(
+    key!(
+        "road_wheels",
+        "radius",
+        Number,
+        true,
+        "m",
+        "m",
+        from(1e-3, 5.0),
+        number!(road_wheels.radius)
+    ),
+    key!(
         "road_wheels",
         "tire_damping",
         Number,
         false,
         "N·s/m",
+        "N·s/m",
         from(0.0, 1e7),
+        number!(road_wheels.tire_damping)
     ),
-    k(
+    key!(
         "road_wheels",
         "contact",
-        Word(&["point", "envelope", "radial", "radial-exact"]),
+        Word(Contact::NAMES),
         false,
+        "",
         "contact model",
+        None,
+        word!(road_wheels.contact, Contact)
     ),
-    n(
+    key!(
         "road_wheels",
         "contact_arc",
         Number,
         false,
+        "deg",
         "deg, half-angle of the radial-spring arc",
         above(0.0, 90.0),
+        optional!(road_wheels.contact_arc or DEFAULT_CONTACT_ARC_DEG)
     ),
-    n("torsion_bar", "diameter", Number, true, "m", from(1e-3, 0.5)),
-    n("torsion_bar", "length", Number, true, "m", from(1e-2, 20.0)),
-    n(
+    key!(
+        "torsion_bar",
+        "diameter",
+        Number,
+        true,
+        "m",
+        "m",
+        from(1e-3, 0.5),
+        number!(torsion_bar.diameter)
+    ),
+    key!(
+        "torsion_bar",
+        "length",
+        Number,
+        true,
+        "m",
+        "m",
+        from(1e-2, 20.0),
+        number!(torsion_bar.length)
+    ),
+    key!(
         "torsion_bar",
         "shear_modulus",
         Number,
         true,
         "Pa",
+        "Pa",
         from(1e6, 1e12),
+        number!(torsion_bar.shear_modulus)
     ),
-    n("torsion_bar", "arm_length", Number, true, "m", from(1e-3, 5.0)),
-    n(
+    key!(
+        "torsion_bar",
+        "arm_length",
+        Number,
+        true,
+        "m",
+        "m",
+        from(1e-3, 5.0),
+        number!(torsion_bar.arm_length)
+    ),
+    key!(
         "torsion_bar",
         "assembly_angle",
         Number,
         true,
         "deg",
+        "deg",
         above(0.0, 89.0),
+        number!(torsion_bar.assembly_angle)
     ),
-    n("torsion_bar", "max_twist", Number, true, "deg", above(0.0, 174.0)),
-    n(
+    key!(
+        "torsion_bar",
+        "max_twist",
+        Number,
+        true,
+        "deg",
+        "deg",
+        above(0.0, 174.0),
+        number!(torsion_bar.max_twist)
+    ),
+    key!(
         "torsion_bar",
         "bump_stop_stiffness",
         Number,
         true,
         "N/m",
+        "N/m",
         from(0.0, 1e12),
+        number!(torsion_bar.bump_stop_stiffness)
     ),
-    n(
+    key!(
         "torsion_bar",
         "rebound_stop_stiffness",
         Number,
         true,
         "N/m",
+        "N/m",
         from(0.0, 1e12),
+        number!(torsion_bar.rebound_stop_stiffness)
     ),
-    k(
+    key!(
         "torsion_bar",
         "characteristic",
-        Word(&["geometric", "linear"]),
+        Word(SpringCharacteristic::NAMES),
         false,
+        "",
         "spring kind",
+        None,
+        word!(torsion_bar.characteristic, SpringCharacteristic)
     ),
-    n(
+    key!(
         "torsion_bar",
         "rate",
         Number,
         false,
+        "N/m",
         "N/m, for characteristic = \"linear\"",
         above(0.0, 1e12),
+        optional!(torsion_bar.rate)
     ),
-    k(
+    key!(
         "shock_absorber",
         "wheels",
         Integers,
         true,
+        "",
         "1-based station numbers",
+        None,
+        (
+            |v: &Vehicle| Some(KeyValue::Integers(v.shock_absorber.wheels.clone())),
+            |v: &mut Vehicle, x: &KeyValue| v.shock_absorber.wheels = x.integers(),
+        )
     ),
-    n(
+    key!(
         "shock_absorber",
         "ratio",
         Number,
         true,
+        "",
         "piston stroke per wheel travel",
         from(1e-3, 10.0),
+        number!(shock_absorber.ratio)
     ),
-    k(
+    key!(
         "shock_absorber",
         "model",
-        Word(&["linear", "bilinear", "table", "series"]),
+        Word(DamperModel::NAMES),
         true,
+        "",
         "damper kind",
+        None,
+        word!(shock_absorber.model, DamperModel)
     ),
-    n(
+    key!(
         "shock_absorber",
         "coefficient",
         Number,
         false,
         "N·s/m",
+        "N·s/m",
         from(0.0, 1e8),
+        optional!(shock_absorber.coefficient)
     ),
-    n(
+    key!(
         "shock_absorber",
         "compression",
         Number,
         false,
         "N·s/m",
+        "N·s/m",
         from(0.0, 1e8),
+        optional!(shock_absorber.compression)
     ),
-    n(
+    key!(
         "shock_absorber",
         "rebound",
         Number,
         false,
         "N·s/m",
+        "N·s/m",
         from(0.0, 1e8),
+        optional!(shock_absorber.rebound)
     ),
-    n(
+    key!(
         "shock_absorber",
         "velocity",
         Numbers,
         false,
+        "m/s",
         "m/s, rebound positive",
         from(-100.0, 100.0),
+        numbers!(shock_absorber.velocity)
     ),
-    n(
+    key!(
         "shock_absorber",
         "force",
         Numbers,
         false,
+        "N",
         "N, rebound positive",
         from(-1e8, 1e8),
+        numbers!(shock_absorber.force)
     ),
-    k(
+    key!(
         "shock_absorber",
         "interpolation",
-        Word(&["linear", "pchip"]),
+        Word(TableInterpolation::NAMES),
         false,
+        "",
         "how the table is read between knots",
+        None,
+        (
+            |v: &Vehicle| {
+                let i = v.shock_absorber.interpolation.unwrap_or_default();
+                Some(KeyValue::Text(TableInterpolation::name(i).into()))
+            },
+            |v: &mut Vehicle, x: &KeyValue| v.shock_absorber.interpolation =
+                TableInterpolation::from_name(&x.text()),
+        )
     ),
-    n(
+    key!(
         "shock_absorber",
         "stiffness_rebound",
         Number,
         false,
+        "N/m",
         "N/m, series compliance in rebound",
         above(0.0, 1e12),
+        optional!(shock_absorber.stiffness_rebound)
     ),
-    n(
+    key!(
         "shock_absorber",
         "stiffness_compression",
         Number,
         false,
+        "N/m",
         "N/m, series compliance in compression",
         above(0.0, 1e12),
+        optional!(shock_absorber.stiffness_compression)
     ),
-    n(
+    key!(
         "track",
         "tension",
         Number,
         true,
+        "N",
         "N, static belt tension",
         from(0.0, 1e7),
+        track!(tension)
     ),
-    n(
+    key!(
         "track",
         "belt_stiffness",
         Number,
         true,
+        "N/m",
         "N/m, tension per metre of run length",
         from(0.0, 1e10),
+        track!(belt_stiffness)
     ),
-    n("track", "thickness", Number, true, "m", from(0.0, 0.5)),
-    n(
+    key!(
+        "track",
+        "thickness",
+        Number,
+        true,
+        "m",
+        "m",
+        from(0.0, 0.5),
+        track!(thickness)
+    ),
+    key!(
         "track",
         "idler_x",
         Number,
         true,
+        "m",
         "m forward of CG",
         from(-50.0, 50.0),
+        track!(idler_x)
     ),
-    n(
+    key!(
         "track",
         "idler_height",
         Number,
         true,
+        "m",
         "m above ground",
         from(0.0, 5.0),
+        track!(idler_height)
     ),
-    n(
+    key!(
         "track",
         "sprocket_x",
         Number,
         true,
+        "m",
         "m forward of CG",
         from(-50.0, 50.0),
+        track!(sprocket_x)
     ),
-    n(
+    key!(
         "track",
         "sprocket_height",
         Number,
         true,
+        "m",
         "m above ground",
         from(0.0, 5.0),
+        track!(sprocket_height)
     ),
 ];
 
