@@ -6,8 +6,8 @@ use std::path::Path;
 use anyhow::Result;
 use trackride::{RoadProfile, RoadSpec, Vehicle};
 
+use crate::args::VehicleArgs;
 use crate::input::{read_file, road_columns, Limits};
-use crate::VehicleArgs;
 
 /// An error caused by the user's input: exit status 2.
 #[derive(Debug)]
@@ -20,6 +20,19 @@ impl fmt::Display for InputError {
 }
 
 impl std::error::Error for InputError {}
+
+/// A run that went to its end but failed as a whole (exit status 1): a sweep with failed
+/// cases, after its results and summary are written.
+#[derive(Debug)]
+pub struct RunFailed(pub String);
+
+impl fmt::Display for RunFailed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RunFailed {}
 
 /// Shorthand for an input error.
 pub fn input_error(message: impl Into<String>) -> anyhow::Error {

@@ -6,30 +6,22 @@
 //! SIGTERM (staging folders removed), 141 standard output closed by its reader (a
 //! broken pipe: quietly, as `cat` and the other Unix tools, which die of SIGPIPE).
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 // First, so that its `outln!` and `errln!` are in scope in the modules below.
 #[macro_use]
 mod output;
-mod comfort_cmd;
+mod args;
+mod commands;
 mod common;
-mod damper_cmd;
-mod damper_fit;
-mod fmu_cmd;
 mod input;
-mod modes_cmd;
 mod plot;
 mod report;
-mod ride_limit_cmd;
-mod road_cmd;
-mod simulate;
-mod suspension_cmd;
-mod sweep_cmd;
 mod units;
 
+use commands::{comfort, damper, fmu, modes, ride_limit, road, simulate, suspension, sweep};
 use common::InputError;
 
 /// Ride dynamics of tracked vehicles: hull bounce and pitch of a half-vehicle model
@@ -48,77 +40,32 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write a road profile (x, z) to CSV.
     #[command(allow_negative_numbers = true)]
-    Road(road_cmd::RoadArgs),
+    Road(road::RoadArgs),
     /// Torsion-bar characteristic: force and stiffness versus wheel travel.
-    Suspension(suspension_cmd::SuspensionArgs),
+    Suspension(suspension::SuspensionArgs),
     /// Modes of the model linearised about its static equilibrium.
-    Modes(modes_cmd::ModesArgs),
+    Modes(modes::ModesArgs),
     /// Frequency response (bounce, pitch, seat acceleration) to a sinusoidal road.
     #[command(allow_negative_numbers = true)]
-    Frf(modes_cmd::FrfArgs),
+    Frf(modes::FrfArgs),
     /// Ride comfort (ISO 2631-1, absorbed power) of an acceleration record.
-    Comfort(comfort_cmd::ComfortArgs),
+    Comfort(comfort::ComfortArgs),
     /// Shock absorber: virtual test rig and identification from rig records.
     Damper {
         #[command(subcommand)]
-        command: damper_cmd::DamperCommand,
+        command: damper::DamperCommand,
     },
     /// Run every combination of speeds, roads and vehicle-key values in parallel:
     /// results.csv (one row per case, written as cases finish; --resume), plots, summary.
     #[command(allow_negative_numbers = true)]
-    Sweep(sweep_cmd::SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// Ride-limited speed (absorbed power at the seat reaching a limit, 6 W) on each
     /// road, and the plot of that speed versus terrain roughness.
     #[command(allow_negative_numbers = true)]
-    RideLimit(ride_limit_cmd::RideLimitArgs),
+    RideLimit(ride_limit::RideLimitArgs),
     /// Write an FMI 2.0 co-simulation FMU of the vehicle (for Simulink, Dymola,
     /// OpenModelica, FMPy).
-    Fmu(fmu_cmd::FmuArgs),
-}
-
-/// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
-#[derive(Args, Debug, Clone)]
-pub struct VehicleArgs {
-    /// `bmp1` (built in, complete), `bmp1-seed` (the seed paper's model) or the path of a vehicle TOML file.
-    #[arg(long, default_value = "bmp1")]
-    pub vehicle: String,
-    /// Override a vehicle-file key, e.g. `--set shock_absorber.ratio=0.8` (repeatable).
-    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub set: Vec<String>,
-}
-
-/// Integrator choice on the command line.
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolverName {
-    /// Adaptive Dormand–Prince 5(4) with error control.
-    Dopri5,
-    /// Fixed-step classical Runge–Kutta 4 (`--dt`).
-    Rk4,
-}
-
-/// Output directory option shared by the subcommands.
-#[derive(Args, Debug, Clone)]
-pub struct OutArgs {
-    /// Output directory (created; results appear only when the command succeeded, and
-    /// replace the folder of an earlier run whole). Default: `trackride-out` for simulate,
-    /// `trackride-out/<command>` for the others, so that one command's summary.json never
-    /// replaces another's. A symlink, a file or a non-empty folder that trackride did not
-    /// make is refused.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Print the summary as JSON to stdout instead of the human summary.
-    #[arg(long)]
-    pub json: bool,
-}
-
-impl OutArgs {
-    /// The directory given, or `trackride-out/<sub>` (`trackride-out` for an empty `sub`).
-    pub fn dir(&self, sub: &str) -> PathBuf {
-        let base = PathBuf::from("trackride-out");
-        self.out
-            .clone()
-            .unwrap_or_else(|| if sub.is_empty() { base } else { base.join(sub) })
-    }
+    Fmu(fmu::FmuArgs),
 }
 
 /// Parses the command line; usage errors become one line and exit status 2.
@@ -156,19 +103,6 @@ fn parse_cli() -> Result<Cli, ExitCode> {
 /// reports a tool killed by the signal).
 const BROKEN_PIPE: u8 = 141;
 
-/// A run that went to its end but failed as a whole (exit status 1): a sweep with failed
-/// cases, after its results and summary are written.
-#[derive(Debug)]
-pub struct RunFailed(pub String);
-
-impl std::fmt::Display for RunFailed {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for RunFailed {}
-
 fn main() -> ExitCode {
     let cli = match parse_cli() {
         Ok(cli) => cli,
@@ -177,15 +111,15 @@ fn main() -> ExitCode {
     output::install_signal_handlers();
     let result = match &cli.command {
         Command::Simulate(a) => simulate::run(a),
-        Command::Road(a) => road_cmd::run(a),
-        Command::Suspension(a) => suspension_cmd::run(a),
-        Command::Damper { command } => damper_cmd::run(command),
-        Command::Comfort(a) => comfort_cmd::run(a),
-        Command::Sweep(a) => sweep_cmd::run(a),
-        Command::RideLimit(a) => ride_limit_cmd::run(a),
-        Command::Modes(a) => modes_cmd::modes(a),
-        Command::Frf(a) => modes_cmd::frf(a),
-        Command::Fmu(a) => fmu_cmd::run(a),
+        Command::Road(a) => road::run(a),
+        Command::Suspension(a) => suspension::run(a),
+        Command::Damper { command } => damper::run(command),
+        Command::Comfort(a) => comfort::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::RideLimit(a) => ride_limit::run(a),
+        Command::Modes(a) => modes::modes(a),
+        Command::Frf(a) => modes::frf(a),
+        Command::Fmu(a) => fmu::run(a),
     };
     let stdout = output::finish_stdout();
     match result {

@@ -10,10 +10,10 @@ use clap::Args;
 use serde_json::json;
 use trackride_fmu::{Causality, Interface, LIBRARY_FILE_NAME, MODEL_IDENTIFIER};
 
+use crate::args::VehicleArgs;
 use crate::common::{check_overrides, input_error, vehicle_source};
 use crate::input::{read_file, Limits};
 use crate::output::{check_output_file, FileSet};
-use crate::VehicleArgs;
 
 /// Arguments of `trackride fmu`.
 #[derive(Args, Debug)]

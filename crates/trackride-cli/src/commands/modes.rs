@@ -16,11 +16,11 @@ use trackride::Complex64;
 use trackride::Vehicle;
 use trackride::{EquivalentFrequencyResponse, LinearModel};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::Staging;
 use crate::plot::{write_panels_log_x, Panel, Series};
 use crate::units::{parse_count, parse_length, parse_positive, parse_speed};
-use crate::{OutArgs, VehicleArgs};
 
 /// Arguments of `trackride modes`.
 #[derive(Args, Debug)]

@@ -16,11 +16,11 @@ use trackride::ABSORBED_POWER_LIMIT_W;
 use trackride::{LimitKind, RideLimit, RideLimitRoad, SpeedLimit};
 use trackride::{RoadSpec, SolverSettings, Vehicle};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
 use crate::units::{parse_length, parse_positive, parse_speed};
-use crate::{OutArgs, VehicleArgs};
 
 /// Arguments of `trackride ride-limit`.
 #[derive(Args, Debug)]

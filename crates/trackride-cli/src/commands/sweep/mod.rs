@@ -20,12 +20,11 @@ use trackride::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
 use trackride::{RoadSpec, RunConfig, RunSummary, SolverSettings, Vehicle};
 
 use crate::common::{
-    digest, input_error, parse_road, read_csv_input, road_profile_and_digest, vehicle_source,
+    digest, input_error, parse_road, read_csv_input, road_profile_and_digest, vehicle_source, RunFailed,
 };
 use crate::output::{self, check_space, replace_file, sweep_folder, FileSet, FolderLock};
 use crate::plot::{write_chart, Series};
 use crate::units::{parse_duration, parse_positive, parse_speed_list, QuantityList};
-use crate::RunFailed;
 
 /// Results file in the output directory, one row per case.
 const RESULTS: &str = "results.csv";

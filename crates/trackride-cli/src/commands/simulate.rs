@@ -5,18 +5,27 @@ use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use clap::Args;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::Value;
 use trackride::short_num;
 use trackride::{RoadSpec, RunConfig, RunReport, RunSummary, Sample, Simulation, SolverSettings, Vehicle};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
 use crate::output::{check_space, Staging};
 use crate::plot::{write_chart, write_panels, Panel, Series};
 use crate::report::Report;
 use crate::units::{parse_duration, parse_positive, parse_speed};
-use crate::{OutArgs, SolverName, VehicleArgs};
+
+/// Integrator choice on the command line.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverName {
+    /// Adaptive Dormand–Prince 5(4) with error control.
+    Dopri5,
+    /// Fixed-step classical Runge–Kutta 4 (`--dt`).
+    Rk4,
+}
 
 /// Arguments of `trackride simulate`.
 #[derive(Args, Debug)]

@@ -1,8 +1,9 @@
 //! `trackride damper fit`: damper identification from rig records.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use clap::Args;
 use serde_json::json;
 use trackride::short_num;
 use trackride::{
@@ -12,12 +13,37 @@ use trackride::{
 use trackride::{run_rig_test as run_test, GasForce, RigTest};
 use trackride::{DamperFitReport, DamperModel, ShockAbsorber, Vehicle};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, read_csv_input, write_json};
-use crate::damper_cmd::{peak_lines, FitArgs};
 use crate::input::rig_columns;
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
-use crate::VehicleArgs;
+
+use super::bench::peak_lines;
+
+/// Arguments of `trackride damper fit`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Rig records, one sinusoidal test each.
+    #[arg(required = true, value_name = "RECORD.csv")]
+    pub records: Vec<PathBuf>,
+    /// Gas force to remove: `auto` (mean force at the stroke's turning points) or newtons
+    /// as the load cell reads them (rebound positive), e.g. -250.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub gas_force: String,
+    /// Frequency of the trend line for the average damping coefficient [Hz]: one of the
+    /// records' test frequencies (default 3, or the nearest tested one if none is at 3).
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<f64>,
+    /// Model written to damper.toml: table, bilinear, series or linear.
+    #[arg(long, default_value = "table")]
+    pub model: String,
+    /// Vehicle whose [shock_absorber] section is replaced in vehicle_fitted.toml.
+    #[arg(long, default_value = "bmp1")]
+    pub vehicle: String,
+    #[command(flatten)]
+    pub out: OutArgs,
+}
 
 /// One loop to draw: label, displacement [mm], velocity [m/s], force [kN].
 type Loop = (String, Vec<f64>, Vec<f64>, Vec<f64>);
@@ -113,7 +139,7 @@ fn trend_frequency(given: Option<f64>, analyses: &[RecordAnalysis]) -> Result<(f
     }
 }
 
-pub fn fit(a: &FitArgs) -> Result<()> {
+pub fn run(a: &FitArgs) -> Result<()> {
     let gas = gas_option(&a.gas_force)?;
     if let Some(f) = a.frequency {
         if !(f.is_finite() && f > 0.0) {

@@ -6,10 +6,10 @@ use anyhow::Result;
 use clap::Args;
 use trackride::{Spring, TorsionBar};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::Staging;
 use crate::plot::{write_panels, Panel, Series};
-use crate::{OutArgs, VehicleArgs};
 
 /// Arguments of `trackride suspension`.
 #[derive(Args, Debug)]

@@ -1,55 +1,19 @@
 //! `trackride damper bench`: the virtual rig of the seed's figures 7–12.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, Subcommand};
+use clap::Args;
 use serde_json::json;
 use trackride::short_num;
 use trackride::ShockAbsorber;
 use trackride::{run_rig_test as run_test, GasForce, RigPeaks, RigRecord, RigTest};
 
+use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, write_json};
 use crate::output::{check_space, Staging};
 use crate::plot::{write_chart, write_panels, Panel, Series};
 use crate::units::{parse_count, parse_frequency_list, parse_length_list, QuantityList};
-use crate::{OutArgs, VehicleArgs};
-
-/// `trackride damper ...`
-#[derive(Subcommand, Debug)]
-pub enum DamperCommand {
-    /// Virtual rig: drive the vehicle's damper with sinusoidal strokes, write records,
-    /// loops and peak force against peak velocity.
-    Bench(BenchArgs),
-    /// Identify a damper from rig records (CSV `t,displacement,force`; unit suffixes such
-    /// as `displacement_mm`, `force_kN` are understood).
-    Fit(FitArgs),
-}
-
-/// Arguments of `trackride damper fit`.
-#[derive(Args, Debug)]
-pub struct FitArgs {
-    /// Rig records, one sinusoidal test each.
-    #[arg(required = true, value_name = "RECORD.csv")]
-    pub records: Vec<PathBuf>,
-    /// Gas force to remove: `auto` (mean force at the stroke's turning points) or newtons
-    /// as the load cell reads them (rebound positive), e.g. -250.
-    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
-    pub gas_force: String,
-    /// Frequency of the trend line for the average damping coefficient [Hz]: one of the
-    /// records' test frequencies (default 3, or the nearest tested one if none is at 3).
-    #[arg(long, allow_hyphen_values = true)]
-    pub frequency: Option<f64>,
-    /// Model written to damper.toml: table, bilinear, series or linear.
-    #[arg(long, default_value = "table")]
-    pub model: String,
-    /// Vehicle whose [shock_absorber] section is replaced in vehicle_fitted.toml.
-    #[arg(long, default_value = "bmp1")]
-    pub vehicle: String,
-    #[command(flatten)]
-    pub out: OutArgs,
-}
 
 /// Arguments of `trackride damper bench`.
 #[derive(Args, Debug)]
@@ -70,13 +34,6 @@ pub struct BenchArgs {
     samples_per_cycle: usize,
     #[command(flatten)]
     out: OutArgs,
-}
-
-pub fn run(cmd: &DamperCommand) -> Result<()> {
-    match cmd {
-        DamperCommand::Bench(a) => bench(a),
-        DamperCommand::Fit(a) => crate::damper_fit::fit(a),
-    }
 }
 
 fn record_name(rec: &RigRecord) -> String {
@@ -116,7 +73,7 @@ fn unique_names(flag: &str, values: &[f64], scale: f64, unit: &str) -> Result<()
     Ok(())
 }
 
-fn bench(a: &BenchArgs) -> Result<()> {
+pub fn run(a: &BenchArgs) -> Result<()> {
     let vehicle = load_vehicle(&a.vehicle)?;
     let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)
         .map_err(|e| input_error(format!("{}: {e}", a.vehicle.vehicle)))?;

@@ -1,0 +1,41 @@
+//! Arguments that several subcommands share (`--vehicle`/`--set`, `--out`/`--json`).
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+/// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
+#[derive(Args, Debug, Clone)]
+pub struct VehicleArgs {
+    /// `bmp1` (built in, complete), `bmp1-seed` (the seed paper's model) or the path of a vehicle TOML file.
+    #[arg(long, default_value = "bmp1")]
+    pub vehicle: String,
+    /// Override a vehicle-file key, e.g. `--set shock_absorber.ratio=0.8` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// Output directory option shared by the subcommands.
+#[derive(Args, Debug, Clone)]
+pub struct OutArgs {
+    /// Output directory (created; results appear only when the command succeeded, and
+    /// replace the folder of an earlier run whole). Default: `trackride-out` for simulate,
+    /// `trackride-out/<command>` for the others, so that one command's summary.json never
+    /// replaces another's. A symlink, a file or a non-empty folder that trackride did not
+    /// make is refused.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON to stdout instead of the human summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl OutArgs {
+    /// The directory given, or `trackride-out/<sub>` (`trackride-out` for an empty `sub`).
+    pub fn dir(&self, sub: &str) -> PathBuf {
+        let base = PathBuf::from("trackride-out");
+        self.out
+            .clone()
+            .unwrap_or_else(|| if sub.is_empty() { base } else { base.join(sub) })
+    }
+}
