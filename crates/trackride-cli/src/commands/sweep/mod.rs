@@ -2,8 +2,10 @@
 //! parallel, one row per case in `results.csv` written as the cases finish (so an
 //! interrupted sweep loses nothing and `--resume` carries on), then plots and a summary.
 
-use std::collections::{HashMap, HashSet};
-use std::fs::{self, File, OpenOptions};
+mod records;
+
+use std::collections::HashSet;
+use std::fs;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -19,17 +21,13 @@ use serde_json::{json, Value};
 use trackride::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
 use trackride::{RoadSpec, RunConfig, RunSummary, SolverSettings, Vehicle};
 
-use crate::common::{
-    digest, input_error, parse_road, read_csv_input, road_profile_and_digest, vehicle_source, RunFailed,
-};
-use crate::output::{self, check_space, replace_file, sweep_folder, FileSet, FolderLock};
+use crate::common::{digest, input_error, parse_road, road_profile_and_digest, vehicle_source, RunFailed};
+use crate::output::{self, check_space, sweep_folder, FileSet, FolderLock};
 use crate::plot::{write_chart, Series};
 use crate::units::{parse_duration, parse_positive, parse_speed_list, QuantityList};
 
-/// Results file in the output directory, one row per case.
-const RESULTS: &str = "results.csv";
-/// Fixed inputs of the sweep that wrote `results.csv`, checked by `--resume`.
-const INPUTS: &str = "sweep_inputs.json";
+use records::{open_results, read_table, resumable, Table, RESULTS};
+
 /// Largest number of cases in one sweep: a typo in a list should not start a week of work.
 const MAX_CASES: usize = 1_000_000;
 /// Arguments of `trackride sweep`.
@@ -266,221 +264,6 @@ fn inputs_json(a: &SweepArgs, p: &Plan) -> Value {
     })
 }
 
-/// An existing results file: header, complete records, and whether an unfinished last
-/// line (a row cut off by an interruption) follows them. Reading never changes the file.
-struct Results {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-    unfinished: usize,
-}
-
-/// Reads `path` if it exists (bounded as every CSV input).
-fn read_results(path: &Path) -> Result<Option<Results>> {
-    let name = path.display();
-    match fs::symlink_metadata(path) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(input_error(format!("{name}: cannot read: {e}"))),
-        Ok(m) if !m.is_file() => {
-            return Err(input_error(format!(
-                "{name}: is not a regular file: give another --out"
-            )))
-        }
-        Ok(_) => {}
-    }
-    let (mut bytes, _) = read_csv_input(path, "results file")?;
-    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let unfinished = bytes.len() - complete;
-    bytes.truncate(complete);
-    if bytes.is_empty() {
-        return Ok(None);
-    }
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_reader(bytes.as_slice());
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| input_error(format!("{name}: {e}")))?
-        .iter()
-        .map(String::from)
-        .collect();
-    let mut rows = Vec::new();
-    for (k, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| input_error(format!("{name}: {e}")))?;
-        if rec.len() != header.len() {
-            return Err(input_error(format!(
-                "{name}: line {}: {} fields, the header has {}: fix or remove the line, or run without --resume",
-                k + 2,
-                rec.len(),
-                header.len()
-            )));
-        }
-        rows.push(rec.iter().map(String::from).collect());
-    }
-    Ok(Some(Results {
-        header,
-        rows,
-        unfinished,
-    }))
-}
-
-/// CSV text of a header and rows.
-fn csv_text(header: &[String], rows: &[Vec<String>]) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header)?;
-    for r in rows {
-        w.write_record(r)?;
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
-}
-
-/// The smallest `n` for which neither `results.<n>.csv` nor `sweep_inputs.<n>.json` exists.
-fn free_generation(dir: &Path) -> u32 {
-    (1..)
-        .find(|n| {
-            !dir.join(format!("results.{n}.csv")).exists()
-                && !dir.join(format!("sweep_inputs.{n}.json")).exists()
-        })
-        .unwrap_or(u32::MAX)
-}
-
-/// The record of the sweep that `--resume` carries on, checked whole before anything in
-/// the folder changes: results.csv with this sweep's header, and sweep_inputs.json with
-/// this sweep's settings and input files. A record that is missing, unreadable or does
-/// not match is refused: resuming it would mix rows of other settings with new ones.
-fn resumable(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<Results> {
-    let path = dir.join(RESULTS);
-    let inputs_path = dir.join(INPUTS);
-    let start_over = "run without --resume to start over";
-    let results = read_results(&path)?.ok_or_else(|| {
-        input_error(format!(
-            "{}: missing or empty: there is no sweep to resume in {} ({start_over})",
-            path.display(),
-            dir.display()
-        ))
-    })?;
-    let header = p.sweep.header();
-    if results.header != header {
-        return Err(input_error(format!(
-            "{}: header differs from this sweep's columns (file: {}; this sweep: {}): use the same --vary/multi-value --set keys as the run that wrote it, or {start_over}",
-            path.display(),
-            results.header.join(","),
-            header.join(",")
-        )));
-    }
-    let unreadable = |why: String| {
-        input_error(format!(
-            "{}: {why}: the record of the sweep's settings is needed to resume it ({start_over})",
-            inputs_path.display()
-        ))
-    };
-    // Bounded as every input: the record is a few hundred bytes.
-    let bytes =
-        crate::input::read_file(&inputs_path, "sweep record", 1 << 20, "a smaller file").map_err(|e| {
-            let why = e
-                .strip_prefix(&format!("{}: ", inputs_path.display()))
-                .unwrap_or(&e)
-                .to_owned();
-            unreadable(why)
-        })?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| unreadable(format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))?;
-    let old: Value = serde_json::from_str(&text).map_err(|e| unreadable(format!("not JSON ({e})")))?;
-    let Some(old) = old.as_object() else {
-        return Err(unreadable("not a JSON object".into()));
-    };
-    let inputs = inputs_json(a, p);
-    let new = inputs.as_object().into_iter().flatten();
-    let shown = |v: Option<&Value>| match v {
-        Some(v) => v.to_string(),
-        None => "nothing".to_owned(),
-    };
-    for (k, v) in new {
-        if old.get(k) == Some(v) {
-            continue;
-        }
-        if k == "vehicle_sha256" || k == "road_files_sha256" {
-            return Err(input_error(format!(
-                "{}: written with other input files ({k} differs: the vehicle or a road file changed since): resume with the same files, or {start_over}",
-                path.display()
-            )));
-        }
-        return Err(input_error(format!(
-            "{}: written with {k} = {}, this sweep has {k} = {} (record {}): resume with the same settings, or {start_over}",
-            path.display(),
-            shown(old.get(k)),
-            shown(Some(v)),
-            inputs_path.display()
-        )));
-    }
-    if let Some(k) = old.keys().find(|k| inputs.get(k.as_str()).is_none()) {
-        return Err(unreadable(format!(
-            "holds `{k}`, which this trackride does not record"
-        )));
-    }
-    Ok(results)
-}
-
-/// Opens results.csv for this sweep: new (header only) or, with `--resume`, the kept
-/// rows of the old one. Returns the writer and the ids already done. Nothing in the
-/// folder changes before every check has passed; a new sweep keeps the rows of an
-/// earlier one as `results.<n>.csv`.
-fn open_results(a: &SweepArgs, p: &Plan, dir: &Path) -> Result<(csv::Writer<File>, HashSet<String>)> {
-    let path = dir.join(RESULTS);
-    let header = p.sweep.header();
-    let inputs_path = dir.join(INPUTS);
-    let inputs = inputs_json(a, p);
-    let inputs_text = serde_json::to_string_pretty(&inputs)? + "\n";
-    let mut done = HashSet::new();
-    if a.resume {
-        let Results { rows, unfinished, .. } = resumable(a, p, dir)?;
-        let status = header.len() - 1;
-        let mut kept = Vec::new();
-        for r in &rows {
-            if r[status] == "ok" && done.insert(r[0].clone()) {
-                kept.push(r.clone());
-            }
-        }
-        if unfinished > 0 {
-            errln!(
-                "note: {}: dropping an unfinished last row ({unfinished} bytes)",
-                path.display()
-            );
-        }
-        if kept.len() != rows.len() || unfinished > 0 {
-            // Failed cases run again: drop their old rows so that each case appears once.
-            // Replaced by a rename, so that an interruption here keeps the old file whole.
-            replace_file(dir, RESULTS, &csv_text(&header, &kept)?)?;
-        }
-        // The record matches this sweep (resumable checked it): it stays as it is.
-        let file = OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .with_context(|| format!("cannot append to {}", path.display()))?;
-        return Ok((csv::Writer::from_writer(file), done));
-    }
-    if fs::symlink_metadata(&path).is_ok_and(|m| m.len() > 0) {
-        // A new sweep never destroys an earlier one's rows: they are moved aside.
-        let n = free_generation(dir);
-        let kept = dir.join(format!("results.{n}.csv"));
-        fs::rename(&path, &kept).with_context(|| format!("cannot move {} aside", path.display()))?;
-        if inputs_path.exists() {
-            fs::rename(&inputs_path, dir.join(format!("sweep_inputs.{n}.json")))
-                .with_context(|| format!("cannot move {} aside", inputs_path.display()))?;
-        }
-        errln!(
-            "note: kept the earlier results as {} (use --resume to carry on a sweep instead of starting over)",
-            kept.display()
-        );
-    }
-    replace_file(dir, INPUTS, inputs_text.as_bytes())?;
-    replace_file(dir, RESULTS, &csv_text(&header, &[])?)?;
-    let file = OpenOptions::new()
-        .append(true)
-        .open(&path)
-        .with_context(|| format!("cannot append to {}", path.display()))?;
-    Ok((csv::Writer::from_writer(file), done))
-}
-
 /// Bytes of results.csv per case, for the size estimate (a row is about 300).
 const RESULT_BYTES_PER_CASE: u64 = 600;
 
@@ -536,14 +319,14 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     )?;
     if a.resume {
         // Refused before sweep_folder, which may create the folder or write its marker.
-        resumable(a, &p, &a.out)?;
+        resumable(&p.sweep.header(), &inputs_json(a, &p), &a.out)?;
     }
     sweep_folder(&a.out)?;
     // Held to the end: a second sweep into this folder is refused, and a run of another
     // command cannot replace the folder under this one.
     let _lock = FolderLock::for_sweep(&a.out)?;
     let results_path = a.out.join(RESULTS);
-    let (mut writer, done) = open_results(a, &p, &a.out)?;
+    let (mut writer, done) = open_results(&p.sweep.header(), &inputs_json(a, &p), a.resume, &a.out)?;
     let total = p.sweep.cases().len();
     let recorded = Arc::new(AtomicUsize::new(done.len()));
     {
@@ -613,7 +396,7 @@ pub fn run(a: &SweepArgs) -> Result<()> {
     drop(writer);
     let elapsed = started.elapsed().as_secs_f64();
 
-    let table = read_table(&results_path, &p)?;
+    let table = read_table(&results_path, &p.sweep)?;
     let mut files = FileSet::new();
     let plots = write_plots(&mut files, &a.out, &p, &table)?;
     let summary = summary_json(a, &p, &counts, elapsed, &plots);
@@ -646,42 +429,6 @@ pub fn run(a: &SweepArgs) -> Result<()> {
         .into());
     }
     Ok(())
-}
-
-/// Figures of the ok cases of this sweep, from results.csv (old and new rows alike):
-/// case index → (a_w, absorbed power [W], z_hull RMS [m]).
-type Table = HashMap<usize, [f64; 3]>;
-
-fn read_table(path: &Path, p: &Plan) -> Result<Table> {
-    let (header, rows) = read_results(path)?
-        .map(|r| (r.header, r.rows))
-        .unwrap_or_default();
-    let col = |c: &str| header.iter().position(|h| h == c);
-    let (Some(aw), Some(pw), Some(z), Some(st)) = (
-        col("a_w"),
-        col("absorbed_power"),
-        col("z_hull_rms"),
-        col("status"),
-    ) else {
-        return Ok(Table::new());
-    };
-    let index: HashMap<&str, usize> = p
-        .sweep
-        .cases()
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.id.as_str(), i))
-        .collect();
-    let value = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
-    Ok(rows
-        .iter()
-        .filter(|r| r[st] == "ok")
-        .filter_map(|r| {
-            index
-                .get(r[0].as_str())
-                .map(|&i| (i, [value(&r[aw]), value(&r[pw]), value(&r[z])]))
-        })
-        .collect())
 }
 
 /// The versus-speed plots: file, title, y label, scale of the value.
