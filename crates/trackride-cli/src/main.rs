@@ -12,13 +12,15 @@ use clap::{Parser, Subcommand};
 
 // First, so that its `outln!` and `errln!` are in scope in the modules below.
 #[macro_use]
-mod output;
+mod console;
 mod args;
 mod commands;
 mod common;
 mod input;
+mod output;
 mod plot;
 mod report;
+mod space;
 mod units;
 
 use commands::{comfort, damper, fmu, modes, ride_limit, road, simulate, suspension, sweep};
@@ -75,7 +77,7 @@ fn parse_cli() -> Result<Cli, ExitCode> {
         Err(e) if !e.use_stderr() => {
             // --help and --version: print as clap formats them.
             let printed = e.print().err();
-            match printed.or_else(output::finish_stdout) {
+            match printed.or_else(console::finish_stdout) {
                 Some(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ExitCode::from(BROKEN_PIPE)),
                 Some(e) => {
                     errln!("error: cannot write to standard output: {e}");
@@ -121,7 +123,7 @@ fn main() -> ExitCode {
         Command::Frf(a) => modes::frf(a),
         Command::Fmu(a) => fmu::run(a),
     };
-    let stdout = output::finish_stdout();
+    let stdout = console::finish_stdout();
     match result {
         Ok(()) => match stdout {
             None => ExitCode::SUCCESS,
@@ -138,7 +140,7 @@ fn main() -> ExitCode {
             let message = flag_words(&format!("{e:#}").replace(['\n', '\r'], " "));
             errln!(
                 "error: {}",
-                output::shorten_numbers(&output::with_shown_paths(&message))
+                console::shorten_numbers(&output::with_shown_paths(&message))
             );
             if input {
                 ExitCode::from(2)

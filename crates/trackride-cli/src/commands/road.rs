@@ -10,8 +10,9 @@ use serde_json::json;
 use trackride::short_num;
 
 use crate::common::{input_error, parse_road, road_profile};
-use crate::output::{check_output_file, check_space, FileSet};
+use crate::output::{check_output_file, FileSet};
 use crate::plot::{write_chart, Series};
+use crate::space::check_space;
 use crate::units::parse_length;
 
 /// Arguments of `trackride road`.

@@ -13,9 +13,10 @@ use trackride::{RoadSpec, RunConfig, RunReport, RunSummary, Sample, Simulation, 
 
 use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
-use crate::output::{check_space, Staging};
+use crate::output::Staging;
 use crate::plot::{write_chart, write_panels, Panel, Series};
 use crate::report::Report;
+use crate::space::check_space;
 use crate::units::{parse_duration, parse_positive, parse_speed};
 
 /// Integrator choice on the command line.

@@ -11,8 +11,9 @@ use trackride::{run_rig_test as run_test, GasForce, RigPeaks, RigRecord, RigTest
 
 use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, write_json};
-use crate::output::{check_space, Staging};
+use crate::output::Staging;
 use crate::plot::{write_chart, write_panels, Panel, Series};
+use crate::space::check_space;
 use crate::units::{parse_count, parse_frequency_list, parse_length_list, QuantityList};
 
 /// Arguments of `trackride damper bench`.

@@ -22,8 +22,9 @@ use trackride::{parse_set_list, speed_key_kmh, SweepAxis, SweepPlan, SweepRoad};
 use trackride::{RoadSpec, RunConfig, RunSummary, SolverSettings, Vehicle};
 
 use crate::common::{digest, input_error, parse_road, road_profile_and_digest, vehicle_source, RunFailed};
-use crate::output::{self, check_space, sweep_folder, FileSet, FolderLock};
+use crate::output::{self, sweep_folder, FileSet, FolderLock};
 use crate::plot::{write_chart, Series};
+use crate::space::check_space;
 use crate::units::{parse_duration, parse_positive, parse_speed_list, QuantityList};
 
 use records::{open_results, read_table, resumable, Table, RESULTS};
