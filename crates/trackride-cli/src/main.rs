@@ -138,6 +138,9 @@ fn main() -> ExitCode {
                 || e.downcast_ref::<trackride::Error>()
                     .is_some_and(|e| e.is_input_error());
             let message = flag_words(&format!("{e:#}").replace(['\n', '\r'], " "));
+            // Not the library's own formatting alone: `Error::invalid` shortens a value
+            // that is a bare number, but a value with its unit (`speed = … m/s`) or with
+            // its place (`x at point 2 after y`) reaches the message in every digit.
             errln!(
                 "error: {}",
                 console::shorten_numbers(&output::with_shown_paths(&message))
