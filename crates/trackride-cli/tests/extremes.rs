@@ -178,7 +178,11 @@ fn every_numeric_key_at_every_extreme_is_handled() {
                     // Outside the range: refused at the key itself (an element of an array
                     // named with its index).
                     refused_naming(&o, &args, &key);
-                    assert!(stderr(&o).contains("a number in"), "{args:?}: {}", stderr(&o));
+                    assert!(
+                        stderr(&o).contains("finite number in"),
+                        "{args:?}: {}",
+                        stderr(&o)
+                    );
                 }
             }
         }

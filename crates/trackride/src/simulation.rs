@@ -21,8 +21,7 @@ use crate::solver::{Breakpoints, Integrator, OdeSystem, SolverSettings, SolverSt
 /// the comfort filters are exact at any rate, so 500 Hz resolves it with margin.
 pub const STATISTICS_RATE_HZ: f64 = 500.0;
 
-/// Pitch beyond which the small-angle kinematics of the model no longer hold \[rad\].
-pub const SMALL_ANGLE_LIMIT_RAD: f64 = 0.2;
+use crate::model::SMALL_ANGLE_LIMIT_RAD;
 
 /// Share of the time off the ground beyond which a wheel's lift-off is reported.
 pub const LIFT_OFF_WARNING_FRACTION: f64 = 0.05;

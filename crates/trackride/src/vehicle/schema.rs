@@ -245,7 +245,7 @@ impl Range {
         v.is_finite() && v <= self.max && (v > self.min || (v == self.min && !self.min_excluded))
     }
 
-    /// The range as a message shows it, e.g. `a number in (0, 1e12]`.
+    /// The range as a message shows it, e.g. `a finite number in (0, 1e12]`.
     pub fn describe(&self) -> String {
         use crate::error::short_num;
         let open = if self.min_excluded { '(' } else { '[' };

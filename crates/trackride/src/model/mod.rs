@@ -1,0 +1,554 @@
+//! The half-vehicle model of DESIGN §1: state layout, right-hand side, static
+//! equilibrium and mechanical energy.
+//!
+//! Beyond the seed (DESIGN §1.4): tyre damping (Kelvin–Voigt, never pulling), the
+//! radial-spring wheel/track–terrain contact of [`crate::contact`] and the track's
+//! ground run of [`crate::track`]. A vehicle without those keys takes exactly the
+//! seed's arithmetic.
+//!
+//! State vector `[z_b, phi, z_w[1..n], z_b', phi', z_w'[1..n], internal..]`, positions
+//! measured from the free state (springs unloaded, tyres just touching flat ground), up
+//! positive, pitch nose-up positive. Internal states (the series-spring deflection of
+//! each frequency-dependent damper, extension positive) follow the mechanical ones.
+
+use crate::contact::{effective_ground, ContactTerrain, LevelGround, LevelTerrain, RadialContact};
+use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
+use crate::error::{Error, Result};
+use crate::linalg;
+use crate::road::{HermiteCells, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
+use crate::solver::OdeSystem;
+use crate::suspension::Spring;
+use crate::track::{BeltLoad, TrackBelt};
+use crate::vehicle::{Contact, Vehicle};
+
+mod inputs;
+mod layout;
+mod statics;
+mod time_scales;
+
+pub use inputs::{DrivenModel, HeldInputs};
+use inputs::{GivenInputs, RoadInputs, RoadUnder, WheelInputs};
+pub use layout::{StateLayout, StateView};
+pub use statics::{StaticEquilibrium, SMALL_ANGLE_LIMIT_RAD};
+use time_scales::check_time_scales;
+pub use time_scales::MAX_RATE_PER_S;
+
+/// Gravitational acceleration [m/s²].
+pub const GRAVITY: f64 = 9.81;
+
+/// Forces and inputs at one wheel station at one instant.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StationState {
+    /// Road input under the wheel after the contact filter \[m\].
+    pub road: f64,
+    /// Suspension deflection from the free state, compression positive \[m\].
+    pub deflection: f64,
+    /// Spring force, compression positive \[N\].
+    pub spring_force: f64,
+    /// Damper force, rebound positive \[N\] (0 without a damper).
+    pub damper_force: f64,
+    /// Tyre force, compression positive, ≥ 0 \[N\].
+    pub tire_force: f64,
+}
+/// How the tyre meets the ground.
+#[derive(Debug, Clone)]
+enum TireContact {
+    /// Point contact under the wheel centre (also behind the envelope filter).
+    Point,
+    /// Radial springs on the road's effective ground (read directly, `None` on a level
+    /// road): the level-ground characteristic.
+    Radial(Box<(LevelGround, Option<HermiteCells>)>),
+    /// Radial springs integrated over the terrain at every evaluation, and the road's
+    /// height bound for skipping the springs that cannot touch.
+    RadialExact(Box<(RadialContact, RoadCeiling)>),
+}
+/// What damps a wheel station, carrying its own damper: a station cannot be of one kind
+/// while the damper is of another.
+#[derive(Debug, Clone)]
+enum StationDamper {
+    None,
+    Static(Damper),
+    Series {
+        damper: SeriesDamper,
+        /// Index of the damper's deflection in the state vector.
+        state: usize,
+    },
+}
+
+/// The half-vehicle model ready to integrate at a given speed over a given road.
+#[derive(Debug, Clone)]
+pub struct HalfVehicleModel {
+    /// State layout.
+    pub layout: StateLayout,
+    hull_mass: f64,
+    pitch_inertia: f64,
+    /// 1/m_b, 1/J_y, 1/m_w: the right-hand side multiplies instead of dividing.
+    inv_hull_mass: f64,
+    inv_pitch_inertia: f64,
+    inv_wheel_mass: f64,
+    seat_x: f64,
+    x: Vec<f64>,
+    wheel_mass: f64,
+    tire_stiffness: f64,
+    /// Tyre damping c_t [N·s/m] (0: the seed's undamped tyre).
+    tire_damping: f64,
+    contact: TireContact,
+    /// The track's ground run, if the vehicle has a track.
+    belt: Option<TrackBelt>,
+    spring: Spring,
+    /// Per station: no damper, a static one, or a series one with its internal state index.
+    station_damper: Vec<StationDamper>,
+    ratio: f64,
+    /// Road input seen by the wheels (already contact-filtered), at the wheels' ground
+    /// offsets behind the front wheel, x[i] − x[0] (≤ 0).
+    track: WheelTrack,
+    speed: f64,
+    /// Why a time integration of this model would not end in bounded time, if it would
+    /// not (a linear analysis of it still may).
+    too_fast: Option<Error>,
+}
+
+impl HalfVehicleModel {
+    /// Builds the model of `vehicle` on `road` at `speed` [m/s], with the vehicle's
+    /// contact filter applied over the road's [`RoadProfile::length`]: the rigid disc's
+    /// envelope (`envelope`) or the radial springs' effective ground (`radial`).
+    ///
+    /// With a track, the static equilibrium is solved here: it fixes the idler and
+    /// sprocket to the hull and gives the run's static length.
+    pub fn new(vehicle: &Vehicle, road: RoadProfile, speed: f64) -> Result<Self> {
+        vehicle.validate()?;
+        let x = vehicle.road_wheels.x.clone();
+        let n = x.len();
+        let ground_offset = x.iter().map(|xi| xi - x[0]).collect();
+        let absorber = ShockAbsorber::try_from_spec(&vehicle.shock_absorber)?;
+        let mut station_damper = vec![StationDamper::None; n];
+        let mut internal = 0;
+        let mut stations: Vec<usize> = vehicle
+            .shock_absorber
+            .wheels
+            .iter()
+            .map(|&w| (w - 1) as usize)
+            .collect();
+        stations.sort_unstable();
+        for i in stations {
+            station_damper[i] = match &absorber {
+                ShockAbsorber::Static(d) => StationDamper::Static(d.clone()),
+                ShockAbsorber::Series(sd) => {
+                    internal += 1;
+                    StationDamper::Series {
+                        damper: sd.clone(),
+                        state: 2 * (n + 2) + internal - 1,
+                    }
+                }
+            };
+        }
+        let wheels = &vehicle.road_wheels;
+        let radius = wheels.contact_radius(vehicle.track.as_ref());
+        // The filtered input must reach from behind the rear wheel's start to beyond the
+        // road's end.
+        let (x_start, x_end) = (x[n - 1] - x[0] - radius - 1.0, road.length() + radius);
+        // One tyre for all stations, calibrated at the mean static wheel load (the
+        // track's forces are internal, so it is the weight shared equally).
+        let mean_load = (vehicle.hull.mass / n as f64 + wheels.mass) * GRAVITY;
+        if wheels.contact != Contact::Point && mean_load / wheels.tire_stiffness >= 0.5 * radius {
+            let short = crate::error::short_num;
+            return Err(Error::invalid(
+                "road_wheels.tire_stiffness",
+                short(wheels.tire_stiffness),
+                format!(
+                    "at least {} N/m for the mean wheel load of {} N (hull.mass = {} kg): softer, the \
+                     tyres sink {} m, beyond half the contact radius of {} m",
+                    short(2.0 * mean_load / radius),
+                    short(mean_load),
+                    short(vehicle.hull.mass),
+                    short(mean_load / wheels.tire_stiffness),
+                    short(radius)
+                ),
+            ));
+        }
+        let radial = || {
+            RadialContact::calibrated(
+                radius,
+                wheels.contact_arc_rad(),
+                wheels.tire_stiffness,
+                wheels.tire_damping,
+                mean_load,
+            )
+        };
+        let (input, contact) = match wheels.contact {
+            Contact::Point => (road, TireContact::Point),
+            Contact::Envelope if road.is_flat() => (road, TireContact::Point),
+            Contact::Envelope => {
+                // Fine enough that the disc's shape, not the grid, sets the rise (R/40 ≤ 9 mm).
+                let dx = (radius / 40.0).min(0.005);
+                (road.envelope(radius, x_start, x_end, dx), TireContact::Point)
+            }
+            Contact::Radial => {
+                let level = LevelGround::calibrated(
+                    radius,
+                    wheels.contact_arc_rad(),
+                    wheels.tire_stiffness,
+                    wheels.tire_damping,
+                    mean_load,
+                )?;
+                // A tenth of the radius, a quarter of the static patch's length: the
+                // effective ground, an average over the patch, is smooth on it (the
+                // summary's figures move by 0.1 % between R/10 and R/40), and the cubic
+                // spline through it is C².
+                let dx = radius / 10.0;
+                let ground = effective_ground(&radial()?, &road, x_start, x_end, dx)?;
+                let cells = ground.hermite_cells();
+                (ground, TireContact::Radial(Box::new((level, cells))))
+            }
+            Contact::RadialExact => {
+                let contact = radial()?;
+                let ceiling = road.ceiling(contact.reach());
+                (road, TireContact::RadialExact(Box::new((contact, ceiling))))
+            }
+        };
+        let spring = Spring::try_from_spec(&vehicle.torsion_bar)?;
+        let tyre_rates = match &contact {
+            TireContact::Point => (wheels.tire_stiffness, wheels.tire_damping),
+            TireContact::Radial(rc) => rc.0.largest_rates(),
+            TireContact::RadialExact(rc) => rc.0.largest_rates(),
+        };
+        let damper_slope = (!vehicle.shock_absorber.wheels.is_empty()).then(|| match &absorber {
+            ShockAbsorber::Static(d) => d.largest_slope(),
+            ShockAbsorber::Series(sd) => sd.valve.largest_slope(),
+        });
+        let too_fast = check_time_scales(vehicle, tyre_rates, &spring, damper_slope).err();
+        let mut model = HalfVehicleModel {
+            too_fast,
+            layout: StateLayout { wheels: n, internal },
+            hull_mass: vehicle.hull.mass,
+            pitch_inertia: vehicle.hull.pitch_inertia,
+            inv_hull_mass: 1.0 / vehicle.hull.mass,
+            inv_pitch_inertia: 1.0 / vehicle.hull.pitch_inertia,
+            inv_wheel_mass: 1.0 / vehicle.road_wheels.mass,
+            seat_x: vehicle.hull.seat_x,
+            x,
+            wheel_mass: vehicle.road_wheels.mass,
+            tire_stiffness: vehicle.road_wheels.tire_stiffness,
+            tire_damping: wheels.tire_damping,
+            contact,
+            belt: vehicle.track.as_ref().map(TrackBelt::new),
+            spring,
+            station_damper,
+            ratio: vehicle.shock_absorber.ratio,
+            track: WheelTrack::new(input, ground_offset),
+            speed,
+        };
+        if model.belt.is_some() {
+            let eq = model.static_equilibrium()?;
+            let ground = model.rest_ground();
+            if let Some(belt) = &mut model.belt {
+                belt.fix_to_hull(
+                    eq.z_hull,
+                    eq.pitch,
+                    &model.x,
+                    &eq.z_wheel,
+                    (ground[0], ground[n - 1]),
+                );
+            }
+        }
+        Ok(model)
+    }
+
+    /// Refuses a time integration of this model when one of its fastest rates (wheel hop,
+    /// damping, the hull's modes, bounded from above over every state the springs, stops,
+    /// tyres, belt and dampers can reach) is beyond [`MAX_RATE_PER_S`]: an explicit solver
+    /// would need steps without bound. The error names the key that dominates the rate and
+    /// the value it may take. A linear analysis (modes, frf) needs no such bound.
+    pub fn check_time_scales(&self) -> Result<()> {
+        match &self.too_fast {
+            Some(e) => Err(e.clone()),
+            None => Ok(()),
+        }
+    }
+
+    /// The track's ground run, if any.
+    pub(crate) fn track_belt(&self) -> Option<&TrackBelt> {
+        self.belt.as_ref()
+    }
+
+    /// Tyre force \[N\] on level ground `p` \[m\] above the wheel's lowest point (the
+    /// tyre's compression), with the ground moving up relative to the wheel at `rate`
+    /// [m/s].
+    pub fn level_ground_tire_force(&self, p: f64, rate: f64) -> f64 {
+        match &self.contact {
+            TireContact::Point => {
+                if p > 0.0 {
+                    (self.tire_stiffness * p + self.tire_damping * rate).max(0.0)
+                } else {
+                    0.0
+                }
+            }
+            TireContact::Radial(rc) => rc.0.force(p, rate),
+            TireContact::RadialExact(rc) => rc.0.force(0.0, 0.0, &LevelTerrain(p, rate)),
+        }
+    }
+
+    fn road_inputs(&self, t: f64) -> RoadInputs<'_> {
+        RoadInputs {
+            position: self.track.at(self.speed * t),
+            speed: self.speed,
+            ceiling: match &self.contact {
+                TireContact::RadialExact(rc) => Some(&rc.1),
+                TireContact::Point | TireContact::Radial(_) => None,
+            },
+        }
+    }
+
+    /// Diagonal of the mass matrix for the position coordinates:
+    /// [m_b (kg), J_y (kg·m²), m_w (kg) per wheel].
+    pub fn mass_diagonal(&self) -> Vec<f64> {
+        let mut m = vec![self.hull_mass, self.pitch_inertia];
+        m.extend(std::iter::repeat_n(self.wheel_mass, self.layout.wheels));
+        m
+    }
+
+    /// Forward speed [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+    /// Wheel positions forward of the CG \[m\].
+    pub fn wheel_x(&self) -> &[f64] {
+        &self.x
+    }
+    /// Seat position forward of the CG \[m\].
+    pub fn seat_x(&self) -> f64 {
+        self.seat_x
+    }
+    /// The station spring.
+    pub fn spring(&self) -> &Spring {
+        &self.spring
+    }
+    /// Ground coordinate of wheel i at time t \[m\]; the front wheel is at 0 at t = 0.
+    #[inline]
+    pub fn ground_position(&self, i: usize, t: f64) -> f64 {
+        self.speed * t + self.track.offsets()[i]
+    }
+    /// Road input (after contact filter) at ground coordinate X \[m\].
+    pub fn input(&self) -> &RoadProfile {
+        self.track.profile()
+    }
+
+    /// Evaluates the equations of motion with the road inputs under the wheels given by
+    /// `inputs`, reporting each station's forces to `station`. One implementation serves
+    /// the integrator (no-op callback, inlined away), the output and the linearisation.
+    /// Returns the track's load, if there is a track.
+    #[inline(always)]
+    fn evaluate<R: WheelInputs, F: FnMut(usize, &StationState)>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        inputs: &R,
+        mut station: F,
+    ) -> Option<BeltLoad> {
+        let n = self.layout.wheels;
+        let p = n + 2;
+        let state = self.layout.view(y);
+        let (zb, phi, vb, vphi) = (state.z_hull(), state.pitch(), state.vz_hull(), state.vpitch());
+        // Slices of exactly n let the compiler drop the per-wheel bounds checks.
+        let (x, dampers) = (&self.x[..n], &self.station_damper[..n]);
+        let (z_wheel, v_wheel) = (state.z_wheels(), state.v_wheels());
+        let (d_position, rest) = dydt.split_at_mut(p);
+        let (d_velocity, d_internal) = rest.split_at_mut(p);
+        let (d_wheel, d_wheel_velocity) = (&mut d_position[2..2 + n], &mut d_velocity[2..2 + n]);
+        let mut sum_u = 0.0;
+        let mut sum_xu = 0.0;
+        // The belt's forces on the wheels go through d_wheel_velocity as scratch.
+        let belt = self
+            .belt
+            .as_ref()
+            .map(|b| b.load(zb, phi, x, z_wheel, d_wheel_velocity));
+        for i in 0..n {
+            let xi = x[i];
+            let zw = z_wheel[i];
+            let vw = v_wheel[i];
+            let delta = zw - zb - xi * phi;
+            let spring_force = self.spring.force(delta);
+            let mut u = spring_force;
+            let mut damper_force = 0.0;
+            match &dampers[i] {
+                StationDamper::None => {}
+                StationDamper::Static(d) => {
+                    let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
+                    damper_force = d.force(piston_velocity);
+                }
+                StationDamper::Series { damper, state } => {
+                    let piston_velocity = -self.ratio * (vw - vb - xi * vphi);
+                    damper_force = damper.force(y[*state]);
+                    d_internal[*state - 2 * p] = damper.deflection_rate(y[*state], piston_velocity);
+                }
+            }
+            if !matches!(dampers[i], StationDamper::None) {
+                if let Some(command) = inputs.damper_command(i) {
+                    damper_force += command;
+                }
+            }
+            u -= self.ratio * damper_force;
+            let (road, tire_force) = match &self.contact {
+                TireContact::Point if self.tire_damping == 0.0 => {
+                    let road = inputs.height(i);
+                    (road, self.tire_stiffness * (road - zw).max(0.0))
+                }
+                TireContact::Point => {
+                    let (road, rate) = inputs.height_and_rate(i);
+                    let p = road - zw;
+                    let force = if p > 0.0 {
+                        (self.tire_stiffness * p + self.tire_damping * (rate - vw)).max(0.0)
+                    } else {
+                        0.0
+                    };
+                    (road, force)
+                }
+                TireContact::Radial(rc) => {
+                    let (level, cells) = (&rc.0, &rc.1);
+                    // The effective ground directly, without the profile's dispatch: this
+                    // is the hot loop of the default run.
+                    let (road, rate) = match (inputs.travelling(i), cells) {
+                        (Some((x, speed)), Some(cells)) => {
+                            let (z, slope) = cells.at(x);
+                            (z, speed * slope)
+                        }
+                        _ => inputs.height_and_rate(i),
+                    };
+                    (road, level.force(road - zw, rate - vw))
+                }
+                TireContact::RadialExact(rc) => {
+                    let under = inputs.under(i);
+                    (under.at(0.0).0, rc.0.force(zw, vw, &under))
+                }
+            };
+            sum_u += u;
+            sum_xu += xi * u;
+            d_wheel[i] = vw;
+            let external = if belt.is_some() {
+                tire_force + d_wheel_velocity[i]
+            } else {
+                tire_force
+            };
+            d_wheel_velocity[i] = (external - u) * self.inv_wheel_mass - GRAVITY;
+            station(
+                i,
+                &StationState {
+                    road,
+                    deflection: delta,
+                    spring_force,
+                    damper_force,
+                    tire_force,
+                },
+            );
+        }
+        d_position[0] = vb;
+        d_position[1] = vphi;
+        if let Some(load) = &belt {
+            sum_u += load.hull_force;
+            sum_xu += load.hull_moment;
+        }
+        d_velocity[0] = sum_u * self.inv_hull_mass - GRAVITY;
+        d_velocity[1] = sum_xu * self.inv_pitch_inertia;
+        belt
+    }
+
+    /// Right-hand side plus the per-station forces (for output); returns the track's
+    /// load, if there is a track.
+    pub fn rhs_with_stations(
+        &self,
+        t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+        stations: &mut [StationState],
+    ) -> Option<BeltLoad> {
+        self.evaluate(y, dydt, &self.road_inputs(t), |i, s| stations[i] = *s)
+    }
+
+    /// Right-hand side with the road inputs under the wheels given directly, for
+    /// linearisation and frequency response: `road[i]` the height \[m\] and `road_rate[i]`
+    /// its rate of change dz_r/dt [m/s] under wheel i (each of length wheels). The rate
+    /// drives the tyre damping; with radial contact the height is a level terrain under
+    /// the whole contact arc.
+    pub fn rhs_with_road(&self, y: &[f64], road: &[f64], road_rate: &[f64], dydt: &mut [f64]) {
+        let inputs = GivenInputs {
+            road,
+            rate: road_rate,
+        };
+        self.evaluate(y, dydt, &inputs, |_, _| {});
+    }
+
+    /// Road input under wheel i's centre at time t \[m\] (after the contact filter).
+    #[inline]
+    pub fn road_under(&self, i: usize, t: f64) -> f64 {
+        self.track.at(self.speed * t).height(i)
+    }
+
+    /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²] from a state derivative.
+    pub fn seat_acceleration(&self, dydt: &[f64]) -> f64 {
+        let p = self.layout.positions();
+        dydt[p] + self.seat_x * dydt[p + 1]
+    }
+
+    /// Total mechanical energy \[J\]: kinetic + spring + tyre + track + gravitational (zero
+    /// datum: free state; the track's from its static length). Dampers only remove it, so
+    /// on a flat road it never rises.
+    pub fn mechanical_energy(&self, t: f64, y: &[f64]) -> f64 {
+        let n = self.layout.wheels;
+        let state = self.layout.view(&y[..self.layout.dim()]);
+        let (zb, phi, vb, vphi) = (state.z_hull(), state.pitch(), state.vz_hull(), state.vpitch());
+        let mut e = 0.5 * self.hull_mass * vb * vb
+            + 0.5 * self.pitch_inertia * vphi * vphi
+            + self.hull_mass * GRAVITY * zb;
+        for i in 0..n {
+            let zw = state.z_wheels()[i];
+            let vw = state.v_wheels()[i];
+            let delta = zw - zb - self.x[i] * phi;
+            let tire = match &self.contact {
+                TireContact::Point => {
+                    let pen = (self.input().height(self.ground_position(i, t)) - zw).max(0.0);
+                    0.5 * self.tire_stiffness * pen * pen
+                }
+                TireContact::Radial(rc) => {
+                    rc.0.potential_energy(self.input().height(self.ground_position(i, t)) - zw)
+                }
+                TireContact::RadialExact(rc) => rc.0.potential_energy(zw, &self.road_inputs(t).under(i)),
+            };
+            e += 0.5 * self.wheel_mass * vw * vw
+                + self.wheel_mass * GRAVITY * zw
+                + self.spring.potential_energy(delta)
+                + tire;
+            if let StationDamper::Series { damper, state } = &self.station_damper[i] {
+                e += damper.stored_energy(y[*state]);
+            }
+        }
+        if let Some(belt) = &self.belt {
+            let mut scratch = vec![0.0; n];
+            let load = belt.load(zb, phi, &self.x, state.z_wheels(), &mut scratch);
+            e += belt.stored_energy(load.length);
+        }
+        e
+    }
+}
+
+impl OdeSystem for HalfVehicleModel {
+    fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.evaluate(y, dydt, &self.road_inputs(t), |_, _| {});
+    }
+    fn state_name(&self, i: usize) -> String {
+        match self
+            .station_damper
+            .iter()
+            .position(|d| matches!(d, StationDamper::Series { state, .. } if *state == i))
+        {
+            Some(station) => format!("damper_deflection_{}", station + 1),
+            None => self.layout.name(i),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
