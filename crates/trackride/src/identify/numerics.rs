@@ -1,6 +1,6 @@
 //! Least-squares and search helpers of the identification.
 
-use crate::linalg;
+use crate::linalg::LeastSquares;
 
 use std::f64::consts::{PI, TAU};
 
@@ -28,24 +28,13 @@ impl Fourier {
 
     pub(super) fn fit(tau: &[f64], y: &[f64], omega: f64, harmonics: usize) -> Option<Fourier> {
         let m = 1 + 2 * harmonics;
-        let mut ata = vec![0.0; m * m];
-        let mut aty = vec![0.0; m];
+        let mut lsq = LeastSquares::new(m);
         let mut b = vec![0.0; m];
         for (&t, &v) in tau.iter().zip(y) {
             Fourier::basis(omega, t, harmonics, &mut b);
-            for i in 0..m {
-                aty[i] += b[i] * v;
-                for j in 0..=i {
-                    ata[i * m + j] += b[i] * b[j];
-                }
-            }
+            lsq.add(&b, v, 1.0);
         }
-        for i in 0..m {
-            for j in 0..i {
-                ata[j * m + i] = ata[i * m + j];
-            }
-        }
-        solve_normal(ata, aty, m).map(|coef| Fourier { omega, coef })
+        lsq.solve(RIDGE).map(|(coef, _)| Fourier { omega, coef })
     }
 
     pub(super) fn derivative(&self, tau: f64) -> f64 {
@@ -63,19 +52,10 @@ impl Fourier {
     }
 }
 
-/// Solves the normal equations `a·x = b` (row-major n×n, symmetric) with a ridge of 10⁻¹²
-/// of the largest diagonal, so that a nearly rank-deficient basis still gives finite
-/// coefficients. None if the matrix is not positive definite.
-pub(super) fn solve_normal(mut a: Vec<f64>, b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
-    let scale = (0..n).map(|i| a[i * n + i]).fold(0.0, f64::max);
-    if !(scale > 0.0 && scale.is_finite()) {
-        return None;
-    }
-    for i in 0..n {
-        a[i * n + i] += 1e-12 * scale;
-    }
-    linalg::solve_spd(&a, &b, n)
-}
+/// Ridge of the identification's least squares, relative to the largest squared column
+/// norm (the largest diagonal of AᵀA), so that a nearly rank-deficient basis still gives
+/// finite coefficients; small enough to leave a well-posed fit's digits alone.
+pub(super) const RIDGE: f64 = 1e-12;
 
 /// Minimum of a unimodal function on [lo, hi] by golden section.
 pub(super) fn golden_min(f: impl Fn(f64) -> f64, lo: f64, hi: f64, iters: usize) -> f64 {

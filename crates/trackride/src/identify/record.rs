@@ -3,8 +3,9 @@
 
 use serde::Serialize;
 
-use super::numerics::{golden_min, solve_normal, wrap_angle, Fourier};
+use super::numerics::{golden_min, wrap_angle, Fourier, RIDGE};
 use crate::error::{Error, Result};
+use crate::linalg::LeastSquares;
 use crate::rig::RigPeaks;
 
 use std::f64::consts::TAU;
@@ -299,26 +300,14 @@ fn hysteresis_crossings(tau: &[f64], y: &[f64]) -> Vec<f64> {
 
 /// Least-squares fit y ≈ a·sin ωτ + b·cos ωτ + c: coefficients and residual sum of squares.
 fn sine_fit(tau: &[f64], y: &[f64], omega: f64) -> ([f64; 3], f64) {
-    let mut m = [0.0; 9];
-    let mut r = [0.0; 3];
-    let mut yy = 0.0;
+    let mut lsq = LeastSquares::new(3);
     for (&t, &v) in tau.iter().zip(y) {
         let (s, c) = (omega * t).sin_cos();
-        let b = [s, c, 1.0];
-        for i in 0..3 {
-            r[i] += b[i] * v;
-            for j in 0..3 {
-                m[3 * i + j] += b[i] * b[j];
-            }
-        }
-        yy += v * v;
+        lsq.add(&[s, c, 1.0], v, 1.0);
     }
-    match solve_normal(m.to_vec(), r.to_vec(), 3) {
-        Some(x) => {
-            let explained: f64 = x.iter().zip(&r).map(|(a, b)| a * b).sum();
-            ([x[0], x[1], x[2]], (yy - explained).max(0.0))
-        }
-        None => ([0.0; 3], yy),
+    match lsq.solve(RIDGE) {
+        Some((x, rss)) => ([x[0], x[1], x[2]], rss),
+        None => ([0.0; 3], y.iter().map(|v| v * v).sum()),
     }
 }
 
@@ -396,8 +385,7 @@ fn folded_peak(phase: &[f64], y: &[f64], sign: f64, samples_per_cycle: f64) -> f
     }
     let centre = (best.0 as f64 + 0.5) / bins as f64;
     let half = PEAK_HALF_WIDTH.max(1.5 / bins as f64);
-    let mut m = [0.0; 9];
-    let mut r = [0.0; 3];
+    let mut lsq = LeastSquares::new(3);
     let mut used = 0;
     let mut raw_max = f64::NEG_INFINITY;
     for (&p, &v) in phase.iter().zip(y) {
@@ -405,18 +393,12 @@ fn folded_peak(phase: &[f64], y: &[f64], sign: f64, samples_per_cycle: f64) -> f
         if d.abs() > half {
             continue;
         }
-        let b = [1.0, d, d * d];
-        for i in 0..3 {
-            r[i] += b[i] * sign * v;
-            for j in 0..3 {
-                m[3 * i + j] += b[i] * b[j];
-            }
-        }
+        lsq.add(&[1.0, d, d * d], sign * v, 1.0);
         used += 1;
         raw_max = raw_max.max(sign * v);
     }
     let q = if used >= 4 {
-        solve_normal(m.to_vec(), r.to_vec(), 3)
+        lsq.solve(RIDGE).map(|(q, _)| q)
     } else {
         None
     };

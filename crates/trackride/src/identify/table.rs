@@ -2,9 +2,10 @@
 //! and the pool-adjacent-violators pass that makes it increasing. The series valve's
 //! inverse is fitted with the same machinery.
 
-use super::numerics::{round_sig, solve_normal};
+use super::numerics::{round_sig, RIDGE};
 use crate::damper::Damper;
 use crate::error::{Error, Result};
+use crate::linalg::LeastSquares;
 
 /// Knots of the table fit as fractions of the largest velocity on each side.
 const KNOT_FRACTIONS: [f64; 17] = [
@@ -87,9 +88,11 @@ fn merge_sparse_knots(knots: &mut Vec<f64>, samples: impl Iterator<Item = f64> +
 pub(super) struct PiecewiseLsq {
     knots: Vec<f64>,
     zero: usize,
-    ata: Vec<f64>,
-    atb: Vec<f64>,
+    /// The fit of every knot's value but the zero knot's, which is fixed at 0.
+    lsq: LeastSquares,
     row: Vec<f64>,
+    /// `row` without the zero knot's entry.
+    free: Vec<f64>,
 }
 
 impl PiecewiseLsq {
@@ -99,9 +102,9 @@ impl PiecewiseLsq {
         PiecewiseLsq {
             knots,
             zero,
-            ata: vec![0.0; m * m],
-            atb: vec![0.0; m],
+            lsq: LeastSquares::new(m.saturating_sub(1)),
             row: vec![0.0; m],
+            free: vec![0.0; m.saturating_sub(1)],
         }
     }
 
@@ -120,17 +123,10 @@ impl PiecewiseLsq {
         if first > last {
             return;
         }
-        self.row[self.zero] = 0.0;
-        for a in first..=last {
-            let ra = self.row[a];
-            if ra == 0.0 {
-                continue;
-            }
-            self.atb[a] += w * ra * rhs;
-            for b in first..=last {
-                self.ata[a * n + b] += w * ra * self.row[b];
-            }
-        }
+        let z = self.zero;
+        self.free[..z].copy_from_slice(&self.row[..z]);
+        self.free[z..].copy_from_slice(&self.row[z + 1..]);
+        self.lsq.add(&self.free, rhs, w);
         for r in &mut self.row[first..=last] {
             *r = 0.0;
         }
@@ -141,19 +137,9 @@ impl PiecewiseLsq {
     pub(super) fn solve_increasing(self, min_slope: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         let n = self.knots.len();
         let z = self.zero;
-        // Drop the fixed zero knot's row and column.
-        let keep: Vec<usize> = (0..n).filter(|&i| i != z).collect();
-        let m = keep.len();
-        let mut a = vec![0.0; m * m];
-        let mut b = vec![0.0; m];
-        for (r, &i) in keep.iter().enumerate() {
-            b[r] = self.atb[i];
-            for (c, &j) in keep.iter().enumerate() {
-                a[r * m + c] = self.ata[i * n + j];
-            }
-        }
-        let weights: Vec<f64> = (0..m).map(|r| a[r * m + r]).collect();
-        let x = solve_normal(a, b, m).ok_or_else(|| {
+        // Each value's weight in the isotonic pass: its diagonal of the normal equations.
+        let weights = self.lsq.column_sq().to_vec();
+        let x = self.lsq.solve(RIDGE).map(|(x, _)| x).ok_or_else(|| {
             Error::invalid(
                 "records",
                 format!("{n} knots"),

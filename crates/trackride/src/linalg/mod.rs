@@ -1,6 +1,6 @@
 //! Dense linear algebra, the only module of the crate that has any: the symmetric and
 //! general eigenproblems of the modes, the complex systems of the frequency response, the
-//! Newton steps of the static equilibrium and the normal equations of the damper
+//! Newton steps of the static equilibrium and the least squares of the damper
 //! identification. Matrices are row-major n×n `&[f64]` / `&[Complex64]` slices; they are
 //! small (typically 16×16, the state matrix of the hull and the road wheels; at most about
 //! 140×140).
@@ -30,6 +30,8 @@
 //!   column scaling.
 //! * [`solve`]: Gaussian elimination with partial pivoting of a real system.
 //! * [`solve_spd`]: Cholesky factorisation of a symmetric positive definite system.
+//! * [`LeastSquares`]: linear least squares (with an optional ridge) by
+//!   Householder QR (LAPACK `dlarfg`; Golub & Van Loan §5.3), the rows reduced in blocks.
 //!
 //! # Robustness
 //!
@@ -47,16 +49,18 @@
 //! # Layout
 //!
 //! `symmetric` holds the Jacobi method, `general` the eigenproblem of general matrices,
-//! `solve` the linear systems; the exact power-of-two scaling they share is here.
+//! `solve` the linear systems, `qr` the least squares; the exact power-of-two scaling they share is here.
 #![allow(clippy::needless_range_loop)] // Index loops mirror the published algorithms line by line.
 
 mod general;
+mod qr;
 mod solve;
 mod symmetric;
 #[cfg(test)]
 mod tests;
 
 pub use general::{eigenvalues, eigenvector};
+pub use qr::LeastSquares;
 pub use solve::{solve, solve_complex, solve_spd};
 pub use symmetric::symmetric_eigen;
 

@@ -884,3 +884,163 @@ fn spd_solve_and_refusals() {
     assert_eq!(solve_spd(&[f64::NAN], &[1.0], 1), None);
     assert_eq!(solve_spd(&[1.0], &[f64::INFINITY], 1), None);
 }
+
+/// Least squares min ‖a·x − b‖² + λ‖x‖² for a row-major `rows`×`cols` matrix `a`, λ =
+/// `ridge` times the largest squared column norm: see `LeastSquares::solve`. Also
+/// `None` if the lengths do not match.
+fn least_squares(a: &[f64], b: &[f64], rows: usize, cols: usize, ridge: f64) -> Option<Vec<f64>> {
+    if rows.checked_mul(cols) != Some(a.len()) || b.len() != rows {
+        return None;
+    }
+    let mut lsq = LeastSquares::new(cols);
+    for (r, &rhs) in b.iter().enumerate() {
+        lsq.add(&a[r * cols..(r + 1) * cols], rhs, 1.0);
+    }
+    lsq.solve(ridge).map(|(x, _)| x)
+}
+
+/// AᵀA and Aᵀb of a row-major rows×cols `a`: the normal equations Cholesky solves.
+fn normal_equations(a: &[f64], b: &[f64], rows: usize, cols: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut ata = vec![0.0; cols * cols];
+    let mut atb = vec![0.0; cols];
+    for r in 0..rows {
+        for i in 0..cols {
+            atb[i] += a[r * cols + i] * b[r];
+            for j in 0..cols {
+                ata[i * cols + j] += a[r * cols + i] * a[r * cols + j];
+            }
+        }
+    }
+    (ata, atb)
+}
+
+fn max_error(x: &[f64], exact: &[f64]) -> f64 {
+    x.iter().zip(exact).fold(0.0, |m, (a, b)| m.max((a - b).abs()))
+}
+
+#[test]
+fn least_squares_exactly_determined() {
+    // x = (1, −2, 3) of a system with one exact solution: QR solves it like elimination.
+    let a = [2.0, 1.0, -1.0, -3.0, -1.0, 2.0, -2.0, 1.0, 2.0];
+    let exact = [1.0, -2.0, 3.0];
+    let b: Vec<f64> = (0..3)
+        .map(|i| (0..3).map(|j| a[3 * i + j] * exact[j]).sum())
+        .collect();
+    let x = least_squares(&a, &b, 3, 3, 0.0).unwrap();
+    assert!(max_error(&x, &exact) < 1e-14, "{x:?}");
+}
+
+#[test]
+fn least_squares_line_fit_closed_form() {
+    // y = 2 + 3t at t = 0..=99 plus ±1 in the pattern (+, −, −, +) per four points, whose
+    // sum and first moment vanish over each four: orthogonal to the basis (1, t), so the
+    // fit is exactly (2, 3) with residual 100. More rows than a block, so the blocked
+    // reduction is exercised too.
+    let rows = 100;
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    for k in 0..rows {
+        let t = k as f64;
+        let e = [1.0, -1.0, -1.0, 1.0][k % 4];
+        a.extend([1.0, t]);
+        b.push(2.0 + 3.0 * t + e);
+    }
+    let x = least_squares(&a, &b, rows, 2, 0.0).unwrap();
+    assert!(max_error(&x, &[2.0, 3.0]) < 1e-13, "{x:?}");
+    let mut lsq = LeastSquares::new(2);
+    for k in 0..rows {
+        lsq.add(&a[2 * k..2 * k + 2], b[k], 1.0);
+    }
+    let (_, rss) = lsq.solve(0.0).unwrap();
+    assert!((rss - rows as f64).abs() < 1e-10, "{rss}");
+    // A weight is a repeated row: weight 4 on the first twelve groups of four is each of
+    // their points four times, and their residuals stay orthogonal to the basis.
+    let mut weighted = LeastSquares::new(2);
+    for k in 0..rows {
+        weighted.add(&a[2 * k..2 * k + 2], b[k], if k < 48 { 4.0 } else { 1.0 });
+    }
+    let (x, _) = weighted.solve(0.0).unwrap();
+    assert!(max_error(&x, &[2.0, 3.0]) < 1e-13, "{x:?}");
+}
+
+#[test]
+fn least_squares_ridge_closed_form() {
+    // A = 2·I: ‖Ax − b‖² + λ‖x‖² is least at x = 2b/(4 + λ); λ = ridge · 4 (the largest
+    // squared column norm), and the minimum is Σ b²·λ/(4 + λ).
+    let a = [2.0, 0.0, 0.0, 2.0];
+    let b = [1.0, -3.0];
+    let ridge = 0.25;
+    let lambda = ridge * 4.0;
+    let mut lsq = LeastSquares::new(2);
+    lsq.add(&a[..2], b[0], 1.0);
+    lsq.add(&a[2..], b[1], 1.0);
+    assert_eq!(lsq.column_sq(), &[4.0, 4.0]);
+    let (x, min) = lsq.solve(ridge).unwrap();
+    assert!(max_error(&x, &[2.0 / 5.0, -6.0 / 5.0]) < 1e-15, "{x:?}");
+    assert!((min - 10.0 * lambda / (4.0 + lambda)).abs() < 1e-14, "{min}");
+}
+
+#[test]
+fn least_squares_nearly_singular_beats_normal_equations() {
+    // Läuchli's matrix [[1, 1], [ε, 0], [0, ε]], ε = 1e-7, b = A·(1, 1): x = (1, 1)
+    // exactly. cond(A) ≈ √2/ε ≈ 1.4e7, but AᵀA = [[1+ε², 1], [1, 1+ε²]] has cond ≈ 2e14
+    // and 1 + ε² keeps only two of its digits of ε²: Cholesky on the normal equations
+    // loses about 14 digits, QR (backward stable, zero residual) about 7 at most.
+    let eps = 1e-7;
+    let a = [1.0, 1.0, eps, 0.0, 0.0, eps];
+    let b = [2.0, eps, eps];
+    let exact = [1.0, 1.0];
+    let (ata, atb) = normal_equations(&a, &b, 3, 2);
+    let cholesky = solve_spd(&ata, &atb, 2).unwrap();
+    let qr = least_squares(&a, &b, 3, 2, 0.0).unwrap();
+    let (e_chol, e_qr) = (max_error(&cholesky, &exact), max_error(&qr, &exact));
+    eprintln!("Läuchli ε = 1e-7: Cholesky error {e_chol:.3e}, QR error {e_qr:.3e}");
+    assert!(e_chol > 1e-4, "{e_chol}");
+    assert!(e_qr < 1e-12, "{e_qr}");
+
+    // A degree-7 polynomial through 50 points on [0, 1], coefficients all 1 and exact
+    // data: AᵀA is close to 50 times the Hilbert matrix of order 8 (cond ≈ 1.5e10), A's
+    // condition its square root.
+    let (rows, cols) = (50, 8);
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    for k in 0..rows {
+        let t = k as f64 / (rows - 1) as f64;
+        let powers: Vec<f64> = (0..cols).map(|p| t.powi(p as i32)).collect();
+        b.push(powers.iter().sum());
+        a.extend(powers);
+    }
+    let exact = vec![1.0; cols];
+    let (ata, atb) = normal_equations(&a, &b, rows, cols);
+    let cholesky = solve_spd(&ata, &atb, cols).unwrap();
+    let qr = least_squares(&a, &b, rows, cols, 0.0).unwrap();
+    let (e_chol, e_qr) = (max_error(&cholesky, &exact), max_error(&qr, &exact));
+    eprintln!("degree-7 polynomial, 50 points: Cholesky error {e_chol:.3e}, QR error {e_qr:.3e}");
+    assert!(e_qr < 1e-8 && e_chol > 100.0 * e_qr, "{e_qr} vs {e_chol}");
+}
+
+#[test]
+fn least_squares_refusals() {
+    assert_eq!(least_squares(&[1.0, 2.0], &[1.0], 1, 1, 0.0), None, "lengths");
+    assert_eq!(
+        least_squares(&[1.0, 2.0], &[1.0, 2.0], 2, 1, -1.0),
+        None,
+        "negative ridge"
+    );
+    assert_eq!(least_squares(&[f64::NAN], &[1.0], 1, 1, 0.0), None);
+    assert_eq!(least_squares(&[1.0], &[f64::INFINITY], 1, 1, 0.0), None);
+    assert_eq!(
+        least_squares(&[0.0, 0.0], &[1.0, 1.0], 2, 1, 1e-12),
+        None,
+        "no data"
+    );
+    // Rank-deficient: a zero column; only the ridge makes it solvable.
+    let a = [1.0, 0.0, 2.0, 0.0];
+    assert_eq!(least_squares(&a, &[1.0, 2.0], 2, 2, 0.0), None);
+    let x = least_squares(&a, &[1.0, 2.0], 2, 2, 1e-12).unwrap();
+    assert!((x[0] - 1.0).abs() < 1e-11 && x[1] == 0.0, "{x:?}");
+    let mut lsq = LeastSquares::new(1);
+    lsq.add(&[1.0], 1.0, -1.0);
+    assert!(lsq.solve(0.0).is_none(), "negative weight");
+    assert_eq!(least_squares(&[], &[], 0, 0, 0.0), Some(vec![]));
+}
