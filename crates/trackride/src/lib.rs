@@ -39,6 +39,7 @@ mod linalg;
 mod linear;
 mod model;
 mod report;
+mod ride_limit;
 mod rig;
 mod road;
 mod simulation;
@@ -100,10 +101,12 @@ pub use comfort::{
 };
 
 // Studies: sweeps and the ride-limited speed.
+pub use ride_limit::{
+    check_interior_speeds, speed_at_limit, LimitKind, RideLimit, RideLimitRoad, RideLimitRow, SpeedLimit,
+    BRACKET_FACTOR, INTERIOR_SPEEDS, MAX_INTERIOR_SPEEDS,
+};
 pub use sweep::{
-    cases, parse_set_list, speed_at_limit, speed_key_kmh, LimitKind, RideLimit, RideLimitRoad, SpeedLimit,
-    SweepAxis, SweepCase, SweepPlan, SweepRoad, BRACKET_FACTOR, INTERIOR_SPEEDS, MAX_INTERIOR_SPEEDS,
-    SWEEP_METRICS,
+    cases, parse_set_list, speed_key_kmh, SweepAxis, SweepCase, SweepPlan, SweepRoad, SWEEP_METRICS,
 };
 
 // Errors.
