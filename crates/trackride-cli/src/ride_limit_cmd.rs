@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 use trackride::short_num;
 use trackride::ABSORBED_POWER_LIMIT_W;
-use trackride::{LimitKind, RideLimit, RideLimitRoad, SpeedLimit};
+use trackride::{LimitKind, RideLimit, RideLimitRoad, RideLimitRow, SpeedLimit};
 use trackride::{RoadSpec, SolverSettings, Vehicle};
 
 use crate::common::{input_error, load_vehicle, parse_road, road_profile, write_json};
@@ -85,17 +85,6 @@ struct RoadResult {
     warnings: Vec<(String, String)>,
 }
 
-/// Mean absorbed power [W] over the realisations at `speed` [m/s], in parallel.
-fn mean_power(search: &RideLimit, vehicle: &Vehicle, job: &RoadJob, speed: f64) -> trackride::Result<f64> {
-    let powers = job
-        .road
-        .realisations
-        .par_iter()
-        .map(|profile| search.absorbed_power(vehicle, profile, speed))
-        .collect::<trackride::Result<Vec<f64>>>()?;
-    Ok(RideLimit::mean(&powers))
-}
-
 fn progress(roads: usize) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
@@ -118,14 +107,15 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
             a.max_speed * 3.6
         )));
     }
-    let search = RideLimit {
-        power_limit: a.power,
-        min_speed: a.min_speed,
-        max_speed: a.max_speed,
-        distance: a.distance,
-        solver: SolverSettings::dopri5(a.rtol, a.atol),
-        interior_speeds: a.interior_speeds as usize,
-    };
+    let search = RideLimit::new(
+        a.power,
+        a.min_speed,
+        a.max_speed,
+        a.distance,
+        SolverSettings::dopri5(a.rtol, a.atol),
+        a.interior_speeds as usize,
+    )
+    .map_err(|e| input_error(e.to_string()))?;
     for (flag, v) in [("--min-speed", a.min_speed), ("--max-speed", a.max_speed)] {
         search
             .config(v)
@@ -160,7 +150,9 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
             let limit = search
                 .search(|v| {
                     last_speed = v;
-                    let p = mean_power(&search, &vehicle, job, v);
+                    let p = search.mean_power_with(&vehicle, &job.road, v, |profiles, power| {
+                        profiles.par_iter().map(power).collect()
+                    });
                     let n = evaluations.fetch_add(1, Ordering::Relaxed) + 1;
                     bar.set_message(format!(
                         "{}/{} roads, {n} evaluations",
@@ -230,17 +222,16 @@ fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -
     ])
     .map_err(cannot)?;
     for (job, r) in jobs.iter().zip(results) {
+        let row = RideLimitRow::new(&job.road, &r.limit);
         w.write_record([
-            job.road.label.clone(),
-            format!("{:?}", job.road.roughness),
-            format!("{:?}", r.limit.speed * 3.6),
-            r.limit.kind.as_str().to_owned(),
-            format!("{:?}", r.limit.power_at_speed),
-            r.limit.evaluations.to_string(),
-            r.limit
-                .speed_error
-                .map_or(String::new(), |e| format!("{:?}", e * 3.6)),
-            r.limit.exponent.map_or(String::new(), |b| format!("{b:?}")),
+            row.road,
+            format!("{:?}", row.roughness_rms_m),
+            format!("{:?}", row.speed_kmh),
+            row.limited_by.as_str().to_owned(),
+            format!("{:?}", row.absorbed_power_w),
+            row.evaluations.to_string(),
+            row.speed_error_kmh.map_or(String::new(), |e| format!("{e:?}")),
+            row.exponent.map_or(String::new(), |b| format!("{b:?}")),
         ])
         .map_err(cannot)?;
     }
@@ -249,24 +240,28 @@ fn write_csv(path: &std::path::Path, jobs: &[RoadJob], results: &[RoadResult]) -
     Ok(())
 }
 
+/// A row of `ride_limit.json`: the library's record and how its search went here.
+#[derive(serde::Serialize)]
+struct JsonRow {
+    #[serde(flatten)]
+    row: RideLimitRow,
+    elapsed_s: f64,
+    warnings: Vec<Value>,
+}
+
 fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results: &[RoadResult]) -> Value {
     let rows: Vec<Value> = jobs
         .iter()
         .zip(results)
         .map(|(job, r)| {
-            json!({
-                "road": job.road.label,
-                "seeds_used": if job.road.spec.is_stochastic() { json!((1..=a.seeds).collect::<Vec<_>>()) } else { Value::Null },
-                "speed_kmh": r.limit.speed * 3.6,
-                "limited_by": r.limit.kind,
-                "absorbed_power_w": r.limit.power_at_speed,
-                "roughness_rms_m": job.road.roughness,
-                "realisations": job.road.realisations.len(),
-                "evaluations": r.limit.evaluations,
-                "speed_error_kmh": r.limit.speed_error.map(|e| e * 3.6),
-                "exponent": r.limit.exponent,
-                "elapsed_s": r.seconds,
-                "warnings": r.warnings.iter().map(|(seed, w)| json!({"seed": seed, "warning": w})).collect::<Vec<_>>(),
+            json!(JsonRow {
+                row: RideLimitRow::new(&job.road, &r.limit),
+                elapsed_s: r.seconds,
+                warnings: r
+                    .warnings
+                    .iter()
+                    .map(|(seed, w)| json!({"seed": seed, "warning": w}))
+                    .collect(),
             })
         })
         .collect();

@@ -11,8 +11,8 @@ use trackride::{
     GasForceOption, MeasuredRecord,
 };
 use trackride::{
-    comfort_metrics, EquivalentFrequencyResponse, LinearModel, RideLimit, RideLimitRoad, ShockAbsorber,
-    SolverSettings, Spring, Vehicle, Weighting,
+    comfort_metrics, EquivalentFrequencyResponse, LinearModel, RideLimit, RideLimitRoad, RideLimitRow,
+    ShockAbsorber, SolverSettings, Spring, Vehicle, Weighting,
 };
 use trackride::{run_rig_test as run_test, GasForce, RigTest};
 
@@ -327,7 +327,8 @@ pub fn damper_fit<'py>(
 }
 
 /// Ride-limited speed per road (see `trackride.ride_limit`), the library's search as the
-/// CLI's `ride-limit` runs it: one dict per road, keys as its `ride_limit.json` results.
+/// CLI's `ride-limit` runs it: one dict per road, the library's `RideLimitRow` (the rows of
+/// the CLI's `ride_limit.json` but their timing and warnings).
 #[pyfunction]
 #[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, interior_speeds))]
 #[allow(clippy::too_many_arguments)]
@@ -344,11 +345,7 @@ pub fn ride_limit<'py>(
     atol: f64,
     interior_speeds: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if !(1..=20).contains(&interior_speeds) {
-        return Err(value_error(format!(
-            "interior_speeds = {interior_speeds}: from 1 to 20"
-        )));
-    }
+    trackride::check_interior_speeds(interior_speeds).map_err(|e| value_error(e.to_string()))?;
     if !(1..=1000).contains(&seeds) {
         return Err(value_error(format!("seeds = {seeds}: from 1 to 1000")));
     }
@@ -360,14 +357,15 @@ pub fn ride_limit<'py>(
             "min_speed = {min_speed} m/s: must be below max_speed = {max_speed} m/s"
         )));
     }
-    let search = RideLimit {
-        power_limit: power,
+    let search = RideLimit::new(
+        power,
         min_speed,
         max_speed,
         distance,
-        solver: SolverSettings::dopri5(rtol, atol),
+        SolverSettings::dopri5(rtol, atol),
         interior_speeds,
-    };
+    )
+    .map_err(|e| value_error(e.to_string()))?;
     for (name, v) in [("min_speed", min_speed), ("max_speed", max_speed)] {
         search
             .config(v)
@@ -387,33 +385,15 @@ pub fn ride_limit<'py>(
     let results = py.detach(move || {
         jobs.par_iter()
             .map(|road| {
-                // Realisations in parallel, their mean in realisation order: the bits
-                // of the CLI on any number of threads.
+                // Realisations in parallel, as the CLI runs them.
                 let mean_power = |speed: f64| {
-                    let powers = road
-                        .realisations
-                        .par_iter()
-                        .map(|p| search.absorbed_power(&v, p, speed))
-                        .collect::<trackride::Result<Vec<f64>>>()?;
-                    Ok(RideLimit::mean(&powers))
+                    search.mean_power_with(&v, road, speed, |profiles, power| {
+                        profiles.par_iter().map(power).collect()
+                    })
                 };
                 search
                     .search(mean_power)
-                    .map(|limit| {
-                        json!({
-                            "road": road.label,
-                            "seeds_used": if road.spec.is_stochastic() { json!((1..=seeds).collect::<Vec<_>>()) } else { serde_json::Value::Null },
-                            "speed_m_s": limit.speed,
-                            "speed_kmh": limit.speed * 3.6,
-                            "limited_by": limit.kind,
-                            "absorbed_power_w": limit.power_at_speed,
-                            "roughness_rms_m": road.roughness,
-                            "realisations": road.realisations.len(),
-                            "evaluations": limit.evaluations,
-                            "speed_error_m_s": limit.speed_error.unwrap_or(f64::NAN),
-                            "exponent": limit.exponent.unwrap_or(f64::NAN),
-                        })
-                    })
+                    .map(|limit| RideLimitRow::new(road, &limit))
                     .map_err(|e| (road.label.clone(), e))
             })
             .collect::<Result<Vec<_>, _>>()

@@ -154,19 +154,15 @@ def test_ride_limit_matches_the_cli(run_cli, tmp_path):
     cli = json.loads(run_cli("ride-limit", "--road", "sine:amplitude=0.03,wavelength=6", "--road", "iso8608:class=E",
                              "--seeds", "2", "--distance", "40m", "--json", "--out", str(tmp_path / "rl")))
     t = tr.ride_limit(roads=["sine:amplitude=0.03,wavelength=6", "iso8608:class=E"], seeds=2, distance=40.0)
+    # One record in both: the CLI's rows are the library's plus how its search went.
+    assert set(t.columns) == set(cli["results"][0]) - {"elapsed_s", "warnings"}
     for k, row in enumerate(cli["results"]):
-        assert t["road"][k] == row["road"]
-        assert t["speed_kmh"][k] == row["speed_kmh"]
-        assert t["absorbed_power_w"][k] == row["absorbed_power_w"]
-        assert t["roughness_rms_m"][k] == row["roughness_rms_m"]
-        assert t["limited_by"][k] == row["limited_by"]
-        assert t["evaluations"][k] == row["evaluations"]
-        if row["speed_error_kmh"] is None:
-            assert np.isnan(t["speed_error_m_s"][k]) and np.isnan(t["exponent"][k])
-        else:
-            assert abs(t["speed_error_m_s"][k] * 3.6 - row["speed_error_kmh"]) <= 1e-12 * row["speed_error_kmh"]
-            assert t["exponent"][k] == row["exponent"]
-    assert t["speed_m_s"][0] * 3.6 == t["speed_kmh"][0]
+        for key in t.columns:
+            if row[key] is None and key != "seeds_used":
+                assert np.isnan(t[key][k]), key
+            else:
+                assert t[key][k] == row[key], key
+    assert t["seeds_used"][0] is None and t["seeds_used"][1] == [1, 2]
 
 
 def test_suspension_matches_the_cli_and_the_closed_form(run_cli, tmp_path):

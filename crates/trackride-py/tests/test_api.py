@@ -184,6 +184,8 @@ def test_nan_arrays_and_wrong_lengths_in_the_analysis_functions():
         tr.damper_fit([])
     with pytest.raises(ValueError, match="min_speed"):
         tr.ride_limit(min_speed=10.0, max_speed=5.0)
+    with pytest.raises(ValueError, match="from 1 to 20"):
+        tr.ride_limit(interior_speeds=21)
 
 
 def test_bad_sweeps_are_refused_before_any_case_runs():

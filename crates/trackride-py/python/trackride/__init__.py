@@ -417,12 +417,13 @@ def ride_limit(
     law P ∝ v^b fitted through them (robust to the scatter of a partly chaotic ride).
 
     Returns:
-        A ``Table``, one row per road: ``road``, ``roughness_rms_m`` [m],
-        ``speed_m_s``, ``speed_kmh``, ``limited_by`` (``power``, ``top-speed`` or
-        ``below-minimum``), ``absorbed_power_w`` [W] at that speed, ``evaluations``,
-        ``realisations``, ``speed_error_m_s`` (one standard error of the speed from the
-        scatter about the fitted law) and ``exponent`` (b); both NaN where no law was
-        fitted.
+        A ``Table``, one row per road, the columns of the CLI's ``ride_limit.json``
+        results (the library's ride-limit record): ``road``, ``seeds_used`` (the list
+        of seeds on a random road, else None), ``speed_kmh`` [km/h], ``limited_by``
+        (``power``, ``top-speed`` or ``below-minimum``), ``absorbed_power_w`` [W] at
+        that speed, ``roughness_rms_m`` [m], ``realisations``, ``evaluations``,
+        ``speed_error_kmh`` [km/h] (one standard error of the speed from the scatter
+        about the fitted law) and ``exponent`` (b); both NaN where no law was fitted.
     """
     if int(interior_speeds) < 1:  # a negative int would not convert to the binding's usize
         raise ValueError(f"interior_speeds = {interior_speeds}: at least 1")
@@ -440,18 +441,27 @@ def ride_limit(
     )
     keys = [
         "road",
-        "roughness_rms_m",
-        "speed_m_s",
+        "seeds_used",
         "speed_kmh",
         "limited_by",
         "absorbed_power_w",
-        "evaluations",
+        "roughness_rms_m",
         "realisations",
-        "speed_error_m_s",
+        "evaluations",
+        "speed_error_kmh",
         "exponent",
     ]
     dtype = {"road": object, "limited_by": object, "evaluations": np.int64, "realisations": np.int64}
-    return Table({k: np.array([r[k] for r in rows], dtype=dtype.get(k, np.float64)) for k in keys})
+    columns = {}
+    for k in keys:
+        if k == "seeds_used":
+            # One list per row: np.array would make equal-length lists a 2-D array.
+            columns[k] = np.empty(len(rows), dtype=object)
+            columns[k][:] = [r[k] for r in rows]
+        else:
+            # None (no fitted law) becomes NaN in a float column.
+            columns[k] = np.array([r[k] for r in rows], dtype=dtype.get(k, np.float64))
+    return Table(columns)
 
 
 def _value_text(key: str, v: Any) -> str:

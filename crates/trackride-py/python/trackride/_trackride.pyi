@@ -1,7 +1,7 @@
 """Type stubs of the Rust extension ``trackride._trackride`` (wrapped by ``trackride``)."""
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -119,6 +119,24 @@ def damper_fit(
     gas_force: Optional[float],
     frequency: Optional[float],
 ) -> Dict[str, Any]: ...
+class RideLimitRow(TypedDict):
+    """One road's ride-limited speed: the library's record, as in the CLI's ``ride_limit.json``."""
+
+    road: str
+    #: Seeds of a random road's realisations; None on any other road.
+    seeds_used: Optional[List[int]]
+    speed_kmh: float
+    #: ``power``, ``top-speed`` or ``below-minimum``.
+    limited_by: str
+    absorbed_power_w: float
+    roughness_rms_m: float
+    realisations: int
+    evaluations: int
+    #: One standard error of the speed [km/h]; None where no power law was fitted.
+    speed_error_kmh: Optional[float]
+    #: Exponent b of the fitted P ∝ v^b; None where no power law was fitted.
+    exponent: Optional[float]
+
 def ride_limit(
     vehicle: Vehicle,
     roads: List[Road],
@@ -130,7 +148,7 @@ def ride_limit(
     rtol: float,
     atol: float,
     interior_speeds: int,
-) -> List[Dict[str, Any]]: ...
+) -> List[RideLimitRow]: ...
 class SweepPlan:
     """A checked sweep: every combination of speeds [m/s], roads and swept key values."""
 
