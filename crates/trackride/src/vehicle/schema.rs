@@ -250,7 +250,7 @@ impl Range {
         use crate::error::short_num;
         let open = if self.min_excluded { '(' } else { '[' };
         format!(
-            "a number in {open}{}, {}]",
+            "a finite number in {open}{}, {}]",
             short_num(self.min),
             short_num(self.max)
         )
