@@ -692,7 +692,18 @@ mod tests {
         }
         assert_eq!(key_unit("kg·m²"), "kg.m2");
         assert_eq!(key_unit("N·s/m"), "N.s/m");
-        assert_eq!(key_unit("deg, half-angle of the radial-spring arc"), "deg");
-        assert_eq!(key_unit("piston stroke per wheel travel"), "1");
+        // Every key's unit comes from the schema's own unit, never from its help text.
+        for s in trackride::SCHEMA.iter().filter(|s| s.range.is_some()) {
+            let fmi = key_unit(s.unit);
+            assert_eq!(
+                fmi == "1",
+                s.unit.is_empty(),
+                "{}.{}: {} -> {fmi}",
+                s.section,
+                s.key,
+                s.unit
+            );
+        }
+        assert_eq!(key_unit(""), "1");
     }
 }

@@ -83,8 +83,8 @@ pub use damper::{
 pub use suspension::{Spring, SpringCharacteristic, TorsionBar, TorsionBarFigures, TorsionBarSpec};
 pub use track::{BeltLoad, TrackSpec};
 pub use vehicle::{
-    Contact, Hull, KeyValue, Range, RoadWheels, SchemaKey, ValueKind, Vehicle, BMP1_SEED_TOML, BMP1_TOML,
-    SCHEMA,
+    Contact, Hull, KeyValue, Override, Range, RoadWheels, SchemaKey, ValueKind, Vehicle, BMP1_SEED_TOML,
+    BMP1_TOML, SCHEMA,
 };
 
 // Roads.

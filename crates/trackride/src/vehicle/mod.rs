@@ -16,7 +16,7 @@ use crate::track::TrackSpec;
 mod schema;
 
 use schema::*;
-pub use schema::{KeyValue, Range, SchemaKey, ValueKind, SCHEMA};
+pub use schema::{KeyValue, Override, Range, SchemaKey, ValueKind, SCHEMA};
 
 /// The built-in BMP-1 vehicle file (`vehicles/bmp1.toml`), embedded so that the
 /// default run needs no file: the physically complete model (tyre damping, radial-spring
@@ -195,7 +195,11 @@ impl Vehicle {
             message: format!("TOML syntax: {}", one_line(e.message())) + &line_of(text, e.span()),
         })?;
         check_keys(&table)?;
-        for o in overrides {
+        let overrides = overrides
+            .iter()
+            .map(|o| Override::parse(o))
+            .collect::<Result<Vec<_>>>()?;
+        for o in &overrides {
             apply_override(&mut table, o)?;
         }
         // Each present key is checked against its type and range and written through the
@@ -221,10 +225,8 @@ impl Vehicle {
             }
         }
         vehicle.validate()?;
-        for o in overrides {
-            if let Some((key, value)) = o.split_once('=') {
-                vehicle.check_used(key.trim(), value.trim())?;
-            }
+        for o in &overrides {
+            vehicle.check_used(o.key(), o.written())?;
         }
         Ok(vehicle)
     }
@@ -319,22 +321,12 @@ impl Vehicle {
     /// Applies `section.key=value` overrides (values in TOML syntax, or a bare word) to
     /// an already valid vehicle, as [`Vehicle::set_all`] does.
     pub fn with_overrides(&self, overrides: &[String]) -> Result<Vehicle> {
-        let mut edits = Vec::with_capacity(overrides.len());
-        for o in overrides {
-            let Some((key, value)) = o.split_once('=') else {
-                return Err(Error::invalid(
-                    "override",
-                    o,
-                    "section.key=value, e.g. shock_absorber.ratio=0.8",
-                ));
-            };
-            let key = key.trim();
-            let s = schema_entry(key)?;
-            let parsed = check_value(s, &parse_override_value(value.trim()))?;
-            edits.push((key.to_owned(), KeyValue::from_toml(&parsed)));
-        }
+        let edits = overrides
+            .iter()
+            .map(|o| Override::parse(o))
+            .collect::<Result<Vec<_>>>()?;
         let mut v = self.clone();
-        v.set_all(edits.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
+        v.set_all(edits.iter().map(|o| (o.key(), o.value().clone())))?;
         Ok(v)
     }
 
@@ -563,20 +555,9 @@ fn check_keys(table: &toml::Table) -> Result<()> {
     Ok(())
 }
 
-fn apply_override(table: &mut toml::Table, o: &str) -> Result<()> {
-    let Some((key, value)) = o.split_once('=') else {
-        return Err(Error::invalid(
-            "override",
-            o,
-            "section.key=value, e.g. shock_absorber.ratio=0.8",
-        ));
-    };
-    let key = key.trim();
-    let (section, name) = key.split_once('.').unwrap_or(("", key));
-    if schema_key(section, name).is_none() {
-        return Err(unknown_dotted(key));
-    }
-    let v = parse_override_value(value.trim());
+fn apply_override(table: &mut toml::Table, o: &Override) -> Result<()> {
+    let (section, name) = o.key().split_once('.').unwrap_or(("", o.key()));
+    let v = o.value().to_toml();
     if section.is_empty() {
         table.insert(name.to_owned(), v);
     } else {

@@ -220,3 +220,63 @@ fn bad_values_name_their_key() {
         assert_eq!(key_of(&e), *key, "{edit:?}: {e}");
     }
 }
+
+/// An override exists only with a value its key accepts: the parse is the check.
+#[test]
+fn an_override_holds_a_checked_value_of_a_schema_key() {
+    let o = Override::parse(" shock_absorber.ratio = 0.8 ").unwrap();
+    assert_eq!(o.key(), "shock_absorber.ratio");
+    assert_eq!(o.value(), &KeyValue::Number(0.8));
+    assert_eq!(o.to_string(), "shock_absorber.ratio=0.8");
+    let wheels: Override = "shock_absorber.wheels=[1,6]".parse().unwrap();
+    assert_eq!(wheels.value(), &KeyValue::Integers(vec![1, 6]));
+    assert_eq!(wheels.written(), "[1,6]");
+    for (text, key) in [
+        ("hull.mass=-5", "hull.mass"),
+        ("hull.mass=nan", "hull.mass"),
+        ("road_wheels.tire_stiffness=1e30", "road_wheels.tire_stiffness"),
+        ("road_wheels.contact=wheel", "road_wheels.contact"),
+        ("road_wheels.x=[1,1e9]", "road_wheels.x[2]"),
+        ("hull.mass", "override"),
+    ] {
+        match Override::parse(text).unwrap_err() {
+            Error::InvalidValue { key: k, .. } => assert_eq!(k, key, "{text}"),
+            other => panic!("{text}: {other}"),
+        }
+    }
+    assert!(matches!(
+        Override::parse("hull.mas=1"),
+        Err(Error::UnknownKey { .. })
+    ));
+}
+
+/// Each key is read and written through its one schema entry: what `get` gives, `set`
+/// takes back unchanged, for every key the built-in vehicles set.
+#[test]
+fn every_key_reads_back_what_it_wrote_through_the_schema() {
+    for base in [Vehicle::bmp1(), Vehicle::bmp1_seed()] {
+        for s in SCHEMA {
+            let key = dotted(s.section, s.key);
+            let Ok(value) = base.get(&key) else { continue };
+            let mut v = base.clone();
+            (s.write)(&mut v, &value);
+            // An optional key written with its default reads the same (it is then
+            // explicit): every key of the vehicle reads as before.
+            for other in SCHEMA {
+                let k = dotted(other.section, other.key);
+                assert_eq!(v.get(&k).ok(), base.get(&k).ok(), "{key} changed {k}");
+            }
+        }
+    }
+}
+
+/// The ranges' bounds: closed or open below, closed above, never NaN or infinite.
+#[test]
+fn a_range_holds_its_bounds_and_nothing_beyond() {
+    let stiffness = schema_entry("road_wheels.tire_stiffness").unwrap().range.unwrap();
+    assert!(!stiffness.contains(0.0) && stiffness.contains(1e-300) && stiffness.contains(1e12));
+    assert!(!stiffness.contains(1.0000001e12) && !stiffness.contains(f64::NAN));
+    let damping = schema_entry("road_wheels.tire_damping").unwrap().range.unwrap();
+    assert!(damping.contains(0.0) && !damping.contains(-0.0 - 1e-300) && !damping.contains(f64::INFINITY));
+    assert_eq!(stiffness.describe(), "a finite number in (0, 1e12]");
+}
