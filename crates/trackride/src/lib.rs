@@ -97,8 +97,8 @@ pub use model::{
 };
 pub use report::{RunReport, SolverRecord, StaticRecord, WallTime};
 pub use simulation::{
-    PitchComfort, RideComfort, RunConfig, RunSummary, Sample, SignalStats, Simulation, Stations,
-    ValidityWarning, WheelSample, WheelStats, STATISTICS_RATE_HZ,
+    PitchComfort, RideComfort, RoadBreakpoints, RunConfig, RunSummary, Sample, SampleBuilder, SignalStats,
+    Simulation, Stations, StepBreakpoints, ValidityWarning, WheelSample, WheelStats, STATISTICS_RATE_HZ,
 };
 
 // Integrators of any ODE, the model's among them.

@@ -13,9 +13,10 @@ use serde::Serialize;
 
 use crate::comfort::{ComfortMeter, ComfortMetrics, Weighting};
 use crate::error::{short_num as short, Error, Result};
-use crate::model::{HalfVehicleModel, StaticEquilibrium, StationState};
+use crate::model::{DrivenModel, HalfVehicleModel, HeldInputs, StaticEquilibrium, StationState};
 use crate::road::RoadProfile;
 use crate::solver::{Breakpoints, Integrator, OdeSystem, SolverSettings, SolverStats};
+use crate::track::BeltLoad;
 
 /// Rate at which the summary's figures sample the solution \[Hz\]: W_k spans 0.5–80 Hz, and
 /// the comfort filters are exact at any rate, so 500 Hz resolves it with margin.
@@ -25,7 +26,7 @@ use crate::model::SMALL_ANGLE_LIMIT_RAD;
 
 /// Share of the time off the ground beyond which a wheel's lift-off is reported.
 pub const LIFT_OFF_WARNING_FRACTION: f64 = 0.05;
-use crate::vehicle::{Contact, Vehicle};
+use crate::vehicle::{Contact, RoadWheels, Vehicle};
 
 /// Run parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -136,65 +137,183 @@ pub struct Sample {
     pub track_tension: Option<f64>,
 }
 
+/// A column's name and the field it reads.
+type Column<S> = (&'static str, fn(&S) -> f64);
+
+/// The hull's columns of a sample, in the output order: each name with its field. With
+/// [`WHEEL_COLUMNS`] and [`TRACK_TENSION_COLUMN`] the one table that the time series'
+/// header, its rows and the FMU's outputs are read from.
+const HULL_COLUMNS: [Column<Sample>; 9] = [
+    ("t", |s| s.t),
+    ("x", |s| s.x),
+    ("z_hull", |s| s.z_hull),
+    ("pitch", |s| s.pitch),
+    ("vz_hull", |s| s.vz_hull),
+    ("vpitch", |s| s.vpitch),
+    ("acc_hull", |s| s.acc_hull),
+    ("acc_pitch", |s| s.acc_pitch),
+    ("acc_seat", |s| s.acc_seat),
+];
+
+/// Each wheel's columns, in the output order (named `{name}_{i}`, i from 1 at the front).
+const WHEEL_COLUMNS: [Column<WheelSample>; 6] = [
+    ("road", |w| w.road),
+    ("z_wheel", |w| w.z_wheel),
+    ("susp_defl", |w| w.susp_defl),
+    ("spring_force", |w| w.spring_force),
+    ("damper_force", |w| w.damper_force),
+    ("tire_force", |w| w.tire_force),
+];
+
+/// The last column, present when the vehicle has a track.
+const TRACK_TENSION_COLUMN: &str = "track_tension";
+
 impl Sample {
-    /// Column names of the time-series file, in order (the output contract).
+    /// An empty sample of the model's shape: one [`WheelSample`] per station, and a track
+    /// tension if the model has a track.
+    pub fn of(model: &HalfVehicleModel) -> Sample {
+        Sample {
+            wheels: vec![WheelSample::default(); model.layout.wheels],
+            track_tension: model.track_belt().map(|_| 0.0),
+            ..Sample::default()
+        }
+    }
+
+    /// Column names of the time-series file, in order (the output contract), without
+    /// the track tension (see [`Sample::columns`]).
     pub fn column_names(wheels: usize) -> Vec<String> {
-        let mut c: Vec<String> = [
-            "t",
-            "x",
-            "z_hull",
-            "pitch",
-            "vz_hull",
-            "vpitch",
-            "acc_hull",
-            "acc_pitch",
-            "acc_seat",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+        Sample::columns(wheels, false)
+    }
+
+    /// Every column name of a sample of `wheels` stations, in order: [`Sample::column_names`],
+    /// then `track_tension` if `track`. [`Sample::value`] reads them by index.
+    pub fn columns(wheels: usize, track: bool) -> Vec<String> {
+        let mut c: Vec<String> = HULL_COLUMNS.iter().map(|(name, _)| name.to_string()).collect();
         for i in 1..=wheels {
-            for name in [
-                "road",
-                "z_wheel",
-                "susp_defl",
-                "spring_force",
-                "damper_force",
-                "tire_force",
-            ] {
-                c.push(format!("{name}_{i}"));
-            }
+            c.extend(WHEEL_COLUMNS.iter().map(|(name, _)| format!("{name}_{i}")));
+        }
+        if track {
+            c.push(TRACK_TENSION_COLUMN.into());
         }
         c
+    }
+
+    /// The value of column `column` (an index into [`Sample::columns`] of this sample's
+    /// stations and track), `None` beyond the last.
+    pub fn value(&self, column: usize) -> Option<f64> {
+        let (hull, wheel) = (HULL_COLUMNS.len(), WHEEL_COLUMNS.len());
+        if let Some((_, field)) = HULL_COLUMNS.get(column) {
+            return Some(field(self));
+        }
+        let c = column - hull;
+        match self.wheels.get(c / wheel) {
+            Some(w) => Some(WHEEL_COLUMNS[c % wheel].1(w)),
+            None if c == self.wheels.len() * wheel => self.track_tension,
+            None => None,
+        }
     }
 
     /// Writes the values in [`Simulation::column_names`] order into `row` (cleared first).
     pub fn values_into(&self, row: &mut Vec<f64>) {
         row.clear();
-        row.extend_from_slice(&[
-            self.t,
-            self.x,
-            self.z_hull,
-            self.pitch,
-            self.vz_hull,
-            self.vpitch,
-            self.acc_hull,
-            self.acc_pitch,
-            self.acc_seat,
-        ]);
+        row.extend(HULL_COLUMNS.iter().map(|(_, field)| field(self)));
         for w in &self.wheels {
-            row.extend_from_slice(&[
-                w.road,
-                w.z_wheel,
-                w.susp_defl,
-                w.spring_force,
-                w.damper_force,
-                w.tire_force,
-            ]);
+            row.extend(WHEEL_COLUMNS.iter().map(|(_, field)| field(w)));
         }
         if let Some(t) = self.track_tension {
             row.push(t);
         }
+    }
+}
+
+/// Fills a [`Sample`] from the model's state: the one place where outputs are computed,
+/// for [`Simulation::run`]'s samples as for a co-simulation step's (the FMU's outputs).
+/// Holds the buffers it evaluates the model into, so that filling allocates nothing.
+#[derive(Debug, Clone)]
+pub struct SampleBuilder {
+    sample: Sample,
+    /// The state derivative: the model's, then dX/dt when driven.
+    dydt: Vec<f64>,
+    stations: Vec<StationState>,
+}
+
+impl SampleBuilder {
+    /// A builder for samples of `model`.
+    pub fn new(model: &HalfVehicleModel) -> SampleBuilder {
+        SampleBuilder {
+            sample: Sample::of(model),
+            dydt: vec![0.0; model.dim() + 1],
+            stations: vec![StationState::default(); model.layout.wheels],
+        }
+    }
+
+    /// The sample at time t \[s\] of state `y` (the model's, absolute from the free state)
+    /// on the model's own road at its own speed (distance x = v·t), measured from `eq`.
+    #[inline]
+    pub fn fill(&mut self, model: &HalfVehicleModel, eq: &StaticEquilibrium, t: f64, y: &[f64]) -> &Sample {
+        let n = model.dim();
+        let belt = model.rhs_with_stations(t, y, &mut self.dydt[..n], &mut self.stations);
+        self.finish(model, eq, t, model.speed() * t, y, belt)
+    }
+
+    /// The sample at time t \[s\] of the state `y` of the model driven by `inputs` (a
+    /// [`DrivenModel`]'s: the model's state, then the distance travelled X \[m\], which is
+    /// the sample's x), measured from `eq`.
+    pub fn fill_driven(
+        &mut self,
+        model: &HalfVehicleModel,
+        inputs: &HeldInputs,
+        eq: &StaticEquilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &Sample {
+        let n = model.dim();
+        let belt = DrivenModel::new(model, inputs).rhs_with_stations(y, &mut self.dydt, &mut self.stations);
+        self.finish(model, eq, t, y[n], &y[..n], belt)
+    }
+
+    /// The last sample filled.
+    pub fn sample(&self) -> &Sample {
+        &self.sample
+    }
+
+    #[inline]
+    fn finish(
+        &mut self,
+        m: &HalfVehicleModel,
+        eq: &StaticEquilibrium,
+        t: f64,
+        x: f64,
+        y: &[f64],
+        belt: Option<BeltLoad>,
+    ) -> &Sample {
+        let p = m.layout.positions();
+        let dy = &self.dydt;
+        let sample = &mut self.sample;
+        sample.t = t;
+        sample.x = x;
+        let state = m.layout.view(y);
+        sample.z_hull = state.z_hull() - eq.z_hull;
+        sample.pitch = state.pitch() - eq.pitch;
+        sample.vz_hull = state.vz_hull();
+        sample.vpitch = state.vpitch();
+        sample.acc_hull = dy[p];
+        sample.acc_pitch = dy[p + 1];
+        sample.acc_seat = m.seat_acceleration(dy);
+        for (i, (w, s)) in sample.wheels.iter_mut().zip(&self.stations).enumerate() {
+            *w = WheelSample {
+                road: s.road,
+                z_wheel: state.z_wheels()[i] - eq.z_wheel[i],
+                susp_defl: s.deflection - eq.susp_defl[i],
+                spring_force: s.spring_force,
+                damper_force: s.damper_force,
+                tire_force: s.tire_force,
+            };
+        }
+        if let (Some(tension), Some(load)) = (&mut sample.track_tension, belt) {
+            *tension = load.tension;
+        }
+        sample
     }
 }
 
@@ -536,10 +655,12 @@ struct GridCrossings {
 }
 
 impl GridCrossings {
-    fn new(x0: f64, dx: f64, x: &[f64], speed: f64) -> GridCrossings {
-        let mut phases: Vec<f64> = x
+    /// The crossings of the grid of origin `x0` and spacing `dx` \[m\] by wheels `offsets`
+    /// \[m\] behind the front wheel, at `speed` [m/s] from the front wheel at X = 0 at t = 0.
+    fn new(x0: f64, dx: f64, offsets: &[f64], speed: f64) -> GridCrossings {
+        let mut phases: Vec<f64> = offsets
             .iter()
-            .map(|xi| ((x0 - (xi - x[0])) / dx).rem_euclid(1.0))
+            .map(|off| ((x0 - off) / dx).rem_euclid(1.0))
             .collect();
         phases.sort_by(f64::total_cmp);
         phases.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
@@ -565,6 +686,131 @@ impl GridCrossings {
                 cand
             })
             .min_by(f64::total_cmp)
+    }
+}
+
+/// Where the model's own road makes the right-hand side jump or kink under the wheels,
+/// in ground position: the road's edges (under point contact only: the envelope and the
+/// radial springs take them over their arc) and the nodes of a grid road (but under
+/// exact radial contact, where every spring crosses them at its own time). A
+/// [`Simulation`] places them in the time of its constant-speed run;
+/// [`RoadBreakpoints::over_step`] in that of one co-simulation step. The default has
+/// none: the road is given from outside.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RoadBreakpoints {
+    /// Ground positions X \[m\] where the road's height or slope jumps.
+    edges: Vec<f64>,
+    /// Origin and spacing \[m\] of the road's grid, whose nodes are kinks.
+    grid: Option<(f64, f64)>,
+    /// Whether the right-hand side jumps at a grid node (tyre damping sees the slope).
+    grid_jumps: bool,
+    /// Ground offset of each wheel from the front wheel, x_i − x_1 \[m\].
+    offsets: Vec<f64>,
+}
+
+impl RoadBreakpoints {
+    /// The breakpoints of `model`'s own road (its input, after the contact filter) under
+    /// `wheels`, the road wheels of the vehicle the model was built from.
+    pub fn new(model: &HalfVehicleModel, wheels: &RoadWheels) -> RoadBreakpoints {
+        let x = &wheels.x;
+        RoadBreakpoints {
+            edges: match wheels.contact {
+                Contact::Point => model.input().breakpoints(),
+                _ => Vec::new(),
+            },
+            grid: match wheels.contact {
+                Contact::RadialExact => None,
+                _ => model.input().grid(),
+            },
+            grid_jumps: wheels.tire_damping > 0.0,
+            offsets: x.iter().map(|xi| xi - x[0]).collect(),
+        }
+    }
+
+    /// The breakpoints of a run at `config.speed` from X = 0 at t = 0, in (0, duration).
+    fn over_run(&self, config: &RunConfig) -> RunBreakpoints {
+        let mut listed: Vec<f64> = self
+            .edges
+            .iter()
+            .flat_map(|xb| self.offsets.iter().map(move |off| (xb - off) / config.speed))
+            .filter(|t| *t > 0.0 && *t < config.duration)
+            .collect();
+        listed.sort_by(f64::total_cmp);
+        listed.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * config.dt_out);
+        RunBreakpoints {
+            listed,
+            grid: self
+                .grid
+                .map(|(x0, dx)| GridCrossings::new(x0, dx, &self.offsets, config.speed)),
+            grid_jumps: self.grid_jumps,
+        }
+    }
+
+    /// The breakpoints of one co-simulation step from time `t0` \[s\], the front wheel at
+    /// ground position `x0` \[m\], at the `speed` [m/s] held over the step: wheel i reaches
+    /// ground position X at t0 + (X − off_i − x0)/speed.
+    pub fn over_step(&self, t0: f64, x0: f64, speed: f64) -> StepBreakpoints<'_> {
+        StepBreakpoints {
+            breaks: self,
+            t0,
+            x0,
+            speed,
+        }
+    }
+}
+
+/// [`RoadBreakpoints`] in the time of one co-simulation step (see
+/// [`RoadBreakpoints::over_step`]); none when standing still.
+#[derive(Debug, Clone, Copy)]
+pub struct StepBreakpoints<'a> {
+    breaks: &'a RoadBreakpoints,
+    t0: f64,
+    x0: f64,
+    speed: f64,
+}
+
+impl StepBreakpoints<'_> {
+    fn time_at(&self, x_front: f64) -> f64 {
+        self.t0 + (x_front - self.x0) / self.speed
+    }
+    fn next_edge(&self, t: f64) -> Option<f64> {
+        let b = self.breaks;
+        b.offsets
+            .iter()
+            .flat_map(|off| b.edges.iter().map(move |xb| xb - off))
+            .map(|x| self.time_at(x))
+            .filter(|&tb| tb > t)
+            .min_by(f64::total_cmp)
+    }
+}
+
+impl Breakpoints for StepBreakpoints<'_> {
+    fn next_after(&self, t: f64) -> Option<f64> {
+        // Standing still (or at a NaN speed) reaches no new ground.
+        if self.speed.is_nan() || self.speed <= 0.0 {
+            return None;
+        }
+        let mut best = self.next_edge(t);
+        if let Some((g0, dx)) = self.breaks.grid {
+            let front = self.x0 + self.speed * (t - self.t0);
+            for off in &self.breaks.offsets {
+                let mut k = ((front + off - g0) / dx).floor() + 1.0;
+                let mut tb = self.time_at(g0 + k * dx - off);
+                while tb <= t {
+                    k += 1.0;
+                    tb = self.time_at(g0 + k * dx - off);
+                }
+                best = Some(best.map_or(tb, |b: f64| b.min(tb)));
+            }
+        }
+        best
+    }
+
+    /// Edges may be steps; grid nodes are kinks unless tyre damping sees the slope.
+    fn jumps_at(&self, t: f64) -> bool {
+        self.breaks.grid_jumps
+            || self.breaks.grid.is_none()
+            || self.next_edge(t - 1e-9 * t.abs().max(1.0)) == Some(t)
     }
 }
 
@@ -611,39 +857,13 @@ impl Simulation {
     pub fn new(vehicle: &Vehicle, road: &RoadProfile, config: RunConfig) -> Result<Simulation> {
         config.validate()?;
         check_coverage(road, config.speed * config.duration, "")?;
-        let x = &vehicle.road_wheels.x;
-        // Only a point contact meets a road's edges at once; the envelope and the radial
-        // springs take them over their arc.
-        let road_breaks = match vehicle.road_wheels.contact {
-            Contact::Point => road.breakpoints(),
-            _ => Vec::new(),
-        };
         let model = HalfVehicleModel::new(vehicle, road.clone(), config.speed)?;
         model.check_time_scales()?;
         let equilibrium = model.static_equilibrium()?;
         if let crate::solver::Method::Rk4 { dt } = config.solver.method {
             check_rk4_step(&model, &equilibrium, dt)?;
         }
-        let mut listed: Vec<f64> = road_breaks
-            .iter()
-            .flat_map(|xb| (0..x.len()).map(move |i| (xb - (x[i] - x[0])) / config.speed))
-            .filter(|t| *t > 0.0 && *t < config.duration)
-            .collect();
-        listed.sort_by(f64::total_cmp);
-        listed.dedup_by(|a, b| (*a - *b).abs() < 1e-9 * config.dt_out);
-        // Under exact radial contact every spring crosses the grid's nodes at its own time.
-        let grid = match vehicle.road_wheels.contact {
-            Contact::RadialExact => None,
-            _ => model
-                .input()
-                .grid()
-                .map(|(x0, dx)| GridCrossings::new(x0, dx, x, config.speed)),
-        };
-        let breakpoints = RunBreakpoints {
-            listed,
-            grid,
-            grid_jumps: vehicle.road_wheels.tire_damping > 0.0,
-        };
+        let breakpoints = RoadBreakpoints::new(&model, &vehicle.road_wheels).over_run(&config);
         Ok(Simulation {
             model,
             config,
@@ -676,16 +896,9 @@ impl Simulation {
     pub fn run_from<F: FnMut(&Sample)>(&self, y0: &[f64], mut observer: F) -> Result<RunSummary> {
         let m = &self.model;
         let n = m.layout.wheels;
-        let p = m.layout.positions();
         let eq = &self.equilibrium;
         let mut integrator = Integrator::new(self.config.solver, m.dim());
-        let mut dy = vec![0.0; m.dim()];
-        let mut stations = vec![StationState::default(); n];
-        let mut sample = Sample {
-            wheels: vec![WheelSample::default(); n],
-            track_tension: m.track_belt().map(|_| 0.0),
-            ..Sample::default()
-        };
+        let mut builder = SampleBuilder::new(m);
         let statistics_dt = 1.0 / STATISTICS_RATE_HZ;
         let mut acc = Accumulator::new(n, statistics_dt);
         let bump = m.spring().bump_stop_deflection();
@@ -699,32 +912,9 @@ impl Simulation {
             &[self.config.dt_out, statistics_dt],
             &self.breakpoints,
             |t, y, on| {
-                let belt = m.rhs_with_stations(t, y, &mut dy, &mut stations);
-                sample.t = t;
-                sample.x = m.speed() * t;
-                let state = m.layout.view(y);
-                sample.z_hull = state.z_hull() - eq.z_hull;
-                sample.pitch = state.pitch() - eq.pitch;
-                sample.vz_hull = state.vz_hull();
-                sample.vpitch = state.vpitch();
-                sample.acc_hull = dy[p];
-                sample.acc_pitch = dy[p + 1];
-                sample.acc_seat = m.seat_acceleration(&dy);
-                for (i, (w, s)) in sample.wheels.iter_mut().zip(&stations).enumerate() {
-                    *w = WheelSample {
-                        road: s.road,
-                        z_wheel: state.z_wheels()[i] - eq.z_wheel[i],
-                        susp_defl: s.deflection - eq.susp_defl[i],
-                        spring_force: s.spring_force,
-                        damper_force: s.damper_force,
-                        tire_force: s.tire_force,
-                    };
-                }
-                if let (Some(tension), Some(load)) = (&mut sample.track_tension, belt) {
-                    *tension = load.tension;
-                }
+                let sample = builder.fill(m, eq, t, y);
                 if on.second {
-                    if let Some((state, value, bound)) = diverged(&sample) {
+                    if let Some((state, value, bound)) = diverged(sample) {
                         failure = Some(Error::Diverged {
                             time: t,
                             state,
@@ -733,11 +923,11 @@ impl Simulation {
                         });
                         return ControlFlow::Break(());
                     }
-                    acc.add(&sample, bump, rebound, &eq.susp_defl, eq.pitch);
+                    acc.add(sample, bump, rebound, &eq.susp_defl, eq.pitch);
                 }
                 if on.first {
                     outputs += 1;
-                    observer(&sample);
+                    observer(sample);
                 }
                 ControlFlow::Continue(())
             },
@@ -754,11 +944,7 @@ impl Simulation {
     /// Column names of this run's time series: [`Sample::column_names`], then
     /// `track_tension` if the vehicle has a track.
     pub fn column_names(&self) -> Vec<String> {
-        let mut c = Sample::column_names(self.model.layout.wheels);
-        if self.model.track_belt().is_some() {
-            c.push("track_tension".into());
-        }
-        c
+        Sample::columns(self.model.layout.wheels, self.model.track_belt().is_some())
     }
 }
 
@@ -913,10 +1099,59 @@ mod tests {
     }
 
     #[test]
+    fn a_sample_reads_every_column_by_index_as_its_row_does() {
+        let spec = crate::road::RoadSpec::Sine {
+            amplitude: 0.02,
+            wavelength: 6.0,
+        };
+        let config = RunConfig {
+            duration: 0.5,
+            ..RunConfig::default()
+        };
+        let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+        let sim = Simulation::new(&Vehicle::bmp1(), &road, config).unwrap();
+        let names = sim.column_names();
+        let mut row = Vec::new();
+        sim.run(|s| {
+            s.values_into(&mut row);
+            assert_eq!(row.len(), names.len());
+            for (c, v) in row.iter().enumerate() {
+                assert_eq!(s.value(c).map(f64::to_bits), Some(v.to_bits()), "{}", names[c]);
+            }
+            assert_eq!(s.value(names.len()), None);
+        })
+        .unwrap();
+    }
+
+    #[test]
+    fn the_driven_model_at_the_run_speed_gives_the_runs_sample() {
+        let spec = crate::road::RoadSpec::Sine {
+            amplitude: 0.02,
+            wavelength: 6.0,
+        };
+        let road = RoadProfile::from_spec(&spec, 50.0).unwrap();
+        let model = HalfVehicleModel::new(&Vehicle::bmp1(), road, 5.0).unwrap();
+        let eq = model.static_equilibrium().unwrap();
+        let mut y = model.rest_state(&eq);
+        y[crate::model::StateLayout::HULL] += 0.01;
+        let t = 0.8;
+        let own = SampleBuilder::new(&model).fill(&model, &eq, t, &y).clone();
+        y.push(5.0 * t);
+        let mut inputs = HeldInputs::new(model.layout.wheels);
+        inputs.speed = 5.0;
+        let driven = SampleBuilder::new(&model)
+            .fill_driven(&model, &inputs, &eq, t, &y)
+            .clone();
+        assert_eq!(own, driven);
+        assert!(own.wheels[0].road != 0.0 && own.track_tension.is_some());
+    }
+
+    #[test]
     fn grid_crossings_enumerate_every_node_once_in_order() {
         // Wheels 0.7 m apart on a 0.02 m grid share one phase; a wheel 0.01 m off adds one.
         let x = [1.6, 0.9, 0.2, 0.19];
-        let g = GridCrossings::new(0.0, 0.02, &x, 5.0);
+        let offsets: Vec<f64> = x.iter().map(|xi| xi - x[0]).collect();
+        let g = GridCrossings::new(0.0, 0.02, &offsets, 5.0);
         assert_eq!(g.phases.len(), 2);
         let (mut t, mut times) = (0.0, Vec::new());
         while let Some(next) = g.next_after(t) {
