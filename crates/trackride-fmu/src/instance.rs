@@ -7,9 +7,9 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use trackride::{
-    Breakpoints, ComfortMeter, Contact, DrivenModel, HalfVehicleModel, HeldInputs, KeyValue, OdeSystem,
-    RoadProfile, RoadSpec, SolverSettings, StateLayout, StaticEquilibrium, StationState, Step, Stepper,
-    Weighting, STATISTICS_RATE_HZ,
+    ComfortMeter, Contact, DrivenModel, HalfVehicleModel, HeldInputs, KeyValue, OdeSystem, RoadBreakpoints,
+    RoadProfile, RoadSpec, SampleBuilder, SolverSettings, StaticEquilibrium, Step, Stepper, Weighting,
+    STATISTICS_RATE_HZ,
 };
 
 use crate::variables::{Causality, Interface, Out, Role, Start};
@@ -69,14 +69,9 @@ struct Plant {
     eq: StaticEquilibrium,
     /// Whether the model drives on its own road (`road.spec` set).
     internal: bool,
-    /// Ground positions X \[m\] where the internal road's height or slope jumps.
-    listed: Vec<f64>,
-    /// Origin and spacing \[m\] of the internal road's grid, whose nodes are kinks.
-    grid: Option<(f64, f64)>,
-    /// Whether the right-hand side jumps at a grid node (tyre damping sees the slope).
-    grid_jumps: bool,
-    /// Ground offset of each wheel from the front wheel, x_i − x_1 \[m\].
-    offsets: Vec<f64>,
+    /// Where the internal road's height or slope jumps or kinks under the wheels (none
+    /// for a road from the inputs).
+    breaks: RoadBreakpoints,
     /// Length the internal road was built to \[m\], and whether it holds beyond it.
     road_length: f64,
     road_holds: bool,
@@ -158,17 +153,6 @@ struct Driven<'a> {
     inputs: RefCell<HeldInputs>,
 }
 
-impl Driven<'_> {
-    /// The right-hand side and each station's forces at t; returns the track tension.
-    fn evaluate(&self, t: f64, y: &[f64], dydt: &mut [f64], stations: &mut [StationState]) -> Option<f64> {
-        let mut inputs = self.inputs.borrow_mut();
-        self.held.fill(t, self.plant.internal, &mut inputs);
-        DrivenModel::new(&self.plant.model, &inputs)
-            .rhs_with_stations(y, dydt, stations)
-            .map(|load| load.tension)
-    }
-}
-
 impl OdeSystem for Driven<'_> {
     fn dim(&self) -> usize {
         self.plant.model.dim() + 1
@@ -181,59 +165,6 @@ impl OdeSystem for Driven<'_> {
     fn state_name(&self, i: usize) -> String {
         let inputs = self.inputs.borrow();
         DrivenModel::new(&self.plant.model, &inputs).state_name(i)
-    }
-}
-
-/// The internal road's breakpoints over one step, in time: wheel i reaches ground
-/// position p at t0 + (p − off_i − X0)/v with the speed held.
-struct StepBreaks<'a> {
-    plant: &'a Plant,
-    t0: f64,
-    x0: f64,
-    speed: f64,
-}
-
-impl StepBreaks<'_> {
-    fn time_at(&self, x_front: f64) -> f64 {
-        self.t0 + (x_front - self.x0) / self.speed
-    }
-    fn next_listed(&self, t: f64) -> Option<f64> {
-        let p = self.plant;
-        p.offsets
-            .iter()
-            .flat_map(|off| p.listed.iter().map(move |xb| xb - off))
-            .map(|x| self.time_at(x))
-            .filter(|&tb| tb > t)
-            .min_by(f64::total_cmp)
-    }
-}
-
-impl Breakpoints for StepBreaks<'_> {
-    fn next_after(&self, t: f64) -> Option<f64> {
-        // Standing still (or NaN, refused at fmi2SetReal) reaches no new ground.
-        if self.speed.is_nan() || self.speed <= 0.0 {
-            return None;
-        }
-        let mut best = self.next_listed(t);
-        if let Some((g0, dx)) = self.plant.grid {
-            let front = self.x0 + self.speed * (t - self.t0);
-            for off in &self.plant.offsets {
-                let mut k = ((front + off - g0) / dx).floor() + 1.0;
-                let mut tb = self.time_at(g0 + k * dx - off);
-                while tb <= t {
-                    k += 1.0;
-                    tb = self.time_at(g0 + k * dx - off);
-                }
-                best = Some(best.map_or(tb, |b: f64| b.min(tb)));
-            }
-        }
-        best
-    }
-    fn jumps_at(&self, t: f64) -> bool {
-        // Listed edges may be steps; grid nodes are kinks unless tyre damping sees the slope.
-        self.plant.grid_jumps
-            || self.plant.grid.is_none()
-            || self.next_listed(t - 1e-9 * t.abs().max(1.0)) == Some(t)
     }
 }
 
@@ -252,7 +183,8 @@ struct Run {
     samples: u64,
     y: Vec<f64>,
     dydt: Vec<f64>,
-    stations: Vec<StationState>,
+    /// The outputs' sample, filled by the library.
+    builder: SampleBuilder,
     warned_road_end: bool,
 }
 
@@ -589,20 +521,12 @@ impl Instance {
             .static_equilibrium()
             .map_err(|e| format!("static equilibrium: {e}"))?;
         let n = model.layout.wheels;
-        let x = &vehicle.road_wheels.x;
         let plant = Plant {
-            listed: if internal && contact == Contact::Point {
-                model.input().breakpoints()
+            breaks: if internal {
+                RoadBreakpoints::new(&model, &vehicle.road_wheels)
             } else {
-                Vec::new()
+                RoadBreakpoints::default()
             },
-            grid: if internal && contact != Contact::RadialExact {
-                model.input().grid()
-            } else {
-                None
-            },
-            grid_jumps: vehicle.road_wheels.tire_damping > 0.0,
-            offsets: x.iter().map(|xi| xi - x[0]).collect(),
             road_length,
             road_holds,
             internal,
@@ -643,7 +567,7 @@ impl Instance {
             samples: 0,
             y: y0.clone(),
             dydt: vec![0.0; dim],
-            stations: vec![StationState::default(); n],
+            builder: SampleBuilder::new(&plant.model),
             warned_road_end: false,
             plant: Arc::clone(&plant),
         };
@@ -664,15 +588,7 @@ impl Instance {
             run.samples = 1;
             let t0 = sim.start_time;
             let comfort = Comfort::of(&run.meter, run.sum_sq, run.samples);
-            write_outputs(
-                &mut sim.values,
-                &driven,
-                &mut run.dydt,
-                &mut run.stations,
-                comfort,
-                t0,
-                &y0,
-            );
+            write_outputs(&mut sim.values, &driven, &mut run.builder, comfort, t0, &y0);
             run.inputs = driven.inputs.into_inner();
         }
         sim.run = Some(run);
@@ -721,12 +637,7 @@ impl Instance {
             held: &run.held,
             inputs: RefCell::new(std::mem::replace(&mut run.inputs, HeldInputs::new(0))),
         };
-        let bps = StepBreaks {
-            plant: &plant,
-            t0: now,
-            x0,
-            speed: run.held.speed,
-        };
+        let bps = plant.breaks.over_step(now, x0, run.held.speed);
         let Run {
             stepper,
             meter,
@@ -734,7 +645,7 @@ impl Instance {
             samples,
             y,
             dydt,
-            stations,
+            builder,
             ..
         } = run;
         let start = sim.start_time;
@@ -760,7 +671,7 @@ impl Instance {
         }
         y.copy_from_slice(stepper.state());
         let comfort = Comfort::of(meter, *sum_sq, *samples);
-        write_outputs(&mut sim.values, &driven, dydt, stations, comfort, t_end, y);
+        write_outputs(&mut sim.values, &driven, builder, comfort, t_end, y);
         let x = y[plant.model.dim()];
         run.inputs = driven.inputs.into_inner();
         if plant.internal && plant.road_holds && !run.warned_road_end && x > plant.road_length {
@@ -813,41 +724,24 @@ impl Comfort {
     }
 }
 
-/// Writes every output at time t for state y.
+/// Writes every output at time t for state y: the library's sample, read by column, and
+/// the running comfort figures.
 fn write_outputs(
     values: &mut [f64],
     driven: &Driven<'_>,
-    dydt: &mut [f64],
-    stations: &mut [StationState],
+    builder: &mut SampleBuilder,
     comfort: Comfort,
     t: f64,
     y: &[f64],
 ) {
     let plant = driven.plant;
-    let m = &plant.model;
-    let eq = &plant.eq;
-    let tension = driven.evaluate(t, y, dydt, stations);
-    let p = m.layout.positions();
-    let dy = &*dydt;
+    let mut inputs = driven.inputs.borrow_mut();
+    driven.held.fill(t, plant.internal, &mut inputs);
+    let sample = builder.fill_driven(&plant.model, &inputs, &plant.eq, t, y);
     let c = comfort.metrics;
     for &(vr, o) in &plant.outputs {
-        let s = |i: usize| &stations[i];
         values[vr] = match o {
-            Out::ZHull => y[StateLayout::HULL] - eq.z_hull,
-            Out::Pitch => y[StateLayout::PITCH] - eq.pitch,
-            Out::VzHull => y[p + StateLayout::HULL],
-            Out::VPitch => y[p + StateLayout::PITCH],
-            Out::AccHull => dy[p + StateLayout::HULL],
-            Out::AccPitch => dy[p + StateLayout::PITCH],
-            Out::AccSeat => m.seat_acceleration(dy),
-            Out::Distance => y[m.dim()],
-            Out::Road(i) => s(i).road,
-            Out::ZWheel(i) => y[m.layout.wheel(i)] - eq.z_wheel[i],
-            Out::SuspDefl(i) => s(i).deflection - eq.susp_defl[i],
-            Out::SpringForce(i) => s(i).spring_force,
-            Out::DamperForce(i) => s(i).damper_force,
-            Out::TireForce(i) => s(i).tire_force,
-            Out::TrackTension => tension.unwrap_or(0.0),
+            Out::Column(column) => sample.value(column).unwrap_or(0.0),
             Out::AwSeat => c.map_or(0.0, |c| c.a_w),
             Out::Mtvv => c.map_or(0.0, |c| c.mtvv),
             Out::Vdv => c.map_or(0.0, |c| c.vdv),

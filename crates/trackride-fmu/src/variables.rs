@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use trackride::{KeyValue, ValueKind, Vehicle, SCHEMA};
+use trackride::{KeyValue, Sample, ValueKind, Vehicle, SCHEMA};
 
 /// FMI `modelIdentifier`: the binary is `binaries/linux64/trackride.so`.
 pub const MODEL_IDENTIFIER: &str = "trackride";
@@ -45,39 +45,12 @@ pub enum Role {
     Output(Out),
 }
 
-/// The outputs, named as the columns of `timeseries.csv` (DESIGN §3) where they have one.
+/// The outputs: the library's sample, column by column, and the running comfort figures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Out {
-    /// Hull bounce from static equilibrium \[m\], up positive.
-    ZHull,
-    /// Pitch from static equilibrium \[rad\], nose up positive.
-    Pitch,
-    /// Hull bounce rate \[m/s\].
-    VzHull,
-    /// Pitch rate \[rad/s\].
-    VPitch,
-    /// Hull bounce acceleration \[m/s²\].
-    AccHull,
-    /// Pitch acceleration \[rad/s²\].
-    AccPitch,
-    /// Seat acceleration z_b'' + seat_x·phi'' \[m/s²\].
-    AccSeat,
-    /// Distance travelled by the front wheel \[m\].
-    Distance,
-    /// Road under wheel i after the contact filter \[m\].
-    Road(usize),
-    /// Wheel height from static equilibrium \[m\].
-    ZWheel(usize),
-    /// Suspension deflection from static equilibrium \[m\], compression positive.
-    SuspDefl(usize),
-    /// Spring force \[N\], compression positive.
-    SpringForce(usize),
-    /// Damper force including the command \[N\], rebound positive.
-    DamperForce(usize),
-    /// Tyre force \[N\], pushing the wheel up.
-    TireForce(usize),
-    /// Track tension \[N\].
-    TrackTension,
+    /// A column of `timeseries.csv`: its index in [`trackride::Sample::columns`], read
+    /// with [`trackride::Sample::value`] and served under the column's name.
+    Column(usize),
     /// Running ISO 2631-1 W_k-weighted RMS of the seat acceleration \[m/s²\].
     AwSeat,
     /// Running maximum transient vibration value (1 s running RMS) \[m/s²\].
@@ -191,6 +164,88 @@ fn key_unit(unit: &str) -> &'static str {
         "deg" => "deg",
         _ => "1",
     }
+}
+
+/// Unit and description of each column of the library's sample that the FMU serves, by
+/// the column's name (a wheel's without its `_i`, which `{w}` stands for in the text). The
+/// names, their order and the values are the library's ([`Sample::columns`]).
+const COLUMNS: &[(&str, &str, &str)] = &[
+    ("z_hull", "m", "hull bounce from static equilibrium, up positive"),
+    (
+        "pitch",
+        "rad",
+        "hull pitch from static equilibrium, nose up positive",
+    ),
+    ("vz_hull", "m/s", "hull bounce rate, up positive"),
+    ("vpitch", "rad/s", "pitch rate, nose up positive"),
+    ("acc_hull", "m/s2", "hull bounce acceleration, up positive"),
+    ("acc_pitch", "rad/s2", "pitch acceleration, nose up positive"),
+    (
+        "acc_seat",
+        "m/s2",
+        "seat acceleration z_b'' + seat_x * phi'', up positive",
+    ),
+    ("x", "m", "distance travelled by the front wheel"),
+    (
+        "road",
+        "m",
+        "road under wheel {w} after the contact filter, up positive",
+    ),
+    (
+        "z_wheel",
+        "m",
+        "wheel {w} height from static equilibrium, up positive",
+    ),
+    (
+        "susp_defl",
+        "m",
+        "suspension deflection at wheel {w} from static equilibrium, compression positive",
+    ),
+    (
+        "spring_force",
+        "N",
+        "torsion-bar force at wheel {w}, compression positive",
+    ),
+    (
+        "damper_force",
+        "N",
+        "damper force at wheel {w} including the command, rebound positive (0 without a damper)",
+    ),
+    (
+        "tire_force",
+        "N",
+        "tyre force at wheel {w}, pushing the wheel up (0 off the ground)",
+    ),
+    ("track_tension", "N", "track belt tension"),
+];
+
+/// The unit and description of column `name` (from [`COLUMNS`]).
+fn column_doc(name: &str) -> Option<(&'static str, String)> {
+    let (base, wheel) = match name.rsplit_once('_') {
+        Some((base, i)) if i.parse::<usize>().is_ok() => (base, Some(i)),
+        _ => (name, None),
+    };
+    let (_, unit, text) = COLUMNS.iter().find(|(n, ..)| *n == base)?;
+    Some((
+        unit,
+        wheel.map_or_else(|| text.to_string(), |w| text.replace("{w}", w)),
+    ))
+}
+
+/// The indices of the library's `columns` that the FMU serves, in its order: every one
+/// but `t` (the master's time is the FMU's), with `x` after `acc_seat`, where the first
+/// FMUs put it, so that the value references stay.
+fn served_columns(columns: &[String]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..columns.len()).filter(|&c| columns[c] != "t").collect();
+    if let Some(from) = order.iter().position(|&c| columns[c] == "x") {
+        let x = order.remove(from);
+        let at = order
+            .iter()
+            .position(|&c| columns[c] == "acc_seat")
+            .map_or(0, |i| i + 1);
+        order.insert(at, x);
+    }
+    order
 }
 
 impl Interface {
@@ -351,102 +406,12 @@ impl Interface {
                 Start::None,
             )
         };
-        out(
-            "z_hull",
-            Out::ZHull,
-            "m",
-            "hull bounce from static equilibrium, up positive".into(),
-        );
-        out(
-            "pitch",
-            Out::Pitch,
-            "rad",
-            "hull pitch from static equilibrium, nose up positive".into(),
-        );
-        out(
-            "vz_hull",
-            Out::VzHull,
-            "m/s",
-            "hull bounce rate, up positive".into(),
-        );
-        out(
-            "vpitch",
-            Out::VPitch,
-            "rad/s",
-            "pitch rate, nose up positive".into(),
-        );
-        out(
-            "acc_hull",
-            Out::AccHull,
-            "m/s2",
-            "hull bounce acceleration, up positive".into(),
-        );
-        out(
-            "acc_pitch",
-            Out::AccPitch,
-            "rad/s2",
-            "pitch acceleration, nose up positive".into(),
-        );
-        out(
-            "acc_seat",
-            Out::AccSeat,
-            "m/s2",
-            "seat acceleration z_b'' + seat_x * phi'', up positive".into(),
-        );
-        out(
-            "x",
-            Out::Distance,
-            "m",
-            "distance travelled by the front wheel".into(),
-        );
-        for i in 0..n {
-            let w = i + 1;
-            out(
-                &format!("road_{w}"),
-                Out::Road(i),
-                "m",
-                format!("road under wheel {w} after the contact filter, up positive"),
-            );
-            out(
-                &format!("z_wheel_{w}"),
-                Out::ZWheel(i),
-                "m",
-                format!("wheel {w} height from static equilibrium, up positive"),
-            );
-            out(
-                &format!("susp_defl_{w}"),
-                Out::SuspDefl(i),
-                "m",
-                format!("suspension deflection at wheel {w} from static equilibrium, compression positive"),
-            );
-            out(
-                &format!("spring_force_{w}"),
-                Out::SpringForce(i),
-                "N",
-                format!("torsion-bar force at wheel {w}, compression positive"),
-            );
-            out(
-                &format!("damper_force_{w}"),
-                Out::DamperForce(i),
-                "N",
-                format!(
-                    "damper force at wheel {w} including the command, rebound positive (0 without a damper)"
-                ),
-            );
-            out(
-                &format!("tire_force_{w}"),
-                Out::TireForce(i),
-                "N",
-                format!("tyre force at wheel {w}, pushing the wheel up (0 off the ground)"),
-            );
-        }
-        if vehicle.track.is_some() {
-            out(
-                "track_tension",
-                Out::TrackTension,
-                "N",
-                "track belt tension".into(),
-            );
+        let columns = Sample::columns(n, vehicle.track.is_some());
+        for c in served_columns(&columns) {
+            let name = &columns[c];
+            let (unit, description) =
+                column_doc(name).ok_or_else(|| format!("output column {name}: no unit or description"))?;
+            out(name, Out::Column(c), unit, description);
         }
         let running = "since the start, sampled at 500 Hz from the dense output";
         out(
@@ -671,6 +636,42 @@ mod tests {
         assert!(iface.vr_of("damper_command_2").is_none());
         assert!(iface.vr_of("tire_force_6").is_some());
         assert!(iface.vr_of("track_tension").is_some());
+    }
+
+    #[test]
+    fn the_outputs_are_the_library_columns_but_t_with_x_after_the_hull() {
+        let iface = Interface::new(trackride::BMP1_TOML).unwrap();
+        let columns = Sample::columns(6, true);
+        let served: Vec<&str> = iface
+            .variables
+            .iter()
+            .filter_map(|v| match v.role {
+                Role::Output(Out::Column(c)) => {
+                    assert_eq!(v.name, columns[c]);
+                    Some(v.name.as_str())
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(served.len(), columns.len() - 1);
+        assert_eq!(
+            served[..9],
+            [
+                "z_hull",
+                "pitch",
+                "vz_hull",
+                "vpitch",
+                "acc_hull",
+                "acc_pitch",
+                "acc_seat",
+                "x",
+                "road_1"
+            ]
+        );
+        assert_eq!(served.last(), Some(&"track_tension"));
+        for c in &columns[2..] {
+            assert!(column_doc(c).is_some(), "{c}");
+        }
     }
 
     #[test]
