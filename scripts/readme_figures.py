@@ -99,6 +99,18 @@ def console(runner, command, keep=None):
     return "```console\n" + shown + "\n" + "\n".join(out) + "\n```"
 
 
+def fig_vehicle_keys(_r):
+    """The vehicle table, printed from the schema by the library's example."""
+    p = subprocess.run(
+        ["cargo", "run", "-q", "--release", "-p", "trackride", "--example", "vehicle_keys"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return p.stdout.rstrip("\n")
+
+
 def fig_suspension(r):
     return console(r, "suspension")
 
@@ -293,6 +305,7 @@ VALUES = {
 
 # id → (function, kind): "fast" runs in CI, "slow" only without --fast, "bench" only with --bench.
 FIGURES = {
+    "vehicle-keys": (fig_vehicle_keys, "fast"),
     "suspension": (fig_suspension, "fast"),
     "modes": (fig_modes, "fast"),
     "simulate-default": (fig_simulate_default, "fast"),

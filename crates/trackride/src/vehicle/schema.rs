@@ -217,6 +217,12 @@ pub struct SchemaKey {
     pub help: &'static str,
     /// The values a number (or each number of an array) may take, if bounded.
     pub range: Option<Range>,
+    /// What the key means (the README's vehicle table).
+    pub doc: &'static str,
+    /// A constraint beyond the range, checked where the vehicle is validated (none, or one).
+    pub rule: &'static [&'static str],
+    /// What an absent optional key means, as the file would write it (none, or one).
+    pub default: &'static [&'static str],
     /// The key's value in a vehicle (an absent optional key gives its default), or
     /// `None` when the vehicle does not set it (a damper coefficient of a table damper,
     /// a track key of a vehicle without a track).
@@ -331,9 +337,11 @@ macro_rules! word {
     };
 }
 
-/// One schema entry: (section, key, kind, required, unit, help, range, (read, write)).
+/// One schema entry: (section, key, kind, required, unit, help, range, (read, write),
+/// doc: meaning[, rule: a constraint beyond the range][, default: an absent key's value]).
 macro_rules! key {
-    ($section:expr, $key:expr, $kind:expr, $required:expr, $unit:expr, $help:expr, $range:expr, $access:expr) => {{
+    ($section:expr, $key:expr, $kind:expr, $required:expr, $unit:expr, $help:expr, $range:expr, $access:expr,
+     doc: $doc:expr $(, rule: $rule:expr)? $(, default: $default:expr)?) => {{
         let (read, write) = $access;
         SchemaKey {
             section: $section,
@@ -343,6 +351,9 @@ macro_rules! key {
             unit: $unit,
             help: $help,
             range: $range,
+            doc: $doc,
+            rule: [$($rule)?].as_slice(),
+            default: [$($default)?].as_slice(),
             read,
             write,
         }
@@ -368,8 +379,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         (
             |v: &Vehicle| Some(KeyValue::Text(v.name.clone())),
             |v: &mut Vehicle, x: &KeyValue| v.name = x.text(),
-        )
-    ),
+        ), doc: "vehicle name"),
     key!(
         "hull",
         "mass",
@@ -378,8 +388,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "kg",
         "kg",
         from(1.0, 1e6),
-        number!(hull.mass)
-    ),
+        number!(hull.mass), doc: "sprung mass carried by this side"),
     key!(
         "hull",
         "pitch_inertia",
@@ -388,8 +397,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "kg·m²",
         "kg·m²",
         from(1e-3, 1e9),
-        number!(hull.pitch_inertia)
-    ),
+        number!(hull.pitch_inertia), doc: "about the lateral axis through the CG"),
     key!(
         "hull",
         "seat_x",
@@ -398,8 +406,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m forward of CG",
         from(-50.0, 50.0),
-        number!(hull.seat_x)
-    ),
+        number!(hull.seat_x), doc: "seat position forward of the CG (seat acceleration)"),
     key!(
         "road_wheels",
         "x",
@@ -411,8 +418,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         (
             |v: &Vehicle| Some(KeyValue::Numbers(v.road_wheels.x.clone())),
             |v: &mut Vehicle, x: &KeyValue| v.road_wheels.x = x.numbers(),
-        )
-    ),
+        ), doc: "wheel positions forward of the CG, front first", rule: "1 to 64 values, strictly decreasing"),
     key!(
         "road_wheels",
         "mass",
@@ -421,8 +427,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "kg",
         "kg per wheel",
         from(1e-2, 1e5),
-        number!(road_wheels.mass)
-    ),
+        number!(road_wheels.mass), doc: "unsprung mass per wheel station"),
     key!(
         "road_wheels",
         "tire_stiffness",
@@ -431,8 +436,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m",
         above(0.0, 1e12),
-        number!(road_wheels.tire_stiffness)
-    ),
+        number!(road_wheels.tire_stiffness), doc: "radial stiffness of the rubber tyre (no tension: lift-off); with radial contact the secant stiffness at the mean static wheel load", rule: "with radial contact at most the stiffness whose static patch spans four spacings of 1 024 springs (≈ 3e9 for the BMP-1)"),
     key!(
         "road_wheels",
         "radius",
@@ -441,8 +445,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m",
         from(1e-3, 5.0),
-        number!(road_wheels.radius)
-    ),
+        number!(road_wheels.radius), doc: "wheel radius (envelope and radial contact)"),
     key!(
         "road_wheels",
         "tire_damping",
@@ -451,8 +454,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N·s/m",
         "N·s/m",
         from(0.0, 1e7),
-        number!(road_wheels.tire_damping)
-    ),
+        number!(road_wheels.tire_damping), doc: "tyre and track-pad damping c_t, Kelvin–Voigt beside the stiffness, never pulling: F = max(0, k_t·p + c_t·ṗ) while the compression p > 0", default: "0"),
     key!(
         "road_wheels",
         "contact",
@@ -461,8 +463,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "",
         "contact model",
         None,
-        word!(road_wheels.contact, Contact)
-    ),
+        word!(road_wheels.contact, Contact), doc: "`point`: the seed's point under the wheel centre; `envelope`: rigid disc rolling over the profile; `radial`: radial springs over the lower arc of a circle of radius `radius` + `track.thickness` (see below); `radial-exact`: the same springs integrated at every evaluation (ten times slower, for checking)", default: "point"),
     key!(
         "road_wheels",
         "contact_arc",
@@ -471,8 +472,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "deg",
         "deg, half-angle of the radial-spring arc",
         above(0.0, 90.0),
-        optional!(road_wheels.contact_arc or DEFAULT_CONTACT_ARC_DEG)
-    ),
+        optional!(road_wheels.contact_arc or DEFAULT_CONTACT_ARC_DEG), doc: "half-angle of the arc carrying the radial springs", rule: "must hold the static patch", default: "60"),
     key!(
         "torsion_bar",
         "diameter",
@@ -481,8 +481,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m",
         from(1e-3, 0.5),
-        number!(torsion_bar.diameter)
-    ),
+        number!(torsion_bar.diameter), doc: "bar diameter d"),
     key!(
         "torsion_bar",
         "length",
@@ -491,8 +490,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m",
         from(1e-2, 20.0),
-        number!(torsion_bar.length)
-    ),
+        number!(torsion_bar.length), doc: "bar length L"),
     key!(
         "torsion_bar",
         "shear_modulus",
@@ -501,8 +499,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "Pa",
         "Pa",
         from(1e6, 1e12),
-        number!(torsion_bar.shear_modulus)
-    ),
+        number!(torsion_bar.shear_modulus), doc: "G"),
     key!(
         "torsion_bar",
         "arm_length",
@@ -511,8 +508,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m",
         from(1e-3, 5.0),
-        number!(torsion_bar.arm_length)
-    ),
+        number!(torsion_bar.arm_length), doc: "arm length a"),
     key!(
         "torsion_bar",
         "assembly_angle",
@@ -521,8 +517,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "deg",
         "deg",
         above(0.0, 89.0),
-        number!(torsion_bar.assembly_angle)
-    ),
+        number!(torsion_bar.assembly_angle), doc: "beta0, below horizontal in the free state"),
     key!(
         "torsion_bar",
         "max_twist",
@@ -531,8 +526,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "deg",
         "deg",
         above(0.0, 174.0),
-        number!(torsion_bar.max_twist)
-    ),
+        number!(torsion_bar.max_twist), doc: "beta_max at full bump", rule: "at most beta0 + 85"),
     key!(
         "torsion_bar",
         "bump_stop_stiffness",
@@ -541,8 +535,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m",
         from(0.0, 1e12),
-        number!(torsion_bar.bump_stop_stiffness)
-    ),
+        number!(torsion_bar.bump_stop_stiffness), doc: "added beyond full bump (buffer)"),
     key!(
         "torsion_bar",
         "rebound_stop_stiffness",
@@ -551,8 +544,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m",
         from(0.0, 1e12),
-        number!(torsion_bar.rebound_stop_stiffness)
-    ),
+        number!(torsion_bar.rebound_stop_stiffness), doc: "added below the free position"),
     key!(
         "torsion_bar",
         "characteristic",
@@ -561,8 +553,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "",
         "spring kind",
         None,
-        word!(torsion_bar.characteristic, SpringCharacteristic)
-    ),
+        word!(torsion_bar.characteristic, SpringCharacteristic), doc: "`geometric`: the torsion bar and trailing arm with stops; `linear`: a spring of `torsion_bar.rate`, no stops (for checks)", default: "geometric"),
     key!(
         "torsion_bar",
         "rate",
@@ -571,8 +562,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m, for characteristic = \"linear\"",
         above(0.0, 1e12),
-        optional!(torsion_bar.rate)
-    ),
+        optional!(torsion_bar.rate), doc: "wheel rate of the linear spring (`characteristic = \"linear\"`)"),
     key!(
         "shock_absorber",
         "wheels",
@@ -584,8 +574,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         (
             |v: &Vehicle| Some(KeyValue::Integers(v.shock_absorber.wheels.clone())),
             |v: &mut Vehicle, x: &KeyValue| v.shock_absorber.wheels = x.integers(),
-        )
-    ),
+        ), doc: "1-based stations with a damper (BMP-1: `[1, 6]`)", rule: "stations 1 … n, each once; `[]` for none"),
     key!(
         "shock_absorber",
         "ratio",
@@ -594,8 +583,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "",
         "piston stroke per wheel travel",
         from(1e-3, 10.0),
-        number!(shock_absorber.ratio)
-    ),
+        number!(shock_absorber.ratio), doc: "piston stroke per unit wheel travel"),
     key!(
         "shock_absorber",
         "model",
@@ -604,8 +592,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "",
         "damper kind",
         None,
-        word!(shock_absorber.model, DamperModel)
-    ),
+        word!(shock_absorber.model, DamperModel), doc: "`linear` (`coefficient`), `bilinear` (`compression`, `rebound`), `table` (`velocity`, `force`), `series` (the table as the valve, with `stiffness_rebound`, `stiffness_compression`)"),
     key!(
         "shock_absorber",
         "coefficient",
@@ -614,8 +601,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N·s/m",
         "N·s/m",
         from(0.0, 1e8),
-        optional!(shock_absorber.coefficient)
-    ),
+        optional!(shock_absorber.coefficient), doc: "linear damper coefficient (`model = \"linear\"`)"),
     key!(
         "shock_absorber",
         "compression",
@@ -624,8 +610,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N·s/m",
         "N·s/m",
         from(0.0, 1e8),
-        optional!(shock_absorber.compression)
-    ),
+        optional!(shock_absorber.compression), doc: "compression coefficient (`model = \"bilinear\"`)"),
     key!(
         "shock_absorber",
         "rebound",
@@ -634,8 +619,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N·s/m",
         "N·s/m",
         from(0.0, 1e8),
-        optional!(shock_absorber.rebound)
-    ),
+        optional!(shock_absorber.rebound), doc: "rebound coefficient (`model = \"bilinear\"`)"),
     key!(
         "shock_absorber",
         "velocity",
@@ -644,8 +628,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m/s",
         "m/s, rebound positive",
         from(-100.0, 100.0),
-        numbers!(shock_absorber.velocity)
-    ),
+        numbers!(shock_absorber.velocity), doc: "table piston velocities, rebound positive", rule: "strictly increasing, through 0 m/s"),
     key!(
         "shock_absorber",
         "force",
@@ -654,8 +637,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N",
         "N, rebound positive",
         from(-1e8, 1e8),
-        numbers!(shock_absorber.force)
-    ),
+        numbers!(shock_absorber.force), doc: "table forces at those velocities, rebound positive", rule: "non-decreasing, 0 N at 0 m/s"),
     key!(
         "shock_absorber",
         "interpolation",
@@ -671,8 +653,7 @@ pub const SCHEMA: &[SchemaKey] = &[
             },
             |v: &mut Vehicle, x: &KeyValue| v.shock_absorber.interpolation =
                 TableInterpolation::from_name(&x.text()),
-        )
-    ),
+        ), doc: "how the table is read between knots: straight segments, or the monotone cubic of Fritsch & Carlson (MATLAB's `pchip`: a continuous slope, through every knot, no overshoot, so F·v ≥ 0 is kept). The BMP-1's points are samples of a smooth characteristic read off rig tests, so `bmp1` uses `pchip`: the slope no longer jumps at every knot, which alone made the integrator reject a fifth of its steps", default: "linear (the seed)"),
     key!(
         "shock_absorber",
         "stiffness_rebound",
@@ -681,8 +662,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m, series compliance in rebound",
         above(0.0, 1e12),
-        optional!(shock_absorber.stiffness_rebound)
-    ),
+        optional!(shock_absorber.stiffness_rebound), doc: "`model = \"series\"`: the table is the valve, in series with these stiffnesses (oil and mount compliance), so force depends on frequency as well as velocity; the series deflection is an internal state of the model"),
     key!(
         "shock_absorber",
         "stiffness_compression",
@@ -691,8 +671,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m, series compliance in compression",
         above(0.0, 1e12),
-        optional!(shock_absorber.stiffness_compression)
-    ),
+        optional!(shock_absorber.stiffness_compression), doc: "`model = \"series\"`: the table is the valve, in series with these stiffnesses (oil and mount compliance), so force depends on frequency as well as velocity; the series deflection is an internal state of the model"),
     key!(
         "track",
         "tension",
@@ -701,8 +680,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N",
         "N, static belt tension",
         from(0.0, 1e7),
-        track!(tension)
-    ),
+        track!(tension), doc: "static belt tension T0"),
     key!(
         "track",
         "belt_stiffness",
@@ -711,8 +689,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "N/m",
         "N/m, tension per metre of run length",
         from(0.0, 1e10),
-        track!(belt_stiffness)
-    ),
+        track!(belt_stiffness), doc: "tension change per metre of ground-run length k_belt: T = max(0, T0 + k_belt·(L − L_static))"),
     key!(
         "track",
         "thickness",
@@ -721,8 +698,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m",
         from(0.0, 0.5),
-        track!(thickness)
-    ),
+        track!(thickness), doc: "between the wheel's rim and the ground; adds to the contact radius"),
     key!(
         "track",
         "idler_x",
@@ -731,8 +707,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m forward of CG",
         from(-50.0, 50.0),
-        track!(idler_x)
-    ),
+        track!(idler_x), doc: "where the ground run leaves the idler, forward of the CG; fixed to the hull", rule: "outside the road-wheel span, one of idler and sprocket ahead of the front wheel and one behind the rear"),
     key!(
         "track",
         "idler_height",
@@ -741,8 +716,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m above ground",
         from(0.0, 5.0),
-        track!(idler_height)
-    ),
+        track!(idler_height), doc: "the idler's height above the ground at static equilibrium"),
     key!(
         "track",
         "sprocket_x",
@@ -751,8 +725,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m forward of CG",
         from(-50.0, 50.0),
-        track!(sprocket_x)
-    ),
+        track!(sprocket_x), doc: "where the ground run leaves the sprocket, forward of the CG; fixed to the hull", rule: "outside the road-wheel span, one of idler and sprocket ahead of the front wheel and one behind the rear"),
     key!(
         "track",
         "sprocket_height",
@@ -761,8 +734,7 @@ pub const SCHEMA: &[SchemaKey] = &[
         "m",
         "m above ground",
         from(0.0, 5.0),
-        track!(sprocket_height)
-    ),
+        track!(sprocket_height), doc: "the sprocket's height above the ground at static equilibrium"),
 ];
 
 pub(super) const SECTIONS: &[&str] = &["hull", "road_wheels", "torsion_bar", "shock_absorber", "track"];
