@@ -515,12 +515,19 @@ impl Instance {
                 false,
             )
         };
-        let model = HalfVehicleModel::new(&vehicle, road, speed).map_err(|e| format!("model: {e}"))?;
+        let mut model = HalfVehicleModel::new(&vehicle, road, speed).map_err(|e| format!("model: {e}"))?;
         model.check_time_scales().map_err(|e| format!("model: {e}"))?;
-        let eq = model
-            .static_equilibrium()
-            .map_err(|e| format!("static equilibrium: {e}"))?;
         let n = model.layout.wheels;
+        let vr_road: Vec<usize> = (0..n).map(|i| vr_of(&iface, &Role::RoadHeight(i))).collect();
+        // The vehicle starts at rest on the terrain under its wheels at the start: the
+        // internal road's, or the host's road heights as set before initialisation.
+        let eq = if internal {
+            model.static_equilibrium()
+        } else {
+            let ground: Vec<f64> = vr_road.iter().map(|&vr| sim.values[vr]).collect();
+            model.settle_on(&ground)
+        }
+        .map_err(|e| format!("static equilibrium: {e}"))?;
         let plant = Plant {
             breaks: if internal {
                 RoadBreakpoints::new(&model, &vehicle.road_wheels)
@@ -531,7 +538,7 @@ impl Instance {
             road_holds,
             internal,
             vr_speed,
-            vr_road: (0..n).map(|i| vr_of(&iface, &Role::RoadHeight(i))).collect(),
+            vr_road,
             vr_command: iface
                 .damped
                 .iter()

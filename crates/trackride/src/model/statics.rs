@@ -3,6 +3,15 @@
 
 use super::*;
 
+/// What a wheel rests on in the statics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Rest {
+    /// The model's own road at t = 0 (the terrain under an exact radial arc).
+    OnRoad,
+    /// Level ground of given heights (a co-simulation's road inputs).
+    OnLevel,
+}
+
 /// Largest static pitch \[rad\] of the small-angle model (and of a run's peak, as a
 /// warning).
 pub const SMALL_ANGLE_LIMIT_RAD: f64 = 0.2;
@@ -56,11 +65,12 @@ impl HalfVehicleModel {
             .collect()
     }
 
-    /// Tyre force \[N\] of wheel i at height `z_w` \[m\] on the terrain under it at t = 0,
-    /// everything at rest; `ground` is [`HalfVehicleModel::rest_ground`].
-    fn rest_tire_force(&self, i: usize, z_w: f64, ground: &[f64]) -> f64 {
+    /// Tyre force \[N\] of wheel i at height `z_w` \[m\] on the ground under it at t = 0,
+    /// everything at rest: level ground at `ground[i]`, or under exact radial springs on
+    /// the model's own road, the terrain under the whole arc.
+    fn rest_tire_force(&self, i: usize, z_w: f64, ground: &[f64], on: Rest) -> f64 {
         match &self.contact {
-            TireContact::RadialExact(rc) => {
+            TireContact::RadialExact(rc) if matches!(on, Rest::OnRoad) => {
                 let under = RoadUnder {
                     profile: self.input(),
                     x: self.ground_position(i, 0.0),
@@ -77,12 +87,12 @@ impl HalfVehicleModel {
     /// beyond the seed's point tyre on level ground at rest: the radial contact's and the
     /// track's, with the track's ends at their static heights and its tension T0. Their
     /// Jacobian is by central differences: Newton only needs it approximately.
-    fn add_static_extras(&self, q: &[f64], ground: &[f64], r: &mut [f64], jac: Option<&mut [f64]>) {
+    fn add_static_extras(&self, q: &[f64], ground: &[f64], on: Rest, r: &mut [f64], jac: Option<&mut [f64]>) {
         let n = self.layout.wheels;
         let m = n + 2;
         let tire = |i: usize, zw: f64| match &self.contact {
             TireContact::Point => 0.0,
-            _ => self.rest_tire_force(i, zw, ground),
+            _ => self.rest_tire_force(i, zw, ground, on),
         };
         let belt = |z_wheel: &[f64], wheel_force: &mut [f64]| -> (f64, f64) {
             match &self.belt {
@@ -138,12 +148,47 @@ impl HalfVehicleModel {
     /// stop, a wheel off the ground, a pitch beyond small angles) or Newton's failure; a
     /// failure that only the track's static tension causes names `track.tension`.
     pub fn static_equilibrium(&self) -> Result<StaticEquilibrium> {
-        let result = self.solve_statics();
+        self.equilibrium(Rest::OnRoad, &self.rest_ground())
+    }
+
+    /// The static equilibrium on level ground of height `ground[i]` \[m\] under each wheel
+    /// (a co-simulation host's road inputs at its start), as
+    /// [`HalfVehicleModel::static_equilibrium`] finds it on the model's own road.
+    ///
+    /// # Errors
+    /// As [`HalfVehicleModel::static_equilibrium`].
+    pub fn static_equilibrium_on(&self, ground: &[f64]) -> Result<StaticEquilibrium> {
+        self.equilibrium(Rest::OnLevel, ground)
+    }
+
+    /// Settles the model at rest on level ground of height `ground[i]` \[m\] under each
+    /// wheel: its equilibrium there, with the track's ends fixed to the hull in it, so
+    /// that a run starting from it starts at rest.
+    ///
+    /// # Errors
+    /// As [`HalfVehicleModel::static_equilibrium`].
+    pub fn settle_on(&mut self, ground: &[f64]) -> Result<StaticEquilibrium> {
+        let eq = self.static_equilibrium_on(ground)?;
+        let n = self.layout.wheels;
+        if let Some(belt) = &mut self.belt {
+            belt.fix_to_hull(
+                eq.z_hull,
+                eq.pitch,
+                &self.x,
+                &eq.z_wheel,
+                (ground[0], ground[n - 1]),
+            );
+        }
+        Ok(eq)
+    }
+
+    fn equilibrium(&self, on: Rest, ground: &[f64]) -> Result<StaticEquilibrium> {
+        let result = self.solve_statics(on, ground);
         if let (Err(e), Some(belt)) = (&result, &self.belt) {
             let tension = belt.static_tension();
             let mut slack = self.clone();
             slack.belt = None;
-            if tension > 0.0 && slack.solve_statics().is_ok() {
+            if tension > 0.0 && slack.solve_statics(on, ground).is_ok() {
                 // The validity check's finding without its advice for the other key.
                 let why = match e {
                     Error::InvalidValue { allowed, .. } => {
@@ -168,7 +213,7 @@ impl HalfVehicleModel {
         result
     }
 
-    fn solve_statics(&self) -> Result<StaticEquilibrium> {
+    fn solve_statics(&self, on: Rest, ground: &[f64]) -> Result<StaticEquilibrium> {
         let n = self.layout.wheels;
         let m = n + 2;
         let kt = self.tire_stiffness;
@@ -176,9 +221,8 @@ impl HalfVehicleModel {
         let wg = self.wheel_mass * GRAVITY;
         let point = matches!(self.contact, TireContact::Point);
         let extras = !point || self.belt.is_some();
-        // The ground each wheel rests on at t = 0: zero on built-in roads, where the
+        // The ground each wheel rests on at t = 0 is zero on built-in roads, where the
         // arithmetic below is then the same as on level ground at zero.
-        let ground = self.rest_ground();
         // Start from equal loads on all stations: the lever arms fix the rest.
         let load = mg / n as f64;
         let mut q = vec![0.0; m];
@@ -218,7 +262,7 @@ impl HalfVehicleModel {
                 }
             }
             if extras {
-                self.add_static_extras(q, &ground, r, jac);
+                self.add_static_extras(q, ground, on, r, jac);
             }
         };
         let scale = mg + n as f64 * wg;
@@ -236,9 +280,9 @@ impl HalfVehicleModel {
                 pitch: q[1],
                 z_wheel: q[2..].to_vec(),
                 tire_force: (0..n)
-                    .map(|i| self.rest_tire_force(i, q[2 + i], &ground))
+                    .map(|i| self.rest_tire_force(i, q[2 + i], ground, on))
                     .collect(),
-                ground: ground.clone(),
+                ground: ground.to_vec(),
                 susp_defl,
                 iterations,
             }
