@@ -1,16 +1,16 @@
 //! The entry points that the fuzz targets (`fuzz/`) and the bounded property pass
 //! (`fuzz_inputs.rs`) feed with arbitrary bytes: each is the code the binary runs on
 //! one kind of input. None may panic, hang or allocate without bound; what they accept
-//! must satisfy the checks below. Included with `#[path]` beside `input.rs`.
+//! must satisfy the checks below. The records are read by the library's readers, the
+//! CLI's and Python's. Included with `#[path]`.
 
 use trackride::{analyse_record as analyse, GasForceOption, MeasuredRecord};
 use trackride::{comfort_metrics, Weighting};
+use trackride::{read_comfort_columns, read_rig_columns, read_road_columns, uniform_interval, ReadLimits};
 use trackride::{HalfVehicleModel, RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
 
-use super::input::{self, Limits};
-
 /// Small limits: the fuzzers look for wrong answers, not for big inputs.
-const LIMITS: Limits = Limits {
+const LIMITS: ReadLimits = ReadLimits {
     bytes: 1 << 20,
     line: 1 << 16,
     rows: 20_000,
@@ -69,7 +69,7 @@ pub fn road_spec(data: &[u8]) {
 
 /// A road file (`x,z`).
 pub fn road_file(data: &[u8]) {
-    let Ok((x, z)) = input::road_columns(data, "fuzz.csv", &LIMITS) else {
+    let Ok(trackride::RoadColumns { x, z }) = read_road_columns(data, "fuzz.csv", &LIMITS) else {
         return;
     };
     assert_eq!(x.len(), z.len());
@@ -93,10 +93,11 @@ pub fn road_file(data: &[u8]) {
 
 /// An acceleration record (`t,acc`), as `trackride comfort --column acc` reads it.
 pub fn comfort_record(data: &[u8]) {
-    let Ok((t, acc)) = input::comfort_columns(data, "fuzz.csv", "acc", &LIMITS) else {
+    let Ok(record) = read_comfort_columns(data, "fuzz.csv", "acc", &LIMITS) else {
         return;
     };
-    let Ok(dt) = input::uniform_interval(&t, "fuzz.csv") else {
+    let (t, acc) = (record.t, record.acceleration);
+    let Ok(dt) = uniform_interval(&t, "fuzz.csv") else {
         return;
     };
     for w in [Weighting::Wk, Weighting::We] {
@@ -108,14 +109,14 @@ pub fn comfort_record(data: &[u8]) {
 
 /// A damper rig record (`t,displacement,force`, unit suffixes allowed).
 pub fn rig_record(data: &[u8]) {
-    let Ok(([t, displacement, force], _)) = input::rig_columns(data, "fuzz.csv", &LIMITS) else {
+    let Ok(rig) = read_rig_columns(data, "fuzz.csv", &LIMITS) else {
         return;
     };
     let record = MeasuredRecord {
         name: "fuzz".into(),
-        t,
-        displacement,
-        force,
+        t: rig.t,
+        displacement: rig.displacement,
+        force: rig.force,
     };
     for gas in [GasForceOption::Auto, GasForceOption::Known(-250.0)] {
         if let Ok(an) = analyse(&record, gas) {

@@ -2,10 +2,6 @@
 //! (`fuzz_entry.rs`, shared with `fuzz/`) on generated inputs and on mutations of
 //! real ones, a few seconds in all. The long runs are `scripts/fuzz.sh SECONDS`.
 
-#[path = "../src/input.rs"]
-#[allow(dead_code)]
-mod input;
-
 #[path = "fuzz_entry.rs"]
 mod entry;
 

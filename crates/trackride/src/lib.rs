@@ -65,6 +65,7 @@ mod identify;
 mod linalg;
 mod linear;
 mod model;
+mod records;
 mod report;
 mod ride_limit;
 mod rig;
@@ -134,6 +135,14 @@ pub use ride_limit::{
 };
 pub use sweep::{
     cases, parse_set_list, speed_key_kmh, SweepAxis, SweepCase, SweepPlan, SweepRoad, SWEEP_METRICS,
+};
+
+// Records read from text: road files, comfort records and rig records, from bytes
+// within limits (the front ends open the files).
+pub use records::{
+    limit_setting, read_bounded, read_comfort_columns, read_rig_columns, read_road_columns, uniform_interval,
+    ComfortColumns, ReadLimits, RigColumns, RoadColumns, DEFAULT_MAX_INPUT_MB, DEFAULT_MAX_LINE_KB,
+    DEFAULT_MAX_ROWS,
 };
 
 // Errors.

@@ -18,10 +18,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 use serde_json::json;
-use trackride::{comfort_metrics, Weighting, ABSORBED_POWER_LIMIT_W};
+use trackride::{comfort_metrics, read_comfort_columns, uniform_interval, Weighting, ABSORBED_POWER_LIMIT_W};
 
 use crate::common::{input_error, read_csv_input};
-use crate::input::{comfort_columns, uniform_interval};
 
 /// Lowest sample rate that resolves the weightings \[Hz\]: their band ends at 80 Hz, and
 /// 200 Hz puts Nyquist (100 Hz) above it with the margin that the filters need.
@@ -58,9 +57,11 @@ pub struct ComfortArgs {
 pub fn run(a: &ComfortArgs) -> Result<()> {
     let name = a.input.display().to_string();
     let (bytes, limits) = read_csv_input(&a.input, "acceleration record")?;
-    let (t, acc) = comfort_columns(&bytes, &name, &a.column, &limits).map_err(input_error)?;
+    let record =
+        read_comfort_columns(&bytes, &name, &a.column, &limits).map_err(|e| input_error(e.to_string()))?;
     drop(bytes);
-    let dt = uniform_interval(&t, &name).map_err(input_error)?;
+    let (t, acc) = (record.t, record.acceleration);
+    let dt = uniform_interval(&t, &name).map_err(|e| input_error(e.to_string()))?;
     let weighting = match a.weighting {
         WeightingName::Wk => Weighting::Wk,
         WeightingName::Wd => Weighting::Wd,

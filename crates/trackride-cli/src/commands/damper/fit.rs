@@ -10,12 +10,11 @@ use trackride::{
     analyse_record as analyse, fit_damper as fit_records, to_shock_absorber_toml, GasForceOption,
     MeasuredRecord, RecordAnalysis,
 };
-use trackride::{run_rig_test as run_test, GasForce, RigTest};
+use trackride::{read_rig_columns, run_rig_test as run_test, GasForce, RigTest};
 use trackride::{DamperFitReport, DamperModel, ShockAbsorber, Vehicle};
 
 use crate::args::{OutArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, read_csv_input, write_json};
-use crate::input::rig_columns;
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
 
@@ -52,7 +51,7 @@ type Loop = (String, Vec<f64>, Vec<f64>, Vec<f64>);
 fn read_record(path: &Path) -> Result<(MeasuredRecord, String)> {
     let name = path.display().to_string();
     let (bytes, limits) = read_csv_input(path, "rig record")?;
-    let ([t, displacement, force], note) = rig_columns(&bytes, &name, &limits).map_err(input_error)?;
+    let rig = read_rig_columns(&bytes, &name, &limits).map_err(|e| input_error(e.to_string()))?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -60,11 +59,11 @@ fn read_record(path: &Path) -> Result<(MeasuredRecord, String)> {
     Ok((
         MeasuredRecord {
             name: stem,
-            t,
-            displacement,
-            force,
+            t: rig.t,
+            displacement: rig.displacement,
+            force: rig.force,
         },
-        note,
+        rig.note,
     ))
 }
 
