@@ -5,7 +5,7 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use trackride::{RoadProfile, RoadSpec};
+use trackride::{read_bounded, read_road_columns, ReadLimits, RoadProfile, RoadSpec};
 
 use crate::{check_finite, to_py_err, value_error};
 
@@ -66,36 +66,39 @@ impl PyRoad {
     }
 }
 
-/// The `x` and `z` columns of a road file [m]: a header naming them, numbers below.
+/// The `x` and `z` columns of a road file [m], read as the CLI reads `--road file:PATH`:
+/// a regular file within the limits of `TRACKRIDE_MAX_INPUT_MB`, `TRACKRIDE_MAX_LINE_KB`
+/// and `TRACKRIDE_MAX_ROWS` (the CLI's defaults when unset), parsed by the library's
+/// reader, so that every refusal is the CLI's message.
 fn read_points(path: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| value_error(format!("file:{path}: cannot read: {e}")))?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-    let header: Vec<&str> = lines
-        .next()
-        .map(|(_, l)| l.split(',').map(str::trim).collect())
-        .unwrap_or_default();
-    let col = |name: &str| {
-        header.iter().position(|h| *h == name).ok_or_else(|| {
-            value_error(format!(
-                "{path}: missing column `{name}` (header must contain x,z in metres)"
-            ))
-        })
-    };
-    let (ix, iz) = (col("x")?, col("z")?);
-    let (mut x, mut z) = (Vec::new(), Vec::new());
-    for (k, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let get = |i: usize, name: &str| {
-            cells
-                .get(i)
-                .and_then(|c| c.parse::<f64>().ok())
-                .ok_or_else(|| value_error(format!("{path}: line {}: `{name}` is not a number", k + 1)))
+    let what = "road file";
+    let name = format!("file:{path}");
+    let limits = ReadLimits::from_settings(|var| std::env::var(var).ok()).map_err(to_py_err)?;
+    let cannot = |e: std::io::Error| value_error(format!("{name}: cannot read {what}: {e}"));
+    // Only a regular file is read: a device or a pipe is refused before any byte.
+    let meta = std::fs::metadata(path).map_err(cannot)?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a folder"
+        } else {
+            "not a regular file (a device, pipe or socket)"
         };
-        x.push(get(ix, "x")?);
-        z.push(get(iz, "z")?);
+        return Err(value_error(format!(
+            "{name}: is {kind}: the {what} must be a regular file"
+        )));
     }
-    Ok((x, z))
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let bytes = read_bounded(
+        file,
+        Some(meta.len()),
+        &name,
+        what,
+        limits.bytes,
+        "TRACKRIDE_MAX_INPUT_MB",
+    )
+    .map_err(to_py_err)?;
+    let road = read_road_columns(&bytes, path, &limits).map_err(to_py_err)?;
+    Ok((road.x, road.z))
 }
 
 #[pymethods]
@@ -109,7 +112,13 @@ impl PyRoad {
             .map_err(|e: trackride::Error| value_error(format!("road {spec}: {e}")))?;
         if let RoadSpec::File { path } = &parsed {
             let (x, z) = read_points(path)?;
-            return PyRoad::with_points(parsed.clone(), x, z);
+            // Points the library refuses are named by the file, as by the CLI.
+            let profile =
+                RoadProfile::from_points(&x, &z).map_err(|e| value_error(format!("{path}: {e}")))?;
+            return Ok(PyRoad {
+                spec: parsed.clone(),
+                points: Some(Arc::new(Points { x, z, profile })),
+            });
         }
         // Checked now rather than at the first run: a bad parameter is the caller's error.
         RoadProfile::from_spec(&parsed, 0.0).map_err(|e| value_error(format!("road {spec}: {e}")))?;

@@ -60,7 +60,8 @@ class Road:
     """A road profile z(X) [m, up] over ground coordinate X [m]."""
 
     def __init__(self, spec: str) -> None:
-        """A road from a spec ``KIND[:key=value,...]`` (the CLI's ``--road``)."""
+        """A road from a spec ``KIND[:key=value,...]`` (the CLI's ``--road``); a
+        ``file:PATH`` road is read as the CLI reads it, within the ``TRACKRIDE_MAX_*`` limits."""
     @staticmethod
     def from_points(x: npt.NDArray[np.float64], z: npt.NDArray[np.float64], name: str = "points") -> Road:
         """A road through measured points x [m] (increasing), z [m]."""
