@@ -331,6 +331,8 @@ impl HalfVehicleModel {
     /// static load, a wheel off the ground at rest, or a pitch beyond small angles.
     fn check_static_validity(&self, eq: &StaticEquilibrium) -> Result<()> {
         let short = crate::error::short_num;
+        // The wheel positions as the file writes them, for the refusals that name them.
+        let positions = || crate::vehicle::KeyValue::Numbers(self.x.clone()).to_string();
         let full = self.spring.bump_stop_deflection();
         for (i, d) in eq.susp_defl.iter().enumerate() {
             if *d > full {
@@ -349,10 +351,7 @@ impl HalfVehicleModel {
             if *d < self.spring.rebound_stop_deflection() {
                 return Err(Error::invalid(
                     "road_wheels.x",
-                    format!(
-                        "[{}]",
-                        self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
-                    ),
+                    positions(),
                     format!(
                         "stations that the hull loads: at rest station {} hangs on its rebound stop \
                          (extended {} m)",
@@ -365,10 +364,7 @@ impl HalfVehicleModel {
         if let Some(i) = eq.tire_force.iter().position(|f| *f <= 0.0) {
             return Err(Error::invalid(
                 "road_wheels.x",
-                format!(
-                    "[{}]",
-                    self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
-                ),
+                positions(),
                 format!(
                     "stations that carry load: at rest wheel {} is off the ground",
                     i + 1
@@ -378,10 +374,7 @@ impl HalfVehicleModel {
         if eq.pitch.abs() > SMALL_ANGLE_LIMIT_RAD {
             return Err(Error::invalid(
                 "road_wheels.x",
-                format!(
-                    "[{}]",
-                    self.x.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
-                ),
+                positions(),
                 format!(
                     "wheels placed about the CG so that the static pitch ({} rad) stays within \
                      the model's small angles ({} rad)",
