@@ -646,6 +646,9 @@ impl OdeSystem for FullVehicleModel {
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         self.evaluate(y, dydt, &self.road_inputs(t), |_, _, _| {});
     }
+    fn smoothness(&self) -> Smoothness {
+        self.sides[0].smoothness().min(self.sides[1].smoothness())
+    }
     fn state_name(&self, i: usize) -> String {
         let p = self.layout.positions();
         if i >= 2 * p {

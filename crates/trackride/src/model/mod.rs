@@ -18,7 +18,7 @@ use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
 use crate::linalg;
 use crate::road::{HermiteCells, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
-use crate::solver::OdeSystem;
+use crate::solver::{OdeSystem, Smoothness};
 use crate::suspension::Spring;
 use crate::track::{BeltLoad, TrackBelt};
 use crate::vehicle::{Contact, Vehicle};
@@ -151,6 +151,8 @@ pub struct HalfVehicleModel {
     /// Why a time integration of this model would not end in bounded time, if it would
     /// not (a linear analysis of it still may).
     too_fast: Option<Error>,
+    /// How smooth the road input is between its breakpoints, as the wheels read it.
+    smoothness: Smoothness,
 }
 
 impl HalfVehicleModel {
@@ -254,6 +256,7 @@ impl HalfVehicleModel {
                 mean_load,
             )
         };
+        let source = road.smoothness();
         let (input, contact) = match wheels.contact {
             Contact::Point => (road, TireContact::Point),
             Contact::Envelope if road.is_flat() => (road, TireContact::Point),
@@ -297,6 +300,12 @@ impl HalfVehicleModel {
                 (road, TireContact::RadialExact(Box::new((contact, ceiling))))
             }
         };
+        // The tyre forces are as smooth as the ground the wheels read, and no smoother
+        // than a spline where the springs' patch is integrated over the road.
+        let smoothness = source.min(input.smoothness()).min(match contact {
+            TireContact::Point => Smoothness::Analytic,
+            TireContact::Radial(_) | TireContact::RadialExact(_) => Smoothness::Spline,
+        });
         let spring = vehicle.spring().clone();
         let tyre_rates = match &contact {
             TireContact::Point => (wheels.tire_stiffness, wheels.tire_damping),
@@ -328,6 +337,7 @@ impl HalfVehicleModel {
             ratio: dampers.ratio(),
             track: WheelTrack::new(input, ground_offset),
             speed,
+            smoothness,
         };
         if model.belt.is_some() {
             let eq = model.static_equilibrium()?;
@@ -693,6 +703,9 @@ impl OdeSystem for HalfVehicleModel {
     #[inline]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         self.evaluate(y, dydt, &self.road_inputs(t), |_, _| {});
+    }
+    fn smoothness(&self) -> Smoothness {
+        self.smoothness
     }
     fn state_name(&self, i: usize) -> String {
         let first = self.layout.internal(0);

@@ -28,6 +28,7 @@ use std::f64::consts::{PI, TAU};
 use std::sync::Arc;
 
 use crate::error::{short_num, Error, Result};
+use crate::solver::Smoothness;
 
 pub(crate) use arcs::Arcs;
 use bumps::BumpRow;
@@ -333,6 +334,24 @@ impl RoadProfile {
             Shape::Arcs(arcs) if arcs.depth == 0.0 => Some(Obstacle::HalfRound(arcs.radius)),
             Shape::Bumps(row) => Some(Obstacle::Rise(row.height.abs())),
             _ => None,
+        }
+    }
+
+    /// How smooth z(X) is between its [`RoadProfile::breakpoints`]: analytic for the
+    /// built-in analytic kinds, a spline for a Hermite profile (C¹, C² as
+    /// [`crate::contact::effective_ground`] makes it), rough for grid and file roads, linear
+    /// between points.
+    pub fn smoothness(&self) -> Smoothness {
+        match self.shape {
+            Shape::Grid { .. } | Shape::Points { .. } => Smoothness::Rough,
+            Shape::Hermite { .. } => Smoothness::Spline,
+            Shape::Flat
+            | Shape::Sine { .. }
+            | Shape::Step { .. }
+            | Shape::Ramp { .. }
+            | Shape::Bump { .. }
+            | Shape::Arcs(_)
+            | Shape::Bumps(_) => Smoothness::Analytic,
         }
     }
 

@@ -381,6 +381,18 @@ impl Simulation {
         &self.config
     }
 
+    /// The method that runs: the configuration's, [`Method::Auto`] resolved by the
+    /// smoothness of this model's road input ([`OdeSystem::smoothness`]).
+    ///
+    /// [`Method::Auto`]: crate::solver::Method::Auto
+    pub fn method(&self) -> crate::solver::Method {
+        let smoothness = match &self.model {
+            RunModel::Half(half) => half.0.smoothness(),
+            RunModel::Full(full) => full.0.smoothness(),
+        };
+        self.config.solver.method.resolved_for(smoothness)
+    }
+
     /// The state vector at rest in the static equilibrium (absolute, from the free state).
     pub fn rest_state(&self) -> Vec<f64> {
         match &self.model {
@@ -658,6 +670,50 @@ mod tests {
     fn seed_with(overrides: &[&str]) -> Vehicle {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
         Vehicle::bmp1_seed().with_overrides(&o).unwrap()
+    }
+
+    /// Auto's pair follows the ground the wheels read: analytic under point contact, a
+    /// spline under the radial tyre's effective ground, rough on a grid road whatever the
+    /// contact; and the run records the pair that ran.
+    #[test]
+    fn auto_resolves_by_the_ground_the_wheels_read() {
+        use crate::solver::{Method, SolverSettings};
+        let full = Vehicle::bmp1_full();
+        let cases = [
+            (Vehicle::bmp1_seed(), "sine", 1e-6, "dop853"),
+            (Vehicle::bmp1_seed(), "sine", 1e-4, "tsit5"),
+            (Vehicle::bmp1_seed(), "random", 1e-6, "dopri5"),
+            (Vehicle::bmp1(), "sine", 1e-6, "tsit5"),
+            (Vehicle::bmp1(), "sine", 1e-9, "dop853"),
+            (Vehicle::bmp1(), "random", 1e-9, "dopri5"),
+            (seed_with(&["road_wheels.contact=radial"]), "sine", 1e-9, "dop853"),
+            (
+                seed_with(&["road_wheels.contact=envelope"]),
+                "random",
+                1e-9,
+                "dopri5",
+            ),
+            (full, "sine", 1e-9, "dop853"),
+        ];
+        for (vehicle, road, rtol, expect) in cases {
+            let config = RunConfig {
+                duration: 0.5,
+                solver: SolverSettings::auto(rtol, rtol * 1e-2),
+                ..RunConfig::default()
+            };
+            let spec: crate::road::RoadSpec = road.parse().unwrap();
+            let tracks = crate::road::TrackPair::from_spec(&spec, config.road_length()).unwrap();
+            let sim = Simulation::on_tracks(&vehicle, &tracks, config).unwrap();
+            let ran = sim.method();
+            assert_eq!(
+                ran.name(),
+                expect,
+                "{} on {road} at rtol {rtol:e}",
+                vehicle.name()
+            );
+            assert_eq!(ran.tolerances(), Some((rtol, rtol * 1e-2)));
+            assert!(!matches!(ran, Method::Auto { .. }));
+        }
     }
 
     /// The shock figures come from their own 1 kHz grid: the output interval does not

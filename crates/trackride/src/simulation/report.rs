@@ -53,10 +53,12 @@ pub enum SolverRecord {
     },
 }
 
-impl From<Method> for SolverRecord {
-    fn from(m: Method) -> Self {
-        let requested = m.name();
-        match m.resolved() {
+impl SolverRecord {
+    /// The record of a run asked for with `requested` in which `ran` ran (the same but
+    /// for [`Method::Auto`], which resolves to a pair).
+    pub fn new(requested: Method, ran: Method) -> Self {
+        let requested = requested.name();
+        match ran {
             Method::Dopri5 { rtol, atol } | Method::Auto { rtol, atol } => SolverRecord::Dopri5 {
                 rtol,
                 atol,
@@ -214,7 +216,14 @@ impl RunReport {
             speed_kmh: config.speed * 3.6,
             duration_s: config.duration,
             dt_out_s: config.dt_out,
-            solver: config.solver.method.into(),
+            solver: SolverRecord::new(
+                config.solver.method,
+                match (summary.solver.auto_fallback_step, config.solver.method) {
+                    // Auto left DOP853 during the run: Dormand–Prince took it to the end.
+                    (Some(_), Method::Auto { rtol, atol }) => Method::Dopri5 { rtol, atol },
+                    _ => sim.method(),
+                },
+            ),
             static_state: match sim.full_equilibrium() {
                 None => StaticRecord {
                     z_hull: eq.z_hull,

@@ -17,6 +17,48 @@ use std::ops::ControlFlow;
 /// advances t reliably.
 const UROUND: f64 = 2.3e-16;
 
+/// Attempts per window of [`Method::Auto`](super::Method::Auto)'s watch over DOP853.
+pub(super) const FALLBACK_WINDOW: u32 = 512;
+
+/// The share of a window's attempts rejected above which [`Method::Auto`](super::Method::Auto)
+/// leaves DOP853 for Dormand–Prince 5(4) for the rest of the integration. From
+/// `bench/work_precision.md`: where DOP853 needs the fewest evaluations (the seed's model
+/// over a 30 mm sine, the complete model over its spline ground) it rejects 3–29 % of its
+/// attempts, where it needs 1.3–3× more than Dormand–Prince (wheels lifting off, rough
+/// or obstacle roads) 32–57 %.
+pub(super) const FALLBACK_REJECTED_SHARE: f64 = 0.4;
+
+/// [`Method::Auto`](super::Method::Auto)'s count of DOP853's attempts in the current window.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct Watch {
+    attempts: u32,
+    rejected: u32,
+}
+
+impl Watch {
+    /// Counts one attempt; true when its window closes with too many rejected.
+    fn count(&mut self, rejected: bool) -> bool {
+        self.attempts += 1;
+        self.rejected += u32::from(rejected);
+        if self.attempts < FALLBACK_WINDOW {
+            return false;
+        }
+        let rough = f64::from(self.rejected) > FALLBACK_REJECTED_SHARE * f64::from(self.attempts);
+        *self = Watch::default();
+        rough
+    }
+}
+
+/// How [`Stepper::advance_pair`] ended without error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Flow {
+    /// At the end time, or stopped by the observer.
+    Done,
+    /// After an accepted step short of the end: the watch found the forcing too rough for
+    /// the pair.
+    Fallback,
+}
+
 /// What the stage buffers hold when the step size collapses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) enum Buffers {
@@ -84,7 +126,7 @@ impl Stepper {
         tol: Tolerances,
         bps: &B,
         mut observer: F,
-    ) -> Result<()>
+    ) -> Result<Flow>
     where
         P: Pair,
         S: OdeSystem,
@@ -110,8 +152,10 @@ impl Stepper {
             last,
             buffers,
             stats,
+            watch,
             ..
         } = self;
+        let mut rough = false;
         let mut attempts: u64 = 0;
         let mut next_bp = bps.next_after(*t).filter(|&b| b <= t_end);
 
@@ -167,7 +211,11 @@ impl Stepper {
                 // The step the next call starts with is not limited by this call's span.
                 hmax: if ends { max_step } else { hmax },
             };
-            if !controller.judge(attempt, err, &P::CONTROL) {
+            let accepted = controller.judge(attempt, err, &P::CONTROL);
+            if let Some(w) = watch.as_mut() {
+                rough |= w.count(!accepted);
+            }
+            if !accepted {
                 *buffers = Buffers::Rejected(h);
                 stats.rejected_steps += 1;
                 continue;
@@ -219,8 +267,140 @@ impl Stepper {
                 }),
             };
             if observer(&mut step).is_break() || ends {
-                return Ok(());
+                return Ok(Flow::Done);
+            }
+            if rough {
+                return Ok(Flow::Fallback);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::PortableMath;
+    use crate::solver::testing::*;
+    use crate::solver::{Method, Smoothness};
+
+    /// A damped oscillator driven by a square wave of period 2π/w_drive whose jumps are
+    /// not breakpoints, claiming the smoothness it is given.
+    struct Driven {
+        w_drive: f64,
+        claims: Smoothness,
+    }
+
+    impl OdeSystem for Driven {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+            let drive = if (self.w_drive * t).psin() >= 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            d[0] = y[1];
+            d[1] = -40.0 * y[0] - 0.5 * y[1] + drive;
+        }
+        fn smoothness(&self) -> Smoothness {
+            self.claims
+        }
+    }
+
+    #[test]
+    fn auto_keeps_dop853_on_smooth_forcing() {
+        let sys = Driven {
+            w_drive: 0.0,
+            claims: Smoothness::Analytic,
+        };
+        let auto = run(
+            SolverSettings::auto(1e-9, 1e-11),
+            &sys,
+            0.0,
+            &[0.01, 0.0],
+            20.0,
+            0.01,
+            &[],
+        )
+        .unwrap();
+        let dop853 = run(
+            SolverSettings::dop853(1e-9, 1e-11),
+            &sys,
+            0.0,
+            &[0.01, 0.0],
+            20.0,
+            0.01,
+            &[],
+        )
+        .unwrap();
+        assert_eq!(auto.1.auto_fallback_step, None);
+        assert_eq!(auto, dop853);
+    }
+
+    #[test]
+    fn auto_leaves_dop853_where_it_rejects_too_much() {
+        // Jumps every 20 ms that no breakpoint announces: each one crossed cuts a step.
+        let sys = Driven {
+            w_drive: 50.0 * std::f64::consts::PI,
+            claims: Smoothness::Analytic,
+        };
+        let (rtol, atol) = (1e-9, 1e-11);
+        let y0 = [0.01, 0.0];
+        let auto = run(SolverSettings::auto(rtol, atol), &sys, 0.0, &y0, 20.0, 0.01, &[]).unwrap();
+        let dop853 = run(
+            SolverSettings::dop853(rtol, atol),
+            &sys,
+            0.0,
+            &y0,
+            20.0,
+            0.01,
+            &[],
+        )
+        .unwrap();
+        let dopri5 = run(
+            SolverSettings::dopri5(rtol, atol),
+            &sys,
+            0.0,
+            &y0,
+            20.0,
+            0.01,
+            &[],
+        )
+        .unwrap();
+        let (a, e, d) = (auto.1, dop853.1, dopri5.1);
+        let share = e.rejected_steps as f64 / (e.accepted_steps + e.rejected_steps) as f64;
+        assert!(share > FALLBACK_REJECTED_SHARE, "DOP853 rejects {share:.2}");
+        let at = a.auto_fallback_step.expect("auto fell back");
+        // Within the first windows, and then no dearer than Dormand–Prince by more than
+        // those windows' DOP853 attempts cost.
+        assert!(at < 4 * u64::from(FALLBACK_WINDOW), "{at}");
+        assert!(a.rhs_evaluations < d.rhs_evaluations + 12 * 4 * u64::from(FALLBACK_WINDOW));
+        assert!(a.rhs_evaluations < e.rhs_evaluations);
+        // The same solution as either pair, to the tolerance.
+        for ((t, ya), (_, yd)) in auto.0.iter().zip(&dopri5.0) {
+            assert!(
+                (ya[0] - yd[0]).abs() < 1e-6 * 0.01,
+                "t {t}: {} vs {}",
+                ya[0],
+                yd[0]
+            );
+        }
+        // The method that ran last is Dormand–Prince: a second run from the end, on the
+        // stepper left as it is, goes on with it.
+        let mut stepper = crate::solver::Stepper::new(SolverSettings::auto(rtol, atol), 2);
+        stepper.start(&sys, 0.0, &y0).unwrap();
+        assert!(matches!(stepper.method(), Method::Dop853 { .. }));
+        stepper
+            .advance_to(&sys, 20.0, &[] as &[f64], |_| ControlFlow::Continue(()))
+            .unwrap();
+        assert!(matches!(stepper.method(), Method::Dopri5 { .. }));
+        // The same steps (the integrator's sampling adds only DOP853's dense-output stages).
+        let s = stepper.stats();
+        assert_eq!(
+            (s.accepted_steps, s.rejected_steps, s.auto_fallback_step),
+            (a.accepted_steps, a.rejected_steps, a.auto_fallback_step)
+        );
+        assert_eq!(stepper.state(), &auto.2[..]);
     }
 }

@@ -248,6 +248,7 @@ mod tests {
                 accepted_steps: accepted,
                 rejected_steps: rejected,
                 rhs_evaluations: rhs,
+                auto_fallback_step: None,
             };
             assert_eq!(stats, expected, "rtol {rtol:e}");
             assert!((y[0] - x_end).abs() < 1e-14, "rtol {rtol:e}: {}", y[0]);

@@ -85,6 +85,29 @@ pub trait OdeSystem {
     fn state_name(&self, i: usize) -> String {
         format!("y[{i}]")
     }
+    /// How smooth f is in t between the breakpoints the integration stops at, which
+    /// [`Method::Auto`] chooses its pair by (default [`Smoothness::Rough`], the choice
+    /// that is never badly wrong).
+    fn smoothness(&self) -> Smoothness {
+        Smoothness::Rough
+    }
+}
+
+/// How smooth a system's forcing is between the breakpoints of its integration: high
+/// orders pay only on smooth forcing, because every kink or jump of a derivative that a
+/// step crosses cuts that step (a rejection of 12 evaluations for DOP853, of 6 for a
+/// 5(4) pair). Ordered from the roughest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Smoothness {
+    /// Kinks too dense to stop at: a road linear between grid or file points (under a
+    /// point contact), or a spline or envelope fitted to such a road.
+    Rough,
+    /// A C² cubic spline through a smooth road (the radial tyre's effective ground of an
+    /// analytic road): its third derivative jumps, by little, at every node.
+    Spline,
+    /// Analytic between the breakpoints: sine, flat and obstacle roads under point
+    /// contact.
+    Analytic,
 }
 
 /// Which integrator and its settings.
@@ -131,27 +154,59 @@ pub enum Method {
     },
 }
 
-/// The relative tolerance [-] at and above which [`Method::Auto`] runs Tsitouras 5(4)
-/// rather than Dormand–Prince 5(4). From `bench/work_precision.md` (30 s at 20 km/h,
-/// atol = rtol/100): at rtol 1e-3…1e-5 Tsit5 needs the fewest right-hand-side
-/// evaluations on both the seed model (sine road; 2–20 % fewer than Dormand–Prince) and
-/// the complete model (random road; 2–10 % fewer); at rtol ≤ 1e-6 Dormand–Prince needs
-/// the fewest on the complete model (DOP853 2–3× more: its long steps are cut at the
-/// random road's node crossings), while on the smooth sine road DOP853 needs 16–59 %
-/// fewer. A rule by tolerance alone therefore keeps Dormand–Prince there; DOP853 is for
-/// smooth inputs at tight tolerances, asked for by name.
-pub const AUTO_TSIT5_FROM: f64 = 1e-5;
+/// The relative tolerances [-] below which [`Method::Auto`] leaves Tsitouras 5(4) for
+/// its tight-tolerance pair, by the forcing's [`Smoothness`]: on rough and analytic
+/// forcing below 1e-5, on a spline below 1e-8. From `bench/work_precision.md` (30 s at
+/// 20 km/h, atol = rtol/100, right-hand-side evaluations): Tsit5 needs the fewest at
+/// rtol ≥ 1e-5 on every model and road (2–20 % fewer than Dormand–Prince 5(4)), and on
+/// the complete model over the sine road (its spline ground) down to 1e-8 (18 % fewer).
+pub const AUTO_TSIT5_FROM: [(Smoothness, f64); 3] = [
+    (Smoothness::Rough, 1e-5),
+    (Smoothness::Spline, 1e-8),
+    (Smoothness::Analytic, 1e-5),
+];
+
+/// Below [`AUTO_TSIT5_FROM`], [`Method::Auto`]'s pair by [`Smoothness`]: on rough forcing
+/// Dormand–Prince 5(4) (DOP853 needs 2–3× more evaluations there, its long steps cut at
+/// every node of the road), on a spline and on analytic forcing DOP853 (on the seed's
+/// model over the sine road 16–59 % fewer than Dormand–Prince at rtol ≤ 1e-6, in spite
+/// of the damper table's knots, which every method must step over). Where the forcing
+/// is rougher than the road promised (wheels lifting off, impacts), DOP853 rejects many
+/// of its attempts: Auto then leaves it for Dormand–Prince for the rest of the run
+/// ([`SolverStats::auto_fallback_step`]).
+pub fn auto_tight(smoothness: Smoothness) -> &'static str {
+    match smoothness {
+        Smoothness::Rough => "dopri5",
+        Smoothness::Spline | Smoothness::Analytic => "dop853",
+    }
+}
 
 impl Method {
-    /// The method that runs: [`Method::Auto`] becomes Tsitouras 5(4) at rtol ≥
-    /// [`AUTO_TSIT5_FROM`] and Dormand–Prince 5(4) below it, with the same tolerances;
-    /// every other method is itself.
-    pub fn resolved(self) -> Method {
+    /// The method that runs on a system whose forcing is as smooth as `smoothness`
+    /// ([`OdeSystem::smoothness`]): [`Method::Auto`] becomes Tsitouras 5(4) at rtol ≥
+    /// the smoothness's bound in [`AUTO_TSIT5_FROM`] and [`auto_tight`]'s pair below it,
+    /// with the same tolerances; every other method is itself.
+    pub fn resolved_for(self, smoothness: Smoothness) -> Method {
         match self {
-            Method::Auto { rtol, atol } if rtol >= AUTO_TSIT5_FROM => Method::Tsit5 { rtol, atol },
-            Method::Auto { rtol, atol } => Method::Dopri5 { rtol, atol },
+            Method::Auto { rtol, atol } => {
+                let from = AUTO_TSIT5_FROM
+                    .iter()
+                    .find(|(s, _)| *s == smoothness)
+                    .map_or(1e-5, |(_, from)| *from);
+                let name = if rtol >= from {
+                    "tsit5"
+                } else {
+                    auto_tight(smoothness)
+                };
+                Method::adaptive(name, rtol, atol).unwrap_or(Method::Dopri5 { rtol, atol })
+            }
             m => m,
         }
+    }
+
+    /// [`Method::resolved_for`] rough forcing, the default of [`OdeSystem::smoothness`].
+    pub fn resolved(self) -> Method {
+        self.resolved_for(Smoothness::Rough)
     }
 
     /// The method's name as the command line and the records spell it: `auto`,
@@ -374,6 +429,11 @@ pub struct SolverStats {
     pub rejected_steps: u64,
     /// Calls of [`OdeSystem::rhs`].
     pub rhs_evaluations: u64,
+    /// The accepted steps after which [`Method::Auto`] left DOP853 for Dormand–Prince
+    /// 5(4) because DOP853 rejected too many attempts (the forcing is rougher than its
+    /// road promised: wheels lifting off, impacts); `None` if it did not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto_fallback_step: Option<u64>,
 }
 
 /// The tolerances of Dormand–Prince: relative [-] and absolute [state units].

@@ -290,7 +290,7 @@ mod tests {
     use super::*;
     use crate::solver::dense::{DenseWork, PairDense};
     use crate::solver::testing::*;
-    use crate::solver::{SolverSettings, SolverStats};
+    use crate::solver::{Smoothness, SolverSettings, SolverStats};
 
     /// x'' = μ(1 − x²)x' − x as (x, v): a limit cycle whose fast and slow phases make
     /// the controller reject steps.
@@ -487,6 +487,7 @@ mod tests {
                     accepted_steps: accepted,
                     rejected_steps: rejected,
                     rhs_evaluations: rhs,
+                    auto_fallback_step: None,
                 };
                 assert_eq!(stats, expected, "{name} rtol {rtol:e}");
                 for i in 0..2 {
@@ -567,22 +568,56 @@ mod tests {
         }
     }
 
-    #[test]
-    fn auto_runs_the_method_its_rule_names() {
-        for rtol in [1e-2, 1e-3, AUTO_FROM, 0.99e-5, 1e-6, 1e-9, 1e-12] {
-            let auto = SolverSettings::auto(rtol, rtol * 1e-2);
-            let chosen = SolverSettings {
-                method: auto.method.resolved(),
-                ..auto
-            };
-            let expect = if rtol >= AUTO_FROM { "tsit5" } else { "dopri5" };
-            assert_eq!(chosen.method.name(), expect, "rtol {rtol:e}");
-            assert_eq!(chosen.method.tolerances(), auto.method.tolerances());
-            let sys = Oscillator { w: W };
-            let a = run(auto, &sys, 0.0, &[1.0, 0.0], 3.0, 0.01, &[0.5]).unwrap();
-            let b = run(chosen, &sys, 0.0, &[1.0, 0.0], 3.0, 0.01, &[0.5]).unwrap();
-            assert_eq!(a, b, "rtol {rtol:e}");
+    /// A system that reports the smoothness it is given.
+    struct Reporting(Oscillator, Smoothness);
+
+    impl OdeSystem for Reporting {
+        fn dim(&self) -> usize {
+            self.0.dim()
+        }
+        fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+            self.0.rhs(t, y, dydt)
+        }
+        fn smoothness(&self) -> Smoothness {
+            self.1
         }
     }
-    const AUTO_FROM: f64 = crate::solver::AUTO_TSIT5_FROM;
+
+    #[test]
+    fn auto_runs_the_method_its_rule_names() {
+        // The rule's bounds, written out: Tsit5 from 1e-5 (rough, analytic) or 1e-8
+        // (spline); below, Dormand–Prince on rough forcing, DOP853 on smooth.
+        let expect = |s: Smoothness, rtol: f64| match s {
+            Smoothness::Rough if rtol >= 1e-5 => "tsit5",
+            Smoothness::Rough => "dopri5",
+            Smoothness::Spline if rtol >= 1e-8 => "tsit5",
+            Smoothness::Analytic if rtol >= 1e-5 => "tsit5",
+            _ => "dop853",
+        };
+        for smoothness in [Smoothness::Rough, Smoothness::Spline, Smoothness::Analytic] {
+            for rtol in [1e-2, 1e-3, 1e-5, 0.99e-5, 1e-6, 1e-8, 0.99e-8, 1e-9, 1e-12] {
+                let auto = SolverSettings::auto(rtol, rtol * 1e-2);
+                let chosen = SolverSettings {
+                    method: auto.method.resolved_for(smoothness),
+                    ..auto
+                };
+                assert_eq!(
+                    chosen.method.name(),
+                    expect(smoothness, rtol),
+                    "{smoothness:?} rtol {rtol:e}"
+                );
+                assert_eq!(chosen.method.tolerances(), auto.method.tolerances());
+                // The stepper resolves by the system's own smoothness: the same run.
+                let sys = Reporting(Oscillator { w: W }, smoothness);
+                let a = run(auto, &sys, 0.0, &[1.0, 0.0], 3.0, 0.01, &[0.5]).unwrap();
+                let b = run(chosen, &sys, 0.0, &[1.0, 0.0], 3.0, 0.01, &[0.5]).unwrap();
+                assert_eq!(a, b, "{smoothness:?} rtol {rtol:e}");
+            }
+        }
+        // Without a word from the system, the rough rule.
+        assert_eq!(
+            SolverSettings::auto(1e-9, 1e-11).method.resolved().name(),
+            "dopri5"
+        );
+    }
 }

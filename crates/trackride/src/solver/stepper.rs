@@ -5,7 +5,7 @@
 //! `doStep(t, h)`), and what [`Integrator`](super::Integrator) runs a whole
 //! integration with, in a single [`Stepper::advance_to`] call.
 
-use super::adaptive::Buffers;
+use super::adaptive::{Buffers, Flow, Watch};
 use super::controller::Controller;
 use super::dense::{DenseWork, Hermite, PairDense};
 use super::dopri5::Stages;
@@ -100,6 +100,11 @@ pub(super) struct LastStep {
 #[derive(Debug, Clone)]
 pub struct Stepper {
     pub(super) settings: SolverSettings,
+    /// The method that runs: the settings' own, [`Method::Auto`] resolved by the system's
+    /// smoothness at [`Stepper::start`].
+    pub(super) method: Method,
+    /// [`Method::Auto`]'s watch over DOP853's rejections, while it runs DOP853.
+    pub(super) watch: Option<Watch>,
     pub(super) started: bool,
     pub(super) t: f64,
     pub(super) y: Vec<f64>,
@@ -126,6 +131,8 @@ impl Stepper {
         let v = || vec![0.0; dim];
         Stepper {
             settings,
+            method: settings.method.resolved(),
+            watch: None,
             started: false,
             t: 0.0,
             y: v(),
@@ -146,6 +153,12 @@ impl Stepper {
         &self.settings
     }
 
+    /// The method that runs (or will run, before a start): the settings' method with
+    /// [`Method::Auto`] resolved by the started system's [`OdeSystem::smoothness`].
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
     /// Starts at (t0 \[s\], y0) with a fresh controller and zero counters; f is first
     /// evaluated by the next [`Stepper::advance_to`].
     ///
@@ -161,6 +174,10 @@ impl Stepper {
             self.stages.resize(n);
             self.dense.resize(n);
         }
+        self.method = self.settings.method.resolved_for(sys.smoothness());
+        self.watch = (matches!(self.settings.method, Method::Auto { .. })
+            && matches!(self.method, Method::Dop853 { .. }))
+        .then(Watch::default);
         self.t = t0;
         self.y.copy_from_slice(y0);
         if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
@@ -225,17 +242,48 @@ impl Stepper {
         }
         // The steps below overwrite the buffers the last step's dense output is made from.
         self.last = None;
-        let result = match self.settings.method.resolved() {
-            Method::Dopri5 { rtol, atol } | Method::Auto { rtol, atol } => {
-                self.advance_pair::<Dopri5, _, _, _>(sys, t_end, Tolerances { rtol, atol }, bps, observer)
+        let mut observer = observer;
+        let result = loop {
+            let flow = match self.method {
+                Method::Dopri5 { rtol, atol } | Method::Auto { rtol, atol } => self
+                    .advance_pair::<Dopri5, _, _, _>(
+                        sys,
+                        t_end,
+                        Tolerances { rtol, atol },
+                        bps,
+                        &mut observer,
+                    ),
+                Method::Tsit5 { rtol, atol } => self.advance_pair::<Tsit5, _, _, _>(
+                    sys,
+                    t_end,
+                    Tolerances { rtol, atol },
+                    bps,
+                    &mut observer,
+                ),
+                Method::Dop853 { rtol, atol } => self.advance_pair::<Dop853, _, _, _>(
+                    sys,
+                    t_end,
+                    Tolerances { rtol, atol },
+                    bps,
+                    &mut observer,
+                ),
+                Method::Rk4 { dt } => self
+                    .advance_rk4(sys, t_end, dt, bps, &mut observer)
+                    .map(|()| Flow::Done),
+            };
+            match flow {
+                Ok(Flow::Fallback) => {
+                    // The last slope, f(t, y), in k1 is Dormand–Prince's first stage too;
+                    // its controller starts afresh from DOP853's step.
+                    if let Some((rtol, atol)) = self.method.tolerances() {
+                        self.method = Method::Dopri5 { rtol, atol };
+                    }
+                    self.watch = None;
+                    self.controller.restart();
+                    self.stats.auto_fallback_step = Some(self.stats.accepted_steps);
+                }
+                other => break other.map(|_| ()),
             }
-            Method::Tsit5 { rtol, atol } => {
-                self.advance_pair::<Tsit5, _, _, _>(sys, t_end, Tolerances { rtol, atol }, bps, observer)
-            }
-            Method::Dop853 { rtol, atol } => {
-                self.advance_pair::<Dop853, _, _, _>(sys, t_end, Tolerances { rtol, atol }, bps, observer)
-            }
-            Method::Rk4 { dt } => self.advance_rk4(sys, t_end, dt, bps, observer),
         };
         if result.is_err() {
             self.started = false;
@@ -292,7 +340,7 @@ impl Stepper {
         };
         // The first-same-as-last swaps moved the step's start state into y1 and
         // exchanged its first and last slopes.
-        let kind = match self.settings.method.resolved() {
+        let kind = match self.method {
             Method::Rk4 { .. } => {
                 Hermite {
                     h,
