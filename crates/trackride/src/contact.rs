@@ -1188,6 +1188,9 @@ pub fn effective_ground(
     // The level-ground sinkage under the calibration load (exact by the calibration).
     let sinkage = contact.static_sinkage;
     let mut predicted = f64::NAN;
+    // Newton's quadratic rate, |next step| ≈ rate·step², as the last point measured it
+    // [1/m]: it varies slowly along X.
+    let mut rate = f64::NAN;
     for k in 0..n {
         let x = x_start + k as f64 * dx;
         let terrain = SlopeWindow {
@@ -1205,23 +1208,37 @@ pub fn effective_ground(
         };
         let mut converged = false;
         let mut last = Patch::default();
+        let mut previous_step = f64::NAN;
         for _ in 0..100 {
             let p = contact.patch(z, &terrain);
             let g = contact.stiffness * p.elastic - static_load;
             last = p;
             if g < 0.0 && p.measure == 0.0 {
                 z -= sinkage.max(1e-3);
+                previous_step = f64::NAN;
                 continue;
             }
             let step = g / (contact.stiffness * p.measure);
             z += step;
             // Newton converges quadratically: once a step is below 1e-10 m the height is
-            // within round-off of the root, and the patch need not be integrated again
-            // (its slope integral changes far less than its force).
-            if step.abs() <= EFFECTIVE_GROUND_TOLERANCE {
+            // within round-off of the root. So is it when the next step, by the rate
+            // this point's last two steps show (or, after one step, the last point's
+            // with a margin of 10), would be below a hundredth of that: the patch need
+            // not be integrated again to confirm it (its slope integral, which only
+            // carries the start of the next point, changes far less than its force).
+            if previous_step.is_finite() && previous_step != 0.0 {
+                rate = (step / (previous_step * previous_step)).abs();
+            }
+            let next = if previous_step.is_finite() {
+                rate * step * step
+            } else {
+                10.0 * rate * step * step
+            };
+            if step.abs() <= EFFECTIVE_GROUND_TOLERANCE || next <= 0.01 * EFFECTIVE_GROUND_TOLERANCE {
                 converged = true;
                 break;
             }
+            previous_step = step;
         }
         if !converged {
             return Err(NumericsError::UncarriedLoad { x }.into());
