@@ -1,8 +1,14 @@
-//! Arguments that several subcommands share (`--vehicle`/`--set`, `--out`/`--json`).
+//! Arguments that several subcommands share (`--vehicle`/`--set`, `--out`/`--json`,
+//! `--threads`, `--solver`/`--rtol`/`--atol`/`--dt`).
 
 use std::path::PathBuf;
 
 use clap::Args;
+use trackride::simulation::SolverRecord;
+use trackride::solver::SolverSettings;
+
+use crate::common::input_error;
+use crate::units::{parse_duration, parse_positive};
 
 /// The vehicle to use: `bmp1` (built in) or a TOML file, plus overrides.
 #[derive(Args, Debug, Clone)]
@@ -70,5 +76,44 @@ fn parse_threads(text: &str) -> Result<usize, String> {
         _ => Err(format!(
             "`{text}`: expected a whole number of threads ≥ 1, e.g. 2"
         )),
+    }
+}
+
+/// The integrator of every run a command makes, read by the library's
+/// [`SolverSettings::named`] so that every front end knows the same names.
+#[derive(Args, Debug, Clone)]
+pub struct SolverArgs {
+    /// Integrator: `auto` (the adaptive pair with the fewest right-hand-side evaluations
+    /// for --rtol: Tsitouras 5(4) at rtol ≥ 1e-5, Dormand–Prince 5(4) below; see
+    /// bench/work_precision.md), an adaptive method by name (dopri5, tsit5, dop853: error
+    /// control with --rtol and --atol) or rk4 (fixed step --dt). A name it does not know
+    /// is refused with the list of those it does.
+    #[arg(long, default_value = "auto", value_name = "METHOD")]
+    pub solver: String,
+    /// Relative tolerance of the adaptive methods [-].
+    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub rtol: f64,
+    /// Absolute tolerance of the adaptive methods [m, rad, m/s, rad/s].
+    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub atol: f64,
+    /// Fixed step of rk4 [s].
+    #[arg(long, default_value = "0.0005", value_parser = parse_duration, allow_hyphen_values = true)]
+    pub dt: f64,
+}
+
+impl SolverArgs {
+    /// The settings named by `--solver` with `--rtol`/`--atol`/`--dt`, checked by the
+    /// library; a refusal is an input error (exit 2) naming the flag.
+    pub fn settings(&self) -> anyhow::Result<SolverSettings> {
+        let settings = SolverSettings::named(&self.solver, self.rtol, self.atol, self.dt)
+            .and_then(|s| s.validate().map(|()| s))
+            .map_err(|e| input_error(format!("command line: {e}")))?;
+        Ok(settings)
+    }
+
+    /// The record of the integrator for a command's JSON: the method that ran, the one
+    /// asked for and its tolerances or step, as `summary.json` writes it.
+    pub fn record(settings: &SolverSettings) -> serde_json::Value {
+        serde_json::to_value(SolverRecord::from(settings.method)).unwrap_or(serde_json::Value::Null)
     }
 }

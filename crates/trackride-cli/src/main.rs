@@ -156,8 +156,9 @@ fn main() -> ExitCode {
 
 /// The library's keys of run settings, as the flags that set them: the library speaks of
 /// its fields, the user typed flags.
-const FLAG_OF_KEY: [(&str, &str); 5] = [
+const FLAG_OF_KEY: [(&str, &str); 6] = [
     ("dt_out = ", "--dt-out = "),
+    ("solver = ", "--solver = "),
     ("solver.rtol = ", "--rtol = "),
     ("solver.atol = ", "--atol = "),
     ("solver.dt = ", "--dt = "),

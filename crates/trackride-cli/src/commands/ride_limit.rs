@@ -15,14 +15,13 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 use trackride::comfort::ABSORBED_POWER_LIMIT_W;
 use trackride::error::short_num;
-use trackride::solver::SolverSettings;
 use trackride::study::{
     LimitKind, RideLimit, RideLimitRoad, RideLimitRow, SpeedLimit, METRES_PER_INCH, NRMM_BASE_LENGTH,
     NRMM_DETRENDING,
 };
 use trackride::{RoadSpec, Vehicle};
 
-use crate::args::{OutArgs, ThreadsArgs, VehicleArgs};
+use crate::args::{OutArgs, SolverArgs, ThreadsArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, parse_road, road_pair, write_json, write_table};
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
@@ -62,12 +61,8 @@ pub struct RideLimitArgs {
     /// power law P ∝ v^b is fitted that gives the limit.
     #[arg(long, default_value_t = trackride::study::INTERIOR_SPEEDS as u64, value_parser = clap::builder::RangedI64ValueParser::<u64>::new().range(1..=trackride::study::MAX_INTERIOR_SPEEDS as i64), allow_hyphen_values = true)]
     interior_speeds: u64,
-    /// Relative tolerance of every run (dopri5).
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
-    rtol: f64,
-    /// Absolute tolerance of every run (dopri5) [m, rad, m/s, rad/s].
-    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
-    atol: f64,
+    #[command(flatten)]
+    solver: SolverArgs,
     #[command(flatten)]
     out: OutArgs,
     #[command(flatten)]
@@ -128,12 +123,13 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
             a.max_speed * 3.6
         )));
     }
+    let solver = a.solver.settings()?;
     let search = RideLimit::new(
         a.power,
         a.min_speed,
         a.max_speed,
         a.distance,
-        SolverSettings::dopri5(a.rtol, a.atol),
+        solver,
         a.interior_speeds as usize,
     )
     .map_err(|e| input_error(e.to_string()))?;
@@ -218,7 +214,7 @@ pub fn run(a: &RideLimitArgs) -> Result<()> {
     let results = results.into_iter().collect::<Result<Vec<_>>>()?;
 
     write_csv(&staging.path("ride_limit.csv"), &jobs, &results)?;
-    let summary = summary_json(a, &vehicle, &jobs, &results);
+    let summary = summary_json(a, &search, &vehicle, &jobs, &results);
     write_json(&staging.path("ride_limit.json"), &summary)?;
     write_plot(&staging, a, &vehicle, &jobs, &results)?;
     let out = staging.commit()?;
@@ -276,7 +272,13 @@ struct JsonRow {
     warnings: Vec<Value>,
 }
 
-fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results: &[RoadResult]) -> Value {
+fn summary_json(
+    a: &RideLimitArgs,
+    search: &RideLimit,
+    vehicle: &Vehicle,
+    jobs: &[RoadJob],
+    results: &[RoadResult],
+) -> Value {
     let rows: Vec<Value> = jobs
         .iter()
         .zip(results)
@@ -299,7 +301,7 @@ fn summary_json(a: &RideLimitArgs, vehicle: &Vehicle, jobs: &[RoadJob], results:
         "power_limit_w": a.power,
         "distance_m": a.distance,
         "seeds": a.seeds,
-        "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
+        "solver": SolverArgs::record(&search.solver),
         "min_speed_kmh": a.min_speed * 3.6,
         "max_speed_kmh": a.max_speed * 3.6,
         "interior_speeds": a.interior_speeds,

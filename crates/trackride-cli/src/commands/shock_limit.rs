@@ -10,11 +10,10 @@ use serde_json::json;
 use trackride::comfort::SHOCK_LIMIT_G;
 use trackride::error::short_num;
 use trackride::road::Side;
-use trackride::solver::SolverSettings;
 use trackride::study::{ShockCurve, ShockLimit, ShockLimitKind, ShockPoint};
 use trackride::Vehicle;
 
-use crate::args::{OutArgs, ThreadsArgs, VehicleArgs};
+use crate::args::{OutArgs, SolverArgs, ThreadsArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, write_json, write_table};
 use crate::output::Staging;
 use crate::plot::{write_chart, Series};
@@ -36,12 +35,8 @@ pub struct ShockLimitArgs {
     /// Top speed of the vehicle: the scan ends there.
     #[arg(long, default_value = "65km/h", value_parser = parse_speed, allow_hyphen_values = true)]
     max_speed: f64,
-    /// Relative tolerance of every run (dopri5).
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
-    rtol: f64,
-    /// Absolute tolerance of every run (dopri5) [m, rad, m/s, rad/s].
-    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
-    atol: f64,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// The obstacles under one track only, `left` or `right` (the other track level): a
     /// whole vehicle's question (`--vehicle bmp1-full`). Default: across both tracks.
     #[arg(long, value_parser = parse_side)]
@@ -80,7 +75,8 @@ pub fn run(a: &ShockLimitArgs) -> Result<()> {
     a.threads.apply()?;
     let heights = &a.heights.0;
     ShockLimit::check_heights(heights).map_err(|e| input_error(format!("--{e}")))?;
-    let mut search = ShockLimit::new(a.limit, a.max_speed, SolverSettings::dopri5(a.rtol, a.atol))
+    let solver = a.solver.settings()?;
+    let mut search = ShockLimit::new(a.limit, a.max_speed, solver)
         .map_err(|e| input_error(format!("--{}", e.to_string().replace('_', "-"))))?;
     if let Some(side) = a.side {
         search = search.on_side(side);
@@ -119,7 +115,7 @@ pub fn run(a: &ShockLimitArgs) -> Result<()> {
         "overrides": a.vehicle.set,
         "limit_g": a.limit,
         "max_speed_kmh": a.max_speed * 3.6,
-        "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
+        "solver": SolverArgs::record(&solver),
         "obstacle": {"road": "halfround", "at_m": trackride::study::OBSTACLE_AT, "settle_s": trackride::study::SETTLE_TIME, "side": a.side.map_or("both", Side::name)},
         "elapsed_s": elapsed,
         "results": curves,

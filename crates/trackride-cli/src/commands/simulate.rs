@@ -5,37 +5,20 @@ use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::Value;
 use trackride::error::short_num;
 use trackride::simulation::{RunReport, RunSummary, Sample, TimeSeriesCsv};
-use trackride::solver::SolverSettings;
 use trackride::{RoadSpec, RunConfig, Simulation, Vehicle};
 
-use crate::args::{OutArgs, VehicleArgs};
+use crate::args::{OutArgs, SolverArgs, VehicleArgs};
 use crate::common::{input_error, load_vehicle, parse_road, road_pair, road_profile};
 use crate::output::Staging;
 use crate::plot::{write_chart, write_panels, Panel, Series};
 use crate::report::Report;
 use crate::space::check_space;
-use crate::units::{parse_duration, parse_positive, parse_speed};
-
-/// Integrator choice on the command line.
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolverName {
-    /// The adaptive pair with the fewest right-hand-side evaluations for --rtol:
-    /// Tsitouras 5(4) at rtol ≥ 1e-5, Dormand–Prince 5(4) below (bench/work_precision.md).
-    Auto,
-    /// Adaptive Dormand–Prince 5(4) with error control.
-    Dopri5,
-    /// Adaptive Tsitouras 5(4) with error control.
-    Tsit5,
-    /// Adaptive Dormand–Prince 8(5,3), Hairer's DOP853, with error control.
-    Dop853,
-    /// Fixed-step classical Runge–Kutta 4 (`--dt`).
-    Rk4,
-}
+use crate::units::{parse_duration, parse_speed};
 
 /// Arguments of `trackride simulate`.
 #[derive(Args, Debug)]
@@ -55,18 +38,8 @@ pub struct SimulateArgs {
     /// Output sample interval [s].
     #[arg(long, default_value = "0.01", value_parser = parse_duration, allow_hyphen_values = true)]
     dt_out: f64,
-    /// Integrator.
-    #[arg(long, value_enum, default_value_t = SolverName::Auto)]
-    solver: SolverName,
-    /// Relative tolerance (adaptive solvers).
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
-    rtol: f64,
-    /// Absolute tolerance (adaptive solvers) [m, rad, m/s, rad/s].
-    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
-    atol: f64,
-    /// Step size for rk4 [s].
-    #[arg(long, default_value = "0.0005", value_parser = parse_duration, allow_hyphen_values = true)]
-    dt: f64,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Skip the SVG plots and the HTML report (time series and summary only).
     #[arg(long)]
     no_plots: bool,
@@ -130,13 +103,7 @@ impl PlotData {
 pub fn run(a: &SimulateArgs) -> Result<()> {
     let vehicle = load_vehicle(&a.vehicle)?;
     let spec = parse_road(&a.road)?;
-    let solver = match a.solver {
-        SolverName::Auto => SolverSettings::auto(a.rtol, a.atol),
-        SolverName::Dopri5 => SolverSettings::dopri5(a.rtol, a.atol),
-        SolverName::Tsit5 => SolverSettings::tsit5(a.rtol, a.atol),
-        SolverName::Dop853 => SolverSettings::dop853(a.rtol, a.atol),
-        SolverName::Rk4 => SolverSettings::rk4(a.dt),
-    };
+    let solver = a.solver.settings()?;
     let config = RunConfig {
         speed: a.speed,
         duration: a.duration,

@@ -19,16 +19,16 @@ use indicatif::{ParallelProgressIterator, ProgressBar, ProgressDrawTarget, Progr
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use trackride::simulation::RunSummary;
-use trackride::solver::SolverSettings;
+use trackride::solver::Method;
 use trackride::study::{SweepAxis, SweepPlan, SweepRoad};
 use trackride::{RunConfig, Vehicle};
 
-use crate::args::ThreadsArgs;
+use crate::args::{SolverArgs, ThreadsArgs};
 use crate::common::{digest, input_error, parse_road, road_pair_and_digests, vehicle_source, RunFailed};
 use crate::output::{self, sweep_folder, FileSet, FolderLock};
 use crate::plot::{write_chart, Series};
 use crate::space::check_space;
-use crate::units::{parse_duration, parse_positive, parse_speed_list, QuantityList};
+use crate::units::{parse_duration, parse_speed_list, QuantityList};
 
 use records::{open_results, read_table, resumable, Table, RESULTS};
 
@@ -72,12 +72,8 @@ pub struct SweepArgs {
     /// Output sample interval [s].
     #[arg(long, default_value = "0.01", value_parser = parse_duration, allow_hyphen_values = true)]
     dt_out: f64,
-    /// Relative tolerance (dopri5).
-    #[arg(long, default_value = "1e-6", value_parser = parse_positive, allow_hyphen_values = true)]
-    rtol: f64,
-    /// Absolute tolerance (dopri5) [m, rad, m/s, rad/s].
-    #[arg(long, default_value = "1e-8", value_parser = parse_positive, allow_hyphen_values = true)]
-    atol: f64,
+    #[command(flatten)]
+    solver: SolverArgs,
     /// Output directory. results.csv is written there row by row as cases finish; the
     /// plots and summary.json are added when the sweep is done.
     #[arg(long, default_value = "trackride-sweep")]
@@ -207,7 +203,7 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
         speed: speeds[0],
         duration: a.duration,
         dt_out: a.dt_out,
-        solver: SolverSettings::dopri5(a.rtol, a.atol),
+        solver: a.solver.settings()?,
     };
     for &v in &speeds {
         RunConfig { speed: v, ..base }
@@ -265,16 +261,23 @@ fn plan(a: &SweepArgs) -> Result<Plan> {
 
 /// The fixed inputs that must match for `--resume` to append to a results file.
 fn inputs_json(a: &SweepArgs, p: &Plan) -> Value {
-    json!({
+    let mut inputs = json!({
         "vehicle": a.vehicle,
         "vehicle_sha256": p.vehicle_digest,
         "road_files_sha256": p.road_digests.iter().map(|(path, d)| (path.clone(), json!(d))).collect::<serde_json::Map<_, _>>(),
         "fixed_overrides": fixed_overrides(p),
         "duration_s": p.sweep.base().duration,
         "dt_out_s": p.sweep.base().dt_out,
-        "rtol": a.rtol,
-        "atol": a.atol,
-    })
+        "rtol": a.solver.rtol,
+        "atol": a.solver.atol,
+        "solver": p.sweep.base().solver.method.resolved().name(),
+    });
+    // A fixed step decides the figures as the tolerances do an adaptive method's.
+    if let (Method::Rk4 { dt }, Some(map)) = (p.sweep.base().solver.method.resolved(), inputs.as_object_mut())
+    {
+        map.insert("dt_s".into(), json!(dt));
+    }
+    inputs
 }
 
 /// Bytes of results.csv per case, for the size estimate (a row is about 300).
@@ -535,7 +538,7 @@ fn summary_json(a: &SweepArgs, p: &Plan, c: &Counts, elapsed: f64, plots: &[Stri
         "roads": p.sweep.roads().iter().map(|r| r.spec.to_string()).collect::<Vec<_>>(),
         "duration_s": p.sweep.base().duration,
         "dt_out_s": p.sweep.base().dt_out,
-        "solver": {"method": "dopri5", "rtol": a.rtol, "atol": a.atol},
+        "solver": SolverArgs::record(&p.sweep.base().solver),
         "cases": p.sweep.cases().len(),
         "run": c.run,
         "skipped": c.skipped,

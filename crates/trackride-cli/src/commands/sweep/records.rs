@@ -18,6 +18,9 @@ use crate::output::replace_file;
 pub(super) const RESULTS: &str = "results.csv";
 /// Fixed inputs of the sweep that wrote `results.csv`, checked by `--resume`.
 pub(super) const INPUTS: &str = "sweep_inputs.json";
+/// The method of every sweep whose record holds no `solver` (those written before
+/// `--solver` reached the sweep).
+const RECORDED_BEFORE_SOLVER: &str = "dopri5";
 /// An existing results file: header, complete records, and whether an unfinished last
 /// line (a row cut off by an interruption) follows them. Reading never changes the file.
 pub(super) struct Results {
@@ -140,12 +143,19 @@ pub(super) fn resumable(header: &[String], inputs: &Value, dir: &Path) -> Result
         return Err(unreadable("not a JSON object".into()));
     };
     let new = inputs.as_object().into_iter().flatten();
+    // Records written before the integrator could be chosen hold no `solver`: those
+    // sweeps all ran Dormand–Prince 5(4), and resume as such.
+    let before_solver = Value::from(RECORDED_BEFORE_SOLVER);
     let shown = |v: Option<&Value>| match v {
         Some(v) => v.to_string(),
         None => "nothing".to_owned(),
     };
     for (k, v) in new {
-        if old.get(k) == Some(v) {
+        let recorded = old.get(k).or(match k.as_str() {
+            "solver" => Some(&before_solver),
+            _ => None,
+        });
+        if recorded == Some(v) {
             continue;
         }
         if k == "vehicle_sha256" || k == "road_files_sha256" {
@@ -157,7 +167,7 @@ pub(super) fn resumable(header: &[String], inputs: &Value, dir: &Path) -> Result
         return Err(input_error(format!(
             "{}: written with {k} = {}, this sweep has {k} = {} (record {}): resume with the same settings, or {start_over}",
             path.display(),
-            shown(old.get(k)),
+            shown(recorded),
             shown(Some(v)),
             inputs_path.display()
         )));
