@@ -11,6 +11,7 @@ mod fuzz_inputs;
 mod inputs;
 mod output;
 mod shock_limit;
+mod solver_flags;
 mod sweep;
 mod sweep_safety;
 mod two_tracks;
