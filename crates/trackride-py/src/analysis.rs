@@ -13,13 +13,13 @@ use trackride::rig::{
     MeasuredRecord,
 };
 use trackride::rig::{run_test, GasForce, RigTest};
-use trackride::solver::SolverSettings;
 use trackride::study::{RideLimit, RideLimitRoad, RideLimitRow};
 use trackride::vehicle::DamperModel;
 use trackride::vehicle::Spring;
 use trackride::Vehicle;
 
 use crate::road::PyRoad;
+use crate::run::solver;
 use crate::vehicle::PyVehicle;
 use crate::{check_finite, to_py_err, to_python, value_error, Columns, PyRecord};
 
@@ -343,7 +343,7 @@ pub fn damper_fit<'py>(
 /// CLI's `ride-limit` runs it: one dict per road, the library's `RideLimitRow` (the rows of
 /// the CLI's `ride_limit.json` but their timing and warnings).
 #[pyfunction]
-#[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, interior_speeds))]
+#[pyo3(signature = (vehicle, roads, power, seeds, distance, min_speed, max_speed, rtol, atol, interior_speeds, solver_name = "auto", dt = 0.0005))]
 #[allow(clippy::too_many_arguments)]
 pub fn ride_limit<'py>(
     py: Python<'py>,
@@ -357,6 +357,8 @@ pub fn ride_limit<'py>(
     rtol: f64,
     atol: f64,
     interior_speeds: usize,
+    solver_name: &str,
+    dt: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     trackride::study::check_interior_speeds(interior_speeds).map_err(|e| value_error(e.to_string()))?;
     if !(1..=1000).contains(&seeds) {
@@ -375,7 +377,7 @@ pub fn ride_limit<'py>(
         min_speed,
         max_speed,
         distance,
-        SolverSettings::dopri5(rtol, atol),
+        solver(solver_name, rtol, atol, dt)?,
         interior_speeds,
     )
     .map_err(|e| value_error(e.to_string()))?;

@@ -4,9 +4,9 @@
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use trackride::road::Side;
-use trackride::solver::SolverSettings;
 use trackride::study::ShockLimit;
 
+use crate::run::solver;
 use crate::vehicle::PyVehicle;
 use crate::{to_py_err, to_python, value_error};
 
@@ -14,7 +14,7 @@ use crate::{to_py_err, to_python, value_error};
 /// acceleration (30 Hz low-pass) over a half-round obstacle reaches `limit` \[g\]: one dict
 /// per height, the library's `ShockCurve` (the rows of the CLI's `shock_limit.json`).
 #[pyfunction]
-#[pyo3(signature = (vehicle, heights, limit, max_speed, rtol, atol, side=None))]
+#[pyo3(signature = (vehicle, heights, limit, max_speed, rtol, atol, side=None, solver_name="auto", dt=0.0005))]
 #[allow(clippy::too_many_arguments)]
 pub fn shock_limit<'py>(
     py: Python<'py>,
@@ -25,8 +25,10 @@ pub fn shock_limit<'py>(
     rtol: f64,
     atol: f64,
     side: Option<&str>,
+    solver_name: &str,
+    dt: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut search = ShockLimit::new(limit, max_speed, SolverSettings::dopri5(rtol, atol))
+    let mut search = ShockLimit::new(limit, max_speed, solver(solver_name, rtol, atol, dt)?)
         .map_err(|e| value_error(e.to_string()))?;
     match side {
         None => {}

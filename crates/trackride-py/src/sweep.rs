@@ -8,13 +8,13 @@ use std::sync::{Arc, Mutex, OnceLock};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rayon::prelude::*;
-use trackride::solver::SolverSettings;
+use trackride::simulation::SolverRecord;
 use trackride::study::{SweepAxis, SweepPlan, SweepRoad};
 use trackride::RunConfig;
 
 use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
-use crate::{to_py_err, value_error};
+use crate::{run, to_py_err, to_python, value_error};
 
 /// A rayon pool of `threads` threads, made once per size: a Dask worker runs many chunks,
 /// and starting threads for each would add to every chunk's overhead.
@@ -51,10 +51,11 @@ pub struct PySweepPlan {
 #[pymethods]
 impl PySweepPlan {
     /// Plans the sweep. `axes` is `[(key, [TOML value text, ...]), ...]`; duration and
-    /// dt_out in s, rtol/atol the dopri5 tolerances. Raises ValueError for any bad
-    /// input (a refused variant names its overrides).
+    /// dt_out in s; `solver` named as on the CLI (`auto` by default), with the adaptive
+    /// methods' tolerances rtol [-] and atol [m, rad, m/s, rad/s] and rk4's step dt \[s\].
+    /// Raises ValueError for any bad input (a refused variant names its overrides).
     #[new]
-    #[pyo3(signature = (vehicle, speeds, roads, axes, duration, dt_out, rtol, atol))]
+    #[pyo3(signature = (vehicle, speeds, roads, axes, duration, dt_out, rtol, atol, solver = "auto", dt = 0.0005))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -66,7 +67,10 @@ impl PySweepPlan {
         dt_out: f64,
         rtol: f64,
         atol: f64,
+        solver: &str,
+        dt: f64,
     ) -> PyResult<PySweepPlan> {
+        let settings = run::solver(solver, rtol, atol, dt)?;
         let args = (
             (*vehicle).clone(),
             speeds.clone(),
@@ -76,6 +80,8 @@ impl PySweepPlan {
             dt_out,
             rtol,
             atol,
+            solver,
+            dt,
         )
             .into_pyobject(py)?
             .unbind();
@@ -83,7 +89,7 @@ impl PySweepPlan {
             speed: speeds.first().copied().unwrap_or(1.0),
             duration,
             dt_out,
-            solver: SolverSettings::dopri5(rtol, atol),
+            solver: settings,
         };
         let roads: Vec<PyRoad> = roads.iter().map(|r| (**r).clone()).collect();
         let vehicle = vehicle.inner.clone();
@@ -123,6 +129,13 @@ impl PySweepPlan {
     #[getter]
     fn speeds(&self) -> Vec<f64> {
         self.plan.cases().iter().map(|c| c.speed).collect()
+    }
+
+    /// The integrator of every case, as the CLI's summary.json records it: `method` (the
+    /// one that runs), `requested` (the one asked for) and `rtol`/`atol`, or rk4's `dt`.
+    #[getter]
+    fn solver<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_python(py, &SolverRecord::from(self.plan.base().solver.method))
     }
 
     /// The header of results.csv (the CLI's).

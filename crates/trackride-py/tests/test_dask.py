@@ -1,5 +1,6 @@
 """Sweeps on a Dask cluster equal the local sweep, and resume after being killed."""
 
+import json
 import os
 import signal
 import subprocess
@@ -50,6 +51,27 @@ def test_a_two_worker_sweep_equals_the_local_sweep(client, local, tmp_path):
     trackride.dask.sweep(client, tr.Vehicle.bmp1(), **{**KW, "speeds": [6 / 3.6]}, chunk=50, out=out)
     assert sorted(read_results(tmp_path / "study" / "results.1.csv")[1]) == sorted(local.text_rows)
     assert len(read_results(out)[1]) == 12
+
+
+def test_a_dask_sweep_runs_the_solver_asked_for_and_resumes_only_with_it(client, tmp_path):
+    kw = dict(speeds=[10 / 3.6, 20 / 3.6], roads=["sine:amplitude=0.02,wavelength=6"], duration=1.0)
+    out = tmp_path / "results.csv"
+    local = tr.sweep(tr.Vehicle.bmp1(), **kw, solver="dop853")
+    d = trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, solver="dop853", chunk=1, out=out)
+    assert d.text_rows == local.text_rows
+    assert d.text_rows != tr.sweep(tr.Vehicle.bmp1(), **kw).text_rows
+    inputs = out.with_name("results.inputs.json")
+    assert json.loads(inputs.read_text())["solver"] == "dop853"
+    with pytest.raises(ValueError, match="another solver"):
+        trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, solver="dopri5", out=out, resume=True)
+    # A record from before the method was recorded ran Dormand–Prince 5(4): it resumes
+    # under the default, auto, which runs it at rtol 1e-6.
+    trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, solver="dopri5", out=out)
+    old = json.loads(inputs.read_text())
+    del old["solver"]
+    inputs.write_text(json.dumps(old))
+    again = trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, out=out, resume=True)
+    assert again.text_rows == tr.sweep(tr.Vehicle.bmp1(), **kw).text_rows
 
 
 SCRIPT = textwrap.dedent(

@@ -437,8 +437,10 @@ def ride_limit(
     distance: float = 300.0,
     min_speed: float = 2 / 3.6,
     max_speed: float = 65 / 3.6,
+    solver: str = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-8,
+    dt: float = 0.0005,
     interior_speeds: int = 3,
 ) -> Table:
     """Ride-limited speed on each road: the speed [m/s] at which the absorbed power at
@@ -449,6 +451,8 @@ def ride_limit(
     by 25 % to `max_speed` [m/s] until the power reaches the limit, evaluates
     `interior_speeds` more speeds inside that bracket and reads the limit off the power
     law P ∝ v^b fitted through them (robust to the scatter of a partly chaotic ride).
+    Every run integrates with `solver`, `rtol`, `atol` and `dt` as ``simulate`` does
+    (the CLI's ``--solver``, ``--rtol``, ``--atol``, ``--dt``).
 
     Returns:
         A ``Table``, one row per road, the columns of the CLI's ``ride_limit.json``
@@ -486,6 +490,8 @@ def ride_limit(
         _float("rtol", rtol),
         _float("atol", atol),
         int(interior_speeds),
+        solver,
+        _float("dt", dt),
     )
     keys = [
         "road",
@@ -538,8 +544,10 @@ def _plan(
     vary: Optional[Mapping[str, Sequence[Any]]],
     duration: float,
     dt_out: float,
+    solver: str,
     rtol: float,
     atol: float,
+    dt: float,
 ) -> SweepPlan:
     """The checked plan of a sweep, from the arguments of ``sweep``."""
     if isinstance(speeds, (int, float)):
@@ -560,6 +568,8 @@ def _plan(
         _float("dt_out", dt_out),
         _float("rtol", rtol),
         _float("atol", atol),
+        solver,
+        _float("dt", dt),
     )
 
 
@@ -571,8 +581,10 @@ def sweep(
     duration: float = 30.0,
     *,
     dt_out: float = 0.01,
+    solver: str = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-8,
+    dt: float = 0.0005,
     threads: Optional[int] = None,
 ) -> SweepTable:
     """Runs every combination of `speeds` [m/s], `roads` and the values of each key in
@@ -592,7 +604,10 @@ def sweep(
 
     Args:
         duration: simulated time of each case [s].
-        dt_out: output interval [s]; rtol, atol: the dopri5 tolerances.
+        dt_out: output interval [s].
+        solver, rtol, atol, dt: the integrator of every case, as ``simulate``'s
+            (``"auto"`` by default; the CLI's ``--solver``, ``--rtol``, ``--atol``,
+            ``--dt``).
         threads: worker threads (default: every core).
 
     Returns:
@@ -603,7 +618,7 @@ def sweep(
         ValueError: a bad vehicle key or value in `vary`, speed, road or setting (the
             whole sweep is checked before any case runs).
     """
-    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
+    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, solver, rtol, atol, dt)
     return SweepTable(plan.header, plan.run(None, threads), plan.speeds)
 
 
@@ -613,8 +628,10 @@ def shock_limit(
     *,
     limit: float = SHOCK_LIMIT_G,
     max_speed: float = 65 / 3.6,
+    solver: str = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-8,
+    dt: float = 0.0005,
     side: Optional[str] = None,
 ) -> Table:
     """Obstacle-limited speed per half-round obstacle height [m], as the CLI's
@@ -626,6 +643,8 @@ def shock_limit(
 
     Each height's crossing is scanned from 5 km/h in steps of 2.5 km/h to `max_speed`
     [m/s]; the first scanned crossing of the limit is refined by bisection to 0.05 km/h.
+    Every crossing integrates with `solver`, `rtol`, `atol` and `dt` as ``simulate``
+    does (the CLI's ``--solver``, ``--rtol``, ``--atol``, ``--dt``).
 
     Returns:
         A ``Table``, one row per height: ``height_m``, ``limited_by`` (``peak``,
@@ -644,6 +663,8 @@ def shock_limit(
         _float("rtol", rtol),
         _float("atol", atol),
         side,
+        solver,
+        _float("dt", dt),
     )
     at = [c["at_limit"] for c in curves]
     columns: Dict[str, Any] = {

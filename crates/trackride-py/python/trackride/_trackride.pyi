@@ -181,6 +181,8 @@ def ride_limit(
     rtol: float,
     atol: float,
     interior_speeds: int,
+    solver_name: str = "auto",
+    dt: float = 0.0005,
 ) -> List[RideLimitRow]: ...
 def shock_limit(
     vehicle: Vehicle,
@@ -190,6 +192,8 @@ def shock_limit(
     rtol: float,
     atol: float,
     side: Optional[str] = None,
+    solver_name: str = "auto",
+    dt: float = 0.0005,
 ) -> List[Dict[str, Any]]: ...
 
 SHOCK_LIMIT_G: float
@@ -207,9 +211,15 @@ class SweepPlan:
         dt_out: float,
         rtol: float,
         atol: float,
+        solver: str = "auto",
+        dt: float = 0.0005,
     ) -> None: ...
     @property
     def ids(self) -> List[str]: ...
+    @property
+    def solver(self) -> Dict[str, Any]:
+        """The integrator of every case: ``method`` (the one that runs), ``requested``
+        and ``rtol``/``atol``, or rk4's ``dt`` [s]."""
     @property
     def speeds(self) -> List[float]: ...
     @property

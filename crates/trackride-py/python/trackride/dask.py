@@ -64,6 +64,11 @@ def _run_chunk(
     return list(zip(cases, plan.run(cases, threads)))
 
 
+#: What a record written before a key was recorded ran with: every sweep before the
+#: integrator could be chosen ran Dormand–Prince 5(4).
+_RECORDED_BEFORE = {"solver": "dopri5"}
+
+
 def _inputs_path(out: str) -> str:
     return os.path.splitext(out)[0] + ".inputs.json"
 
@@ -120,7 +125,7 @@ def _open_results(out: str, header: List[str], inputs: Dict[str, Any], ids: List
             with open(_inputs_path(out)) as f:
                 old = json.load(f)
             for k, v in inputs.items():
-                if old.get(k) != v:
+                if old.get(k, _RECORDED_BEFORE.get(k)) != v:
                     raise ValueError(
                         f"{out}: written with another {k} than this sweep's: resume with the same "
                         "vehicle and settings, or resume=False to start over"
@@ -154,8 +159,10 @@ def sweep(
     duration: float = 30.0,
     *,
     dt_out: float = 0.01,
+    solver: str = "auto",
     rtol: float = 1e-6,
     atol: float = 1e-8,
+    dt: float = 0.0005,
     chunk: int = 64,
     out: "str | os.PathLike[str]" = "trackride-sweep/results.csv",
     resume: bool = False,
@@ -167,8 +174,8 @@ def sweep(
     Args:
         client: a ``dask.distributed.Client`` (``Client(LocalCluster())`` or
             ``Client("tcp://host:8786")``); None uses the current client.
-        vehicle, speeds [m/s], roads, vary, duration [s], dt_out [s], rtol, atol: as
-            ``trackride.sweep``.
+        vehicle, speeds [m/s], roads, vary, duration [s], dt_out [s], solver, rtol,
+            atol, dt [s]: as ``trackride.sweep``.
         chunk: cases per task. Larger chunks amortise the per-task overhead (a few
             milliseconds of scheduling and transfer); smaller ones balance the load and
             lose less to an interruption.
@@ -192,17 +199,22 @@ def sweep(
     if not (isinstance(chunk, int) and chunk >= 1):
         raise ValueError(f"chunk = {chunk!r}: a whole number of cases >= 1")
     out = os.fspath(out)
-    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, rtol, atol)
+    plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, solver, rtol, atol, dt)
     ids, header = plan.ids, plan.header
     # What a resumed sweep must share with the one that wrote the file (the case ids
-    # carry the speeds, roads and swept values).
+    # carry the speeds, roads and swept values): the method that runs, not the name
+    # asked for (`auto` and the method it resolves to give the same rows).
+    ran = plan.solver
     inputs = {
         "vehicle_toml": (vehicle or Vehicle.bmp1()).to_toml(),
         "duration_s": float(duration),
         "dt_out_s": float(dt_out),
         "rtol": float(rtol),
         "atol": float(atol),
+        "solver": ran["method"],
     }
+    if "dt" in ran:  # a fixed step decides the rows as the tolerances do an adaptive pair's
+        inputs["dt_s"] = ran["dt"]
     done = _open_results(out, header, inputs, ids, resume)
     todo = [i for i, case_id in enumerate(ids) if case_id not in done]
 
