@@ -351,6 +351,13 @@ pub enum FmuError {
         /// The library's error.
         source: trackride::Error,
     },
+    /// The library refused the integrator: an unknown `solver` name (its message names
+    /// `solver` and lists the methods) or rk4's `solver.dt`.
+    #[error("{source}")]
+    Solver {
+        /// The library's error.
+        source: trackride::Error,
+    },
     /// The library refused at one stage of building the model: `context` is `model`,
     /// `static equilibrium`, `vehicle parameters` or `start`.
     #[error("{context}: {source}")]
@@ -382,6 +389,7 @@ impl FmuError {
             FmuError::RoadSpec { source, .. }
             | FmuError::RoadBuild { source, .. }
             | FmuError::Tolerances { source, .. }
+            | FmuError::Solver { source }
             | FmuError::Library { source, .. }
             | FmuError::Step { source, .. }
             | FmuError::Trackride(source) => Some(source),
@@ -651,6 +659,32 @@ mod tests {
             source: trackride::Error::parse("why"),
         };
         assert_eq!(e.to_string(), "step from t = 1 s to 1.01 s failed: why");
+    }
+
+    #[test]
+    fn an_unknown_solver_fails_initialisation_with_the_librarys_message() {
+        let library = trackride::solver::SolverSettings::named("euler", 1e-6, 1e-8, 5e-4).unwrap_err();
+        let mut i = instance();
+        let solver = vr(&i, "solver");
+        // The name is the library's to read, when the model is built.
+        i.set_string(solver, "euler").unwrap();
+        assert_eq!(i.get_string(solver).unwrap(), "euler");
+        i.enter_initialization().unwrap();
+        let e = i.exit_initialization().unwrap_err();
+        assert!(
+            matches!(&e, FmuError::Solver { source } if *source == library),
+            "{e:?}"
+        );
+        assert_eq!(e.to_string(), library.to_string());
+        assert_eq!(e.library().and_then(|l| l.key()), Some("solver"));
+        // rk4's step is refused by the library too, naming its key.
+        let mut i = instance();
+        i.set_string(solver, "rk4").unwrap();
+        i.set_real(vr(&i, "solver.dt"), -1e-3).unwrap();
+        i.enter_initialization().unwrap();
+        let e = i.exit_initialization().unwrap_err();
+        assert!(matches!(&e, FmuError::Solver { .. }), "{e:?}");
+        assert!(e.to_string().starts_with("solver.dt = -0.001: "), "{e}");
     }
 
     #[test]

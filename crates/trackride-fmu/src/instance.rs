@@ -44,6 +44,8 @@ pub struct Sim {
     derivatives: Vec<f64>,
     /// The internal road's spec (`road.spec`).
     road_spec: String,
+    /// The integrator's name (`solver`), read by the library when the model is built.
+    solver: String,
     /// `fmi2SetupExperiment`'s start time \[s\].
     start_time: f64,
     /// Its stop time \[s\], if defined.
@@ -420,12 +422,18 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2SetString` of one variable (only `road.spec`).
+    /// `fmi2SetString` of one variable: `road.spec`, checked here, or `solver`, whose
+    /// name the library reads when the model is built (as the tolerances are).
     pub fn set_string(&mut self, vr: u32, value: &str) -> Result<()> {
         let v = self.var(vr)?;
         check_type(v, VarType::String)?;
         self.check_parameter_phase(&v.name)?;
         let trimmed = value.trim();
+        if v.role == Role::Solver {
+            self.sim.solver = trimmed.to_owned();
+            self.sim.run = None;
+            return Ok(());
+        }
         if !trimmed.is_empty() {
             let spec: RoadSpec = trimmed.parse().map_err(|source| FmuError::RoadSpec {
                 spec: value.to_owned(),
@@ -463,7 +471,10 @@ impl Instance {
     pub fn get_string(&self, vr: u32) -> Result<&str> {
         let v = self.var(vr)?;
         check_type(v, VarType::String)?;
-        Ok(&self.sim.road_spec)
+        Ok(match v.role {
+            Role::Solver => &self.sim.solver,
+            _ => &self.sim.road_spec,
+        })
     }
 
     fn check_parameter_phase(&self, name: &str) -> Result<()> {
@@ -536,10 +547,13 @@ impl Instance {
             rtol = tol;
         }
         let atol = self_real(&iface, sim, &Role::Atol);
-        let settings = SolverSettings::dopri5(rtol, atol);
-        settings
-            .validate()
-            .map_err(|source| FmuError::Tolerances { rtol, atol, source })?;
+        let dt = self_real(&iface, sim, &Role::SolverDt);
+        let settings = SolverSettings::named(&sim.solver, rtol, atol, dt)
+            .map_err(|source| FmuError::Solver { source })?;
+        settings.validate().map_err(|source| match source.key() {
+            Some("solver.rtol" | "solver.atol") => FmuError::Tolerances { rtol, atol, source },
+            _ => FmuError::Solver { source },
+        })?;
         let vr_speed = vr_of(&iface, &Role::Speed);
         let speed = sim.values[vr_speed];
         let internal = !sim.road_spec.is_empty();
@@ -915,6 +929,14 @@ impl Sim {
             values,
             derivatives: vec![0.0; iface.variables.len()],
             road_spec: String::new(),
+            solver: iface
+                .variables
+                .iter()
+                .find_map(|v| match (&v.role, &v.start) {
+                    (Role::Solver, Start::Text(name)) => Some(name.clone()),
+                    _ => None,
+                })
+                .unwrap_or_default(),
             start_time: 0.0,
             stop_time: None,
             tolerance: None,

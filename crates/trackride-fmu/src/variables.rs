@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use trackride::road::Side;
 use trackride::simulation::{side_letter, Sample};
+use trackride::solver::SolverSettings;
 
 use crate::error::FmuError;
 use trackride::vehicle::{KeyValue, Stations, ValueKind, SCHEMA};
@@ -18,6 +19,8 @@ pub const MODEL_IDENTIFIER: &str = "trackride";
 pub const DEFAULT_RTOL: f64 = 1e-6;
 /// Default absolute tolerance of the FMU's integrator [m, rad, m/s, rad/s].
 pub const DEFAULT_ATOL: f64 = 1e-8;
+/// Default step of the fixed-step `rk4` integrator \[s\], as `trackride simulate`'s `--dt`.
+pub const DEFAULT_DT: f64 = 0.0005;
 /// Forward speed at which an FMU starts if the master sets none \[m/s\] (the CLI's 20 km/h).
 pub const DEFAULT_SPEED: f64 = 20.0 / 3.6;
 
@@ -36,6 +39,10 @@ pub enum Role {
     Rtol,
     /// Absolute tolerance of the integrator [state units].
     Atol,
+    /// The integrator, named as `trackride simulate --solver` names it (String).
+    Solver,
+    /// Step of the fixed-step integrator \[s\].
+    SolverDt,
     /// Length of the internal road \[m\] (0: automatic).
     RoadLength,
     /// The internal road's spec (String; empty: the road comes from the inputs).
@@ -120,7 +127,7 @@ pub struct Variable {
 }
 
 impl Variable {
-    /// Whether it is a String variable (only the road spec is).
+    /// Whether it is a String variable (the road spec and the solver's name).
     pub fn is_string(&self) -> bool {
         matches!(self.start, Start::Text(_))
     }
@@ -152,6 +159,7 @@ type BaseUnit = ([i32; 4], f64);
 const UNITS: &[(&str, Option<BaseUnit>)] = &[
     ("1", Some(([0, 0, 0, 0], 1.0))),
     ("m", Some(([0, 1, 0, 0], 1.0))),
+    ("s", Some(([0, 0, 1, 0], 1.0))),
     ("m/s", Some(([0, 1, -1, 0], 1.0))),
     ("m/s2", Some(([0, 1, -2, 0], 1.0))),
     ("rad", Some(([0, 0, 0, 1], 1.0))),
@@ -387,7 +395,7 @@ impl Interface {
             Role::Rtol,
             P,
             "1",
-            "relative tolerance of the adaptive Dormand-Prince 5(4) integrator, in (0, 0.1]".into(),
+            "relative tolerance of the adaptive integrators (see solver), in (0, 0.1]".into(),
             Start::Real(DEFAULT_RTOL),
         );
         push(
@@ -395,7 +403,8 @@ impl Interface {
             Role::Atol,
             P,
             "1",
-            "absolute tolerance of the integrator, in the states' units (m, rad, m/s, rad/s), > 0".into(),
+            "absolute tolerance of the adaptive integrators, in the states' units (m, rad, m/s, rad/s), > 0"
+                .into(),
             Start::Real(DEFAULT_ATOL),
         );
         push(
@@ -561,6 +570,28 @@ impl Interface {
             Out::ShockSe,
             "MPa",
             format!("ISO 2631-5 equivalent static compressive stress S_e of the lumbar spine from acc_seat, {running}"),
+        );
+        // Appended after every earlier variable, so that their value references (and a
+        // host's saved settings) stay as they were.
+        push(
+            "solver".into(),
+            Role::Solver,
+            P,
+            "",
+            "integrator, named as trackride simulate --solver names it: auto (the adaptive \
+             pair with the fewest right-hand-side evaluations for solver.rtol), an adaptive \
+             method (dopri5, tsit5, dop853; solver.rtol, solver.atol) or rk4 (fixed step \
+             solver.dt)"
+                .into(),
+            Start::Text(SolverSettings::default().method.name().to_owned()),
+        );
+        push(
+            "solver.dt".into(),
+            Role::SolverDt,
+            P,
+            "s",
+            "step of the fixed-step integrator rk4, > 0 (the adaptive ones ignore it)".into(),
+            Start::Real(DEFAULT_DT),
         );
         let mut iface = Interface {
             vehicle,

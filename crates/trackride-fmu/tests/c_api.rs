@@ -252,3 +252,41 @@ fn a_saved_state_rolls_back_bit_for_bit() {
         fmi2FreeInstance(c);
     }
 }
+
+#[test]
+fn an_unknown_solver_fails_initialisation_with_the_librarys_message() {
+    let f = fmu("solver");
+    let cb = callbacks();
+    let solver = vr(&f, "solver");
+    // The library's words, so that the test follows its list of methods.
+    let library = trackride::solver::SolverSettings::named("euler", 1e-6, 1e-8, 5e-4)
+        .unwrap_err()
+        .to_string();
+    unsafe {
+        let c = instantiate(&f, &cb);
+        let mut name = [std::ptr::null::<c_char>()];
+        assert_eq!(fmi2GetString(c, [solver].as_ptr(), 1, name.as_mut_ptr()), FMI2_OK);
+        let default = trackride::solver::SolverSettings::default().method.name();
+        assert_eq!(CStr::from_ptr(name[0]).to_str().unwrap(), default);
+        let bad = c"euler";
+        assert_eq!(
+            fmi2SetString(c, [solver].as_ptr(), 1, [bad.as_ptr()].as_ptr()),
+            FMI2_OK
+        );
+        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
+        let mut s = 0;
+        let log = logged(|| s = fmi2ExitInitializationMode(c));
+        expect_error(&log, s, &library);
+        // A known name set in initialisation mode mends it.
+        let good = c"dop853";
+        assert_eq!(
+            fmi2SetString(c, [solver].as_ptr(), 1, [good.as_ptr()].as_ptr()),
+            FMI2_OK
+        );
+        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 0), FMI2_OK);
+        let log = logged(|| s = fmi2SetString(c, [solver].as_ptr(), 1, [good.as_ptr()].as_ptr()));
+        expect_error(&log, s, "parameter solver is fixed");
+        fmi2FreeInstance(c);
+    }
+}
