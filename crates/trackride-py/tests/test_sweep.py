@@ -44,7 +44,7 @@ def test_the_gil_is_released_during_a_sweep():
 def test_threads_and_subsets_give_the_same_rows():
     all_rows = tr.sweep(**KW).text_rows
     assert tr.sweep(**KW, threads=1).text_rows == all_rows
-    plan = tr._plan(None, KW["speeds"], KW["roads"], KW["vary"], KW["duration"], 0.01, 1e-6, 1e-8)
+    plan = tr._plan(None, KW["speeds"], KW["roads"], KW["vary"], KW["duration"], 0.01, "auto", 1e-6, 1e-8, 0.0005)
     subset = [17, 3, 9]
     assert plan.run(subset, 2) == [all_rows[i] for i in subset]
     assert [r[0] for r in all_rows] == plan.ids
