@@ -39,12 +39,12 @@ def bmp1_fmu(work):
     return str(work / "bmp1.fmu")
 
 
-def simulate_csv(work, name, duration, dt_out, road=SINE):
+def simulate_csv(work, name, duration, dt_out, road=SINE, solver=()):
     out = work / name
     trackride(
         "simulate", "--road", road, "--speed", "20km/h", "--duration", f"{duration}s",
         "--dt-out", str(dt_out), "--rtol", "1e-10", "--atol", "1e-12", "--no-plots",
-        "--out", str(out), cwd=work,
+        *solver, "--out", str(out), cwd=work,
     )
     with open(out / "timeseries.csv") as f:
         rows = list(csv.reader(f))
@@ -110,6 +110,44 @@ def test_internal_road_agrees_with_simulate(work, bmp1_fmu):
     dev = deviation(res, ref, ("z_hull", "pitch", "acc_seat", "susp_defl_1", "tire_force_6"))
     print("internal road: deviation / range", dev)
     assert all(d < 1e-6 for d in dev.values()), dev
+
+
+@pytest.mark.parametrize(
+    "solver, bound",
+    [
+        # The adaptive pair at the tight tolerances, as the default's agreement above.
+        ({"solver": "dop853"}, 1e-6),
+        # RK4 on the same 0.5 ms grid from t = 0: the FMU's communication points (every
+        # 20th step) fall on it, so both take the same steps and agree to round-off
+        # (measured 1e-12 of the range).
+        ({"solver": "rk4", "solver.dt": 0.0005}, 1e-9),
+    ],
+    ids=["dop853", "rk4"],
+)
+def test_the_solver_parameter_agrees_with_simulate_by_the_same_method(work, bmp1_fmu, solver, bound):
+    duration, h = 6.0, 0.01
+    flags = ["--solver", solver["solver"]]
+    if "solver.dt" in solver:
+        flags += ["--dt", str(solver["solver.dt"])]
+    ref = simulate_csv(work, f"sim-{solver['solver']}", duration, h, solver=flags)
+    res = simulate_fmu(
+        bmp1_fmu, stop_time=duration, output_interval=h,
+        start_values={**TIGHT, "road.spec": SINE, **solver},
+        output=["z_hull", "pitch", "acc_seat"],
+    )
+    dev = deviation(res, ref, ("z_hull", "pitch", "acc_seat"))
+    print(f"{solver}: deviation / range", dev)
+    assert all(d < bound for d in dev.values()), dev
+
+
+def test_an_unknown_solver_fails_initialisation_cleanly(bmp1_fmu, capfd):
+    # FMPy's own logger prints what the FMU logs (a logger of the test's would outlive
+    # the instance that a failed initialisation leaves behind).
+    with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
+        simulate_fmu(bmp1_fmu, stop_time=0.1, start_values={"solver": "euler"})
+    logged = capfd.readouterr()
+    # The library's message, naming the parameter and the value, as an error.
+    assert "[ERROR] fmi2ExitInitializationMode: solver = euler: " in logged.out + logged.err, logged
 
 
 @pytest.mark.parametrize("h", [0.01, 0.1])
