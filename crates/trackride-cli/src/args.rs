@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use trackride::simulation::SolverRecord;
-use trackride::solver::SolverSettings;
+use trackride::solver::{Method, SolverSettings};
 
 use crate::common::input_error;
 use crate::units::{parse_duration, parse_positive};
@@ -84,8 +84,10 @@ fn parse_threads(text: &str) -> Result<usize, String> {
 #[derive(Args, Debug, Clone)]
 pub struct SolverArgs {
     /// Integrator: `auto` (the adaptive pair with the fewest right-hand-side evaluations
-    /// for --rtol: Tsitouras 5(4) at rtol ≥ 1e-5, Dormand–Prince 5(4) below; see
-    /// bench/work_precision.md), an adaptive method by name (dopri5, tsit5, dop853: error
+    /// for --rtol and the road: Tsitouras 5(4) at rtol ≥ 1e-5 (on the radial tyre's
+    /// spline ground of a smooth road ≥ 1e-8); below, Dormand–Prince 5(4) on grid and
+    /// file roads and DOP853 on smooth ones, left for Dormand–Prince if it rejects too
+    /// many steps; see bench/work_precision.md), an adaptive method by name (dopri5, tsit5, dop853: error
     /// control with --rtol and --atol) or rk4 (fixed step --dt). A name it does not know
     /// is refused with the list of those it does.
     #[arg(long, default_value = "auto", value_name = "METHOD")]
@@ -111,9 +113,16 @@ impl SolverArgs {
         Ok(settings)
     }
 
-    /// The record of the integrator for a command's JSON: the method that ran, the one
-    /// asked for and its tolerances or step, as `summary.json` writes it.
-    pub fn record(settings: &SolverSettings) -> serde_json::Value {
-        serde_json::to_value(SolverRecord::from(settings.method)).unwrap_or(serde_json::Value::Null)
+    /// The record of the integrator for a command's JSON: the method that ran (`ran`, as
+    /// [`trackride::Simulation::method`] gives it for the command's runs), the one asked
+    /// for and its tolerances or step, as `summary.json` writes it. Without `ran` (runs
+    /// over roads of different smoothness), `auto` is recorded as `auto`: each run's pair
+    /// follows its own road.
+    pub fn record(settings: &SolverSettings, ran: Option<Method>) -> serde_json::Value {
+        let record = match ran {
+            Some(ran) => SolverRecord::new(settings.method, ran),
+            None => SolverRecord::asked(settings.method),
+        };
+        serde_json::to_value(record).unwrap_or(serde_json::Value::Null)
     }
 }

@@ -7,6 +7,8 @@ use std::path::Path;
 
 use serde_json::Value;
 use trackride::solver::SolverSettings;
+use trackride::study::ShockLimit;
+use trackride::{RoadProfile, RoadSpec, RunConfig, Simulation, Vehicle};
 
 use crate::{scratch, stderr, stdout, trackride};
 
@@ -75,9 +77,35 @@ fn a_method_by_name_runs_and_is_recorded_beside_the_one_asked_for() {
         assert_eq!(asked["method"], "dop853", "{command}: {asked}");
         assert_eq!(asked["requested"], "dop853", "{command}: {asked}");
         assert_eq!(asked["rtol"], 1e-6, "{command}: {asked}");
-        // Without --solver: auto, resolved by the library's rule at the default rtol.
+        // Without --solver: auto, resolved by the library's rule at the default rtol for
+        // the runs' road (the built-in BMP-1's radial tyres on flat ground and on the
+        // half-round); over roads that may differ, as auto.
         let auto = record(&dir, command, &[]);
-        assert_eq!(auto["method"], default.resolved().name(), "{command}: {auto}");
+        let config = RunConfig {
+            duration: 0.5,
+            ..RunConfig::default()
+        };
+        let expected = match command {
+            "simulate" => Simulation::new(
+                &Vehicle::bmp1(),
+                &"flat"
+                    .parse::<RoadSpec>()
+                    .map(|s| RoadProfile::from_spec(&s, 10.0).unwrap())
+                    .unwrap(),
+                config,
+            )
+            .unwrap()
+            .method()
+            .name(),
+            "shock-limit" => ShockLimit::nrmm(80.0 / 3.6, SolverSettings::auto(1e-6, 1e-8))
+                .unwrap()
+                .prepare(&Vehicle::bmp1(), 0.2, 10.0)
+                .unwrap()
+                .method()
+                .name(),
+            _ => "auto",
+        };
+        assert_eq!(auto["method"], expected, "{command}: {auto}");
         assert_eq!(auto["requested"], default.name(), "{command}: {auto}");
         // A fixed step records its step and no tolerances.
         let rk4 = record(&dir, command, &["--solver", "rk4", "--dt", "0.0004"]);

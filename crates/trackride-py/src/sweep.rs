@@ -132,10 +132,11 @@ impl PySweepPlan {
     }
 
     /// The integrator of every case, as the CLI's summary.json records it: `method` (the
-    /// one that runs), `requested` (the one asked for) and `rtol`/`atol`, or rk4's `dt`.
+    /// one that runs; `auto` for auto, whose pair each case's road chooses), `requested`
+    /// (the one asked for) and `rtol`/`atol`, or rk4's `dt`.
     #[getter]
     fn solver<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &SolverRecord::from(self.plan.base().solver.method))
+        to_python(py, &SolverRecord::asked(self.plan.base().solver.method))
     }
 
     /// The header of results.csv (the CLI's).

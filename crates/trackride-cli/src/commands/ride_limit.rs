@@ -301,7 +301,7 @@ fn summary_json(
         "power_limit_w": a.power,
         "distance_m": a.distance,
         "seeds": a.seeds,
-        "solver": SolverArgs::record(&search.solver),
+        "solver": SolverArgs::record(&search.solver, None),
         "min_speed_kmh": a.min_speed * 3.6,
         "max_speed_kmh": a.max_speed * 3.6,
         "interior_speeds": a.interior_speeds,

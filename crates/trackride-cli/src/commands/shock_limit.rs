@@ -83,11 +83,12 @@ pub fn run(a: &ShockLimitArgs) -> Result<()> {
     }
     // Every crossing is checked before any runs: the first one at each height builds the
     // obstacle and the model.
+    let mut ran = None;
     for &h in heights {
         search
             .obstacle_spec(h)
             .map_err(|e| input_error(format!("--heights: {e}")))?;
-        search.prepare(&vehicle, h, search.max_speed()).map_err(|e| {
+        let prepared = search.prepare(&vehicle, h, search.max_speed()).map_err(|e| {
             if e.key() == Some("side") {
                 input_error(format!("--{e}"))
             } else if e.key().is_some_and(|k| k.starts_with("road")) {
@@ -98,6 +99,8 @@ pub fn run(a: &ShockLimitArgs) -> Result<()> {
                 anyhow::Error::new(e)
             }
         })?;
+        // Every obstacle is a half-round under the same tyres: one pair for all the runs.
+        ran = Some(prepared.method());
     }
     let staging = Staging::new(&a.out.dir("shock-limit"), "shock-limit")?;
     let started = std::time::Instant::now();
@@ -115,7 +118,7 @@ pub fn run(a: &ShockLimitArgs) -> Result<()> {
         "overrides": a.vehicle.set,
         "limit_g": a.limit,
         "max_speed_kmh": a.max_speed * 3.6,
-        "solver": SolverArgs::record(&solver),
+        "solver": SolverArgs::record(&solver, ran),
         "obstacle": {"road": "halfround", "at_m": trackride::study::OBSTACLE_AT, "settle_s": trackride::study::SETTLE_TIME, "side": a.side.map_or("both", Side::name)},
         "elapsed_s": elapsed,
         "results": curves,

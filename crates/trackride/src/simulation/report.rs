@@ -19,6 +19,16 @@ use crate::vehicle::{Contact, Vehicle};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "method", rename_all = "lowercase")]
 pub enum SolverRecord {
+    /// [`Method::Auto`] over runs whose roads may differ in smoothness (a sweep's, a
+    /// ride-limit search's), each of which runs its own pair.
+    Auto {
+        /// Relative tolerance [-].
+        rtol: f64,
+        /// Absolute tolerance [m, rad, m/s, rad/s].
+        atol: f64,
+        /// The method asked for: `auto`.
+        requested: &'static str,
+    },
     /// Adaptive Dormand–Prince 5(4).
     Dopri5 {
         /// Relative tolerance [-].
@@ -54,6 +64,19 @@ pub enum SolverRecord {
 }
 
 impl SolverRecord {
+    /// The record of runs asked for with `requested` whose pairs are not known as one:
+    /// [`SolverRecord::Auto`] for [`Method::Auto`], else the method itself.
+    pub fn asked(requested: Method) -> Self {
+        match requested {
+            Method::Auto { rtol, atol } => SolverRecord::Auto {
+                rtol,
+                atol,
+                requested: "auto",
+            },
+            m => SolverRecord::new(m, m),
+        }
+    }
+
     /// The record of a run asked for with `requested` in which `ran` ran (the same but
     /// for [`Method::Auto`], which resolves to a pair).
     pub fn new(requested: Method, ran: Method) -> Self {

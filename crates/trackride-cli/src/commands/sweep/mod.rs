@@ -538,7 +538,7 @@ fn summary_json(a: &SweepArgs, p: &Plan, c: &Counts, elapsed: f64, plots: &[Stri
         "roads": p.sweep.roads().iter().map(|r| r.spec.to_string()).collect::<Vec<_>>(),
         "duration_s": p.sweep.base().duration,
         "dt_out_s": p.sweep.base().dt_out,
-        "solver": SolverArgs::record(&p.sweep.base().solver),
+        "solver": SolverArgs::record(&p.sweep.base().solver, None),
         "cases": p.sweep.cases().len(),
         "run": c.run,
         "skipped": c.skipped,
