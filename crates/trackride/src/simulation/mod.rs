@@ -439,6 +439,35 @@ impl Simulation {
         }
     }
 
+    /// Integrates the model's states from rest in the static equilibrium onto the output
+    /// grid alone, every `config.dt_out` \[s\] from 0 to `config.duration`, and hands
+    /// `observer` each sample's time \[s\] and state (absolute, from the free state, in the
+    /// model's [`StateLayout`] or [`FullLayout`]; the hull's height \[m, up +\] and pitch
+    /// \[rad, nose-up +\] first).
+    ///
+    /// The steps, breakpoints and samples are those of [`Simulation::run`], which samples
+    /// the same grid (sampling never changes the steps), but nothing else is computed: no
+    /// output samples, summary statistics, comfort or shock figures and no divergence
+    /// check. This is the solver's own cost, as a work–precision comparison with other
+    /// ODE solvers that return the states on an output grid measures it.
+    ///
+    /// # Errors
+    /// The solver's, as [`Simulation::run`] reports them.
+    pub fn integrate_states<F: FnMut(f64, &[f64])>(&self, mut observer: F) -> Result<SolverStats> {
+        let y0 = self.rest_state();
+        let mut integrator = Integrator::new(self.config.solver, y0.len());
+        let span = 0.0..=self.config.duration;
+        let (dt_out, bps) = (self.config.dt_out, &self.breakpoints);
+        let observe = |t: f64, y: &[f64]| {
+            observer(t, y);
+            ControlFlow::Continue(())
+        };
+        match &self.model {
+            RunModel::Half(half) => integrator.integrate_with(&half.0, span, &y0, dt_out, bps, observe),
+            RunModel::Full(full) => integrator.integrate_with(&full.0, span, &y0, dt_out, bps, observe),
+        }
+    }
+
     /// The one integration loop of a run, for either model.
     #[allow(clippy::too_many_arguments)]
     fn integrate<M: SampledModel, F: FnMut(&Sample)>(
@@ -692,6 +721,81 @@ mod tests {
         let record = crate::comfort::shock_metrics(&acc, 1.0 / SHOCK_RATE_HZ).unwrap();
         assert_eq!(record, shock);
         assert!(shock.peak_up_g > 0.2 && shock.dz_m_s2 > 1.0, "{shock:?}");
+    }
+
+    /// The states alone are the run's: the same samples to the bit (the hull's height and
+    /// pitch, measured from the equilibrium as the run measures them), on the same grid
+    /// t_k = k·dt_out, after the same steps, for the half model and the whole vehicle.
+    #[test]
+    fn integrate_states_samples_the_runs_states_after_the_same_steps() {
+        let spec = crate::road::RoadSpec::Sine {
+            amplitude: 0.03,
+            wavelength: 6.0,
+        };
+        let config = RunConfig {
+            duration: 3.0,
+            solver: SolverSettings::dop853(1e-7, 1e-9),
+            ..RunConfig::default()
+        };
+        let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+        for vehicle in [Vehicle::bmp1_seed(), Vehicle::bmp1_full()] {
+            let sim = Simulation::new(&vehicle, &road, config).unwrap();
+            let (z0, pitch0) = match sim.full_equilibrium() {
+                Some(eq) => (eq.z_hull, eq.pitch),
+                None => (sim.equilibrium().z_hull, sim.equilibrium().pitch),
+            };
+            let mut run = Vec::new();
+            let summary = sim.run(|s| run.push((s.t, s.z_hull, s.pitch))).unwrap();
+            let mut states = Vec::new();
+            let stats = sim
+                .integrate_states(|t, y| states.push((t, y[0] - z0, y[1] - pitch0)))
+                .unwrap();
+            assert_eq!(states.len(), 301, "{}", vehicle.name());
+            assert_eq!(states, run, "{}", vehicle.name());
+            for (k, s) in states.iter().enumerate() {
+                assert_eq!(s.0, k as f64 * config.dt_out);
+            }
+            // The same steps; DOP853's dense output costs three evaluations on each step
+            // that holds a sample, which the run's 1 kHz statistics ask of every step.
+            let name = vehicle.name();
+            assert_eq!(stats.accepted_steps, summary.solver.accepted_steps, "{name}");
+            assert_eq!(stats.rejected_steps, summary.solver.rejected_steps, "{name}");
+            assert!(stats.rhs_evaluations < summary.solver.rhs_evaluations, "{name}");
+        }
+    }
+
+    /// The static equilibrium is a fixed point: on a flat road the states stay at rest, up
+    /// to the solver's tolerance (the undamped middle wheels keep what it lets through).
+    #[test]
+    fn integrate_states_stays_at_rest_on_a_flat_road() {
+        let config = RunConfig {
+            duration: 5.0,
+            solver: SolverSettings::dopri5(1e-10, 1e-12),
+            ..RunConfig::default()
+        };
+        let road = RoadProfile::from_spec(&crate::road::RoadSpec::Flat, config.road_length()).unwrap();
+        let sim = Simulation::new(&Vehicle::bmp1_seed(), &road, config).unwrap();
+        let rest = sim.rest_state();
+        let positions = sim.model().layout.positions();
+        let (mut position, mut velocity) = (0.0_f64, 0.0_f64);
+        let mut samples = 0;
+        sim.integrate_states(|_, y| {
+            samples += 1;
+            for (i, (a, b)) in y.iter().zip(&rest).enumerate() {
+                let moved = if i < positions {
+                    &mut position
+                } else {
+                    &mut velocity
+                };
+                *moved = moved.max((a - b).abs());
+            }
+        })
+        .unwrap();
+        assert_eq!(samples, 501);
+        assert!(
+            position < 1e-10 && velocity < 1e-8,
+            "moved {position:e} m, {velocity:e} m/s"
+        );
     }
 
     #[test]
