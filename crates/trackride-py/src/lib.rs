@@ -87,6 +87,7 @@ fn _trackride(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<road::PyRoad>()?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(run::_time_run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::_integrate_timed, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::suspension, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::modes, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::frf, m)?)?;

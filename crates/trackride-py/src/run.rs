@@ -129,3 +129,79 @@ pub fn _time_run(
     })
     .map_err(to_py_err)
 }
+
+/// What `_integrate_timed` returns: the wall times \[s\] of the repeats, then the output
+/// times \[s\], the hull's height \[m, up +\] and pitch \[rad, nose-up +\] from the static
+/// equilibrium, and the right-hand-side evaluations of one integration.
+type TimedStates = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, u64);
+
+/// The integration alone, timed `repeats` times: the simulation (the static equilibrium,
+/// the breakpoints) is prepared once, untimed, and each repeat integrates the states onto
+/// the output grid (`Simulation::integrate_states`), keeping every sample's state in
+/// memory, without the statistics and comfort figures that `simulate` also computes:
+/// what a work–precision benchmark against other ODE solvers times. Runs without the GIL.
+#[pyfunction]
+#[pyo3(signature = (vehicle, road, speed, duration, dt_out, solver_name, rtol, atol, repeats))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn _integrate_timed<'py>(
+    py: Python<'py>,
+    vehicle: PyRef<'py, PyVehicle>,
+    road: PyRef<'py, PyRoad>,
+    speed: f64,
+    duration: f64,
+    dt_out: f64,
+    solver_name: &str,
+    rtol: f64,
+    atol: f64,
+    repeats: usize,
+) -> PyResult<(
+    Vec<f64>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    u64,
+)> {
+    if repeats == 0 {
+        return Err(crate::value_error(
+            "repeats = 0: expected at least one integration",
+        ));
+    }
+    let config = config(speed, duration, dt_out, solver(solver_name, rtol, atol, 0.0005)?)?;
+    let (vehicle, road) = (vehicle.inner.clone(), road.clone());
+    let (times, t, z_hull, pitch, rhs) = py
+        .detach(move || -> trackride::Result<TimedStates> {
+            let sim = simulation(&vehicle, &road, config)?;
+            let rest = sim.rest_state();
+            let dim = rest.len();
+            let rows = (config.duration / config.dt_out + 1e-9).floor() as usize + 1;
+            let mut times = Vec::with_capacity(repeats);
+            let mut states: Vec<f64> = Vec::new();
+            let mut stats = Default::default();
+            for _ in 0..repeats {
+                let started = std::time::Instant::now();
+                // The samples are kept, as the other solvers return theirs.
+                let mut kept: Vec<f64> = Vec::with_capacity(rows * (dim + 1));
+                stats = sim.integrate_states(|t, y| {
+                    kept.push(t);
+                    kept.extend_from_slice(y);
+                })?;
+                times.push(started.elapsed().as_secs_f64());
+                states = std::hint::black_box(kept);
+            }
+            let (mut t, mut z, mut p) = (Vec::new(), Vec::new(), Vec::new());
+            for row in states.chunks_exact(dim + 1) {
+                t.push(row[0]);
+                z.push(row[1] - rest[0]);
+                p.push(row[2] - rest[1]);
+            }
+            Ok((times, t, z, p, stats.rhs_evaluations))
+        })
+        .map_err(to_py_err)?;
+    Ok((
+        times,
+        PyArray1::from_vec(py, t),
+        PyArray1::from_vec(py, z_hull),
+        PyArray1::from_vec(py, pitch),
+        rhs,
+    ))
+}

@@ -117,6 +117,19 @@ def _time_run(
     vehicle: Vehicle, road: Road, speed: float, duration: float, dt_out: float, repeats: int
 ) -> List[float]:
     """Wall times [s] of runs made entirely in Rust (the benchmark's reference)."""
+def _integrate_timed(
+    vehicle: Vehicle,
+    road: Road,
+    speed: float,
+    duration: float,
+    dt_out: float,
+    solver_name: str,
+    rtol: float,
+    atol: float,
+    repeats: int,
+) -> Tuple[List[float], npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], int]:
+    """Wall times [s] of `repeats` integrations of the states alone (set-up untimed), then
+    t [s], z_hull [m] and pitch [rad] from the equilibrium, and the RHS evaluations."""
 
 def suspension(
     vehicle: Vehicle, deflection: Optional[npt.NDArray[np.float64]] = None
