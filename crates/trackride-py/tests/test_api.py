@@ -152,6 +152,22 @@ def test_bad_run_settings_raise_value_error(kwargs, words):
     assert words in str(e.value)
 
 
+def test_integrate_timed_gives_the_runs_samples_and_refuses_bad_settings():
+    # The integration alone (the benchmarks' timing) samples the states that simulate
+    # samples, to the bit, with no more right-hand sides than the run and its statistics.
+    v, road = tr.Vehicle.bmp1_seed(), tr.Road("sine:amplitude=0.03,wavelength=6")
+    run = tr.simulate(v, road, duration=2.0, solver="dopri5", rtol=1e-7, atol=1e-9)
+    times, t, z, pitch, rhs = tr._trackride._integrate_timed(v, road, 20 / 3.6, 2.0, 0.01, "dopri5", 1e-7, 1e-9, 2)
+    assert len(times) == 2 and all(s > 0 for s in times)
+    assert np.array_equal(t, np.arange(201) * 0.01)
+    assert np.array_equal(z, run["z_hull"]) and np.array_equal(pitch, run["pitch"])
+    assert 0 < rhs <= run.summary["solver_stats"]["rhs_evaluations"]
+    with pytest.raises(ValueError, match="repeats"):
+        tr._trackride._integrate_timed(v, road, 20 / 3.6, 2.0, 0.01, "dopri5", 1e-7, 1e-9, 0)
+    with pytest.raises(ValueError, match="solver"):
+        tr._trackride._integrate_timed(v, road, 20 / 3.6, 2.0, 0.01, "euler", 1e-7, 1e-9, 1)
+
+
 def test_a_failed_run_raises_simulation_error():
     # A 1 m step throws the seed's hull beyond the model's physical bounds: a failed
     # run (the library's Diverged), not bad input.
