@@ -56,6 +56,7 @@ import numpy as np
 
 BENCH = Path(__file__).resolve().parent
 ROOT = BENCH.parent
+sys.dont_write_bytecode = True  # nothing written into the checkout by the import below
 sys.path.insert(0, str(BENCH / "peer"))
 import trackride_peer as peer  # noqa: E402  (the independent model, beside this script)
 
