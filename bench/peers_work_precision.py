@@ -289,19 +289,19 @@ def make_runners(p, model, q_eq, tr, tr_vehicle, tr_road, methods):
                 saveat=diffrax.SaveAt(ts=ts),
                 stepsize_controller=diffrax.PIDController(rtol=rtol, atol=atol),
                 max_steps=4 * 10**6, throw=False)
-            return sol.ys, sol.result._value, sol.stats["num_steps"]
+            ok = sol.result == diffrax.RESULTS.successful
+            return sol.ys, ok, sol.result == diffrax.RESULTS.max_steps_reached, sol.stats["num_steps"]
 
         jy0 = jnp.asarray(y0)
         jax.block_until_ready(solve(jy0, 1e-3, 1e-5))  # compiles once: rtol, atol are traced
 
         def run(rtol, atol):
             t0 = time.perf_counter()
-            ys, result, steps = jax.block_until_ready(solve(jy0, rtol, atol))
+            ys, ok, max_steps, steps = jax.block_until_ready(solve(jy0, rtol, atol))
             wall = time.perf_counter() - t0
             evaluations = int(steps) * per_step + 1
-            if int(result) != 0:
-                why = ("max_steps reached" if int(result) == int(diffrax.RESULTS.max_steps_reached._value)
-                       else f"result code {int(result)}")
+            if not bool(ok):
+                why = "max_steps reached" if bool(max_steps) else "unsuccessful (sol.result)"
                 return wall, None, None, evaluations, f"failed: {why}"
             return (wall, *deviations(np.asarray(ys)), evaluations, None)
         return run
