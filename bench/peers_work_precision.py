@@ -342,7 +342,9 @@ def cli_integration(binary, method, rtol, atol, out):
 
 
 def trackride_methods(binary):
-    """The adaptive methods `trackride simulate --help` lists (its --solver values but rk4)."""
+    """The adaptive methods of `trackride simulate --solver` (all but rk4): the values its
+    --help lists (clap's "Possible values"), else the list with which, as --help says, it
+    refuses a name it does not know."""
     text = subprocess.run([binary, "simulate", "--help"], capture_output=True, text=True, check=True).stdout
     names, inside = [], False
     for line in text.splitlines():
@@ -353,10 +355,18 @@ def trackride_methods(binary):
             names.append(s[2:].split(":", 1)[0].strip())
         elif inside and s.startswith("--"):
             break
+    if not names:
+        with tempfile.TemporaryDirectory() as tmp:
+            refusal = subprocess.run([binary, "simulate", "--solver", "no-such-method", "--duration", "0.1s",
+                                      "--no-plots", "--out", str(Path(tmp) / "out")],
+                                     capture_output=True, text=True).stderr.strip()
+        # "… --solver = no-such-method: auto, dopri5, tsit5, dop853 or rk4"
+        listed = refusal.rsplit(": ", 1)[-1].replace(" or ", ", ")
+        names = [w.strip() for w in listed.split(",") if w.strip()]
     found = [m for m in names if m != "rk4"]
     missing = [m for m in TRACKRIDE_METHODS if m not in found]
     if missing:
-        sys.exit(f"{binary} simulate --help lists no {', '.join(missing)}")
+        sys.exit(f"{binary} simulate --help lists no {', '.join(missing)} (found: {', '.join(names) or 'none'})")
     return TRACKRIDE_METHODS + [m for m in found if m not in TRACKRIDE_METHODS]
 
 
