@@ -66,7 +66,9 @@ SPEED = 20.0 / 3.6  # m/s
 DURATION = 30.0  # s
 DT_OUT = 0.01  # s
 SAMPLES = int(round(DURATION / DT_OUT)) + 1
-RTOLS = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
+# From 1e-2 and to 1e-12: at equal error trackride needs a tolerance about ten times tighter than LSODA
+# (its error at rtol 1e-10 is 1.7e-9), so the decades down to 1e-10 need its runs there.
+RTOLS = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
 REFERENCE = (1e-13, 1e-15)
 TIME_LIMIT_S = 60.0
 # The adaptive methods trackride had when this was written; further ones come from --help.

@@ -340,6 +340,38 @@ def fig_speed_core(r):
     return "\n".join(lines)
 
 
+def fig_peers(r):
+    """The equal-error table of `bench/peers_work_precision.md`, which
+    `bash bench/peers_work_precision.sh` writes (run with --bench; this copies it)."""
+    path = os.path.join(ROOT, "bench", "peers_work_precision.md")
+    with open(path) as f:
+        text = f.read()
+    section = text.split("## 2. At equal error", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("|")]
+    head = [c.strip() for c in rows[0].strip("|").split("|")]
+    lines = [
+        "| error | trackride `auto` [ms] | trackride's fastest method [ms] | fastest peer [ms] | fastest peer / `auto` |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for row in rows[2:]:
+        cells = dict(zip(head, [c.strip() for c in row.strip("|").split("|")]))
+        mine = {k: v for k, v in cells.items() if k.startswith("trackride ") and v not in ("—", "")}
+        peers = {k: v for k, v in cells.items() if k not in mine and k != "error" and not k.startswith("fastest")
+                 and not k.startswith("trackride ") and v not in ("—", "")}
+        best = min(mine.items(), key=lambda kv: float(kv[1])) if mine else None
+        peer = min(peers.items(), key=lambda kv: float(kv[1])) if peers else None
+        auto = cells.get("trackride auto", "—")
+        ratio = f"{float(peer[1]) / float(auto):.1f}×" if peer and auto != "—" else "—"
+        lines.append(
+            f"| {cells['error']} | {auto} | "
+            + (f"{best[1]} ({best[0].removeprefix('trackride ')})" if best else "—")
+            + " | "
+            + (f"{peer[1]} ({peer[0]})" if peer else "—")
+            + f" | {ratio} |"
+        )
+    return "\n".join(lines)
+
+
 def modes(r, vehicle):
     return {m["label"]: m for m in r.json(["modes", "--vehicle", vehicle])["modes"]}
 
@@ -468,6 +500,7 @@ FIGURES = {
     "shock-limit-convergence": (fig_shock_limit_convergence, "fast"),
     "contact-agreement": (fig_contact_agreement, "fast"),
     "speed-core": (fig_speed_core, "bench"),
+    "peers": (fig_peers, "bench"),
 }
 
 MARKER = re.compile(r"(<!-- figure:([a-z0-9-]+) -->\n)(.*?)(<!-- /figure:\2 -->)", re.S)
