@@ -10,8 +10,8 @@ use crate::road::PyRoad;
 use crate::vehicle::PyVehicle;
 use crate::{to_py_err, to_python};
 
-/// The solver settings named as on the CLI (`auto`, `dopri5`, `tsit5`, `dop853` with
-/// rtol/atol, `rk4` with dt), read by the library.
+/// The solver settings named as on the CLI (`auto`, `dopri5`, `tsit5`, `dop853`, `vern6`
+/// with rtol/atol, `rk4` with dt), read by the library.
 pub fn solver(name: &str, rtol: f64, atol: f64, dt: f64) -> PyResult<SolverSettings> {
     SolverSettings::named(name, rtol, atol, dt).map_err(to_py_err)
 }

@@ -33,6 +33,8 @@ pub enum SolverName {
     Tsit5,
     /// Adaptive Dormand–Prince 8(5,3), Hairer's DOP853, with error control.
     Dop853,
+    /// Adaptive Verner 6(5) ("most efficient" pair, as OrdinaryDiffEq's Vern6) with error control.
+    Vern6,
     /// Fixed-step classical Runge–Kutta 4 (`--dt`).
     Rk4,
 }
@@ -135,6 +137,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
         SolverName::Dopri5 => SolverSettings::dopri5(a.rtol, a.atol),
         SolverName::Tsit5 => SolverSettings::tsit5(a.rtol, a.atol),
         SolverName::Dop853 => SolverSettings::dop853(a.rtol, a.atol),
+        SolverName::Vern6 => SolverSettings::vern6(a.rtol, a.atol),
         SolverName::Rk4 => SolverSettings::rk4(a.dt),
     };
     let config = RunConfig {

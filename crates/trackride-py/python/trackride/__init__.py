@@ -146,9 +146,9 @@ def simulate(
         dt_out: output sample interval [s]; the summary's figures are sampled at
             500 Hz internally whatever it is.
         solver: ``"auto"`` (the default: the adaptive pair with the fewest evaluations
-            at `rtol`, as on the CLI), ``"dopri5"``, ``"tsit5"``, ``"dop853"``
-            (adaptive, `rtol`, `atol` [m, rad, m/s, rad/s]) or ``"rk4"`` (fixed step
-            `dt` [s]).
+            at `rtol`, as on the CLI), ``"dopri5"``, ``"tsit5"``, ``"dop853"``,
+            ``"vern6"`` (adaptive, `rtol`, `atol` [m, rad, m/s, rad/s]) or ``"rk4"``
+            (fixed step `dt` [s]).
 
     Returns:
         A ``SimulationResult``: the columns of the CLI's ``timeseries.csv`` as numpy

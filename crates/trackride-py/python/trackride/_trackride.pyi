@@ -112,7 +112,10 @@ def simulate(
     rtol: float,
     atol: float,
     dt: float,
-) -> Tuple[List[str], List[npt.NDArray[np.float64]], Dict[str, Any]]: ...
+) -> Tuple[List[str], List[npt.NDArray[np.float64]], Dict[str, Any]]:
+    """One run: its column names, columns and summary. `solver_name` is read as the CLI's
+    --solver: "auto", "dopri5", "tsit5", "dop853", "vern6" (adaptive, `rtol`, `atol`) or
+    "rk4" (fixed step `dt` [s])."""
 def _time_run(
     vehicle: Vehicle, road: Road, speed: float, duration: float, dt_out: float, repeats: int
 ) -> List[float]:

@@ -46,6 +46,15 @@ pub enum SolverRecord {
         /// The method asked for: `auto` or `dop853`.
         requested: &'static str,
     },
+    /// Adaptive Verner 6(5).
+    Vern6 {
+        /// Relative tolerance [-].
+        rtol: f64,
+        /// Absolute tolerance [m, rad, m/s, rad/s].
+        atol: f64,
+        /// The method asked for: `vern6`.
+        requested: &'static str,
+    },
     /// Classical Runge–Kutta with a fixed step.
     Rk4 {
         /// Step \[s\].
@@ -68,6 +77,11 @@ impl From<Method> for SolverRecord {
                 requested,
             },
             Method::Dop853 { rtol, atol } => SolverRecord::Dop853 {
+                rtol,
+                atol,
+                requested,
+            },
+            Method::Vern6 { rtol, atol } => SolverRecord::Vern6 {
                 rtol,
                 atol,
                 requested,

@@ -1,8 +1,9 @@
 //! Hairer's step-size controller, shared by the adaptive pairs with the constants of
 //! each: for `dopri5.f` (and Tsit5, a pair of the same order) safety factor 0.9, step
 //! ratios limited to [0.2, 10], Lund stabilisation with β = 0.04; for `dop853.f` the
-//! ratios limited to [0.333, 6] and no stabilisation (β = 0). Both allow no growth right
-//! after a rejection. And Hairer's initial step guess `hinit`.
+//! ratios limited to [0.333, 6] and no stabilisation (β = 0); for Verner's 6(5) pair those
+//! of `dopri5.f` with the exponent for its fifth-order error estimate. All allow no
+//! growth right after a rejection. And Hairer's initial step guess `hinit`.
 
 use super::dopri5::Stages;
 use super::{OdeSystem, Tolerances};
@@ -43,6 +44,21 @@ pub(super) const DOP853_CONTROL: Control = Control {
     beta: 0.0,
     expo1: 1.0 / 8.0,
     order: 8.0,
+};
+/// Verner's 6(5) pair: `dopri5.f`'s controller (safety 0.9, ratios in [0.2, 10], Lund
+/// β = 0.04) with the exponent of its rule, 1/(q + 1) − 0.75·β, for the order q = 5 of
+/// Verner's error estimate (Dormand–Prince's is 4), and order 6 in `hinit`.
+/// OrdinaryDiffEq.jl's PI gains for order 6 (7/60 on the current error, 1/15 on the last)
+/// measured worse here: 20 % more evaluations on the oscillator at rtol 1e-4…1e-10, and
+/// twice the steps in 10 ms communication steps, where the error of each short landing
+/// step, read back through the larger β, held the next steps at half their length.
+pub(super) const VERN6_CONTROL: Control = Control {
+    safe: 0.9,
+    fac1: 0.2,
+    fac2: 10.0,
+    beta: 0.04,
+    expo1: 1.0 / 6.0 - 0.75 * 0.04,
+    order: 6.0,
 };
 /// Error ratio remembered after a restart: dopri5.f's initial `facold`, which
 /// makes the Lund term neutral-to-optimistic for the first step.

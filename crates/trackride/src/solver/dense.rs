@@ -8,21 +8,24 @@
 //!   stages with weights polynomial in the fraction of the step.
 //! * DOP853: Hairer's seventh-order `contd8`, whose eight coefficients per state need
 //!   three more evaluations of f, made only for steps that something is sampled in.
+//! * Verner 6(5): its sixth-order interpolant, a weighted sum of the nine stages and
+//!   three more, made only for steps that something is sampled in, as the seven
+//!   coefficients of a polynomial in the fraction of the step.
 //! * RK4: the cubic Hermite interpolant from the end-point values and slopes,
 //!   which RK4 has at no extra cost since f(y_{n+1}) is the next step's k1.
 
 use super::dopri5::Slopes;
 use super::pair::{combine, weighted_sum, Ks, PairKind};
-use super::tableau::{DOP853_A, DOP853_C, DOP853_D, SHAMPINE, TSIT5_R};
+use super::tableau::{DOP853_A, DOP853_C, DOP853_D, SHAMPINE, TSIT5_R, VERN6_A, VERN6_C, VERN6_R};
 use super::OdeSystem;
 
 /// The buffers of the dense output of a pair's step: the interpolant's coefficients, and
-/// DOP853's three extra stages with their input.
+/// the three extra stages of DOP853 or Vern6 with their input.
 #[derive(Debug, Clone)]
 pub(super) struct DenseWork {
-    /// Coefficients per state: Dormand–Prince uses five, DOP853 eight.
+    /// Coefficients per state: Dormand–Prince uses five, Vern6 seven, DOP853 eight.
     pub cont: [Vec<f64>; 8],
-    /// DOP853's stages 14…16.
+    /// DOP853's stages 14…16, or Vern6's 10…12.
     pub k: [Vec<f64>; 3],
     /// The input of those stages.
     pub y: Vec<f64>,
@@ -52,8 +55,8 @@ impl DenseWork {
 }
 
 /// The dense output of an accepted step of a pair over h \[s\] from (t, y0) to y1, with
-/// its slopes in stage order and what DOP853's extra stages need: the system, and the
-/// counter of its evaluations.
+/// its slopes in stage order and what the extra stages of DOP853 and Vern6 need: the
+/// system, and the counter of its evaluations.
 pub(super) struct PairDense<'a> {
     pub kind: PairKind,
     pub h: f64,
@@ -115,6 +118,72 @@ impl PairDense<'_> {
                     let conrh = c4[i] + s * (c5[i] + s1 * (c6[i] + s * c7[i]));
                     out[i] = c0[i] + s * (c1[i] + s1 * (c2[i] + s * (c3[i] + s1 * conrh)));
                 }
+            }
+            PairKind::Vern6 => {
+                if !self.work.filled {
+                    self.fill_vern6();
+                    self.work.filled = true;
+                }
+                let n = out.len();
+                let [c0, c1, c2, c3, c4, c5, c6, _] = &self.work.cont;
+                for i in 0..n {
+                    let p = c4[i] + s * (c5[i] + s * c6[i]);
+                    out[i] = c0[i] + s * (c1[i] + s * (c2[i] + s * (c3[i] + s * p)));
+                }
+            }
+        }
+    }
+
+    /// Vern6's dense output of the step: stages 10…12, then y0 and the six coefficients
+    /// h·Σ_i R\[p\]\[i\]·k_i of θ^(p+1), so that each sample costs one polynomial per state.
+    fn fill_vern6(&mut self) {
+        let n = self.y0.len();
+        let (h, t, t_full, y0) = (self.h, self.t, self.t_full, self.y0);
+        let k = &self.k;
+        let DenseWork {
+            cont,
+            k: extra,
+            y: input,
+            ..
+        } = &mut *self.work;
+        let [e10, e11, e12] = extra;
+        let mut ks: [&[f64]; 12] = [&[]; 12];
+        ks[..9].copy_from_slice(&k[..9]);
+        let at = |c: f64| (t + c * h).min(t_full);
+        combine(input, y0, h, VERN6_A[9], &ks[..9]);
+        self.sys.rhs(at(VERN6_C[9]), input, e10);
+        ks[9] = e10;
+        combine(input, y0, h, VERN6_A[10], &ks[..10]);
+        self.sys.rhs(at(VERN6_C[10]), input, e11);
+        ks[10] = e11;
+        combine(input, y0, h, VERN6_A[11], &ks[..11]);
+        self.sys.rhs(at(VERN6_C[11]), input, e12);
+        ks[11] = e12;
+        *self.evals += 3;
+        let [c0, rest @ .., _] = cont;
+        c0[..n].copy_from_slice(&y0[..n]);
+        // Σ_i R[p][i]·k_i as k1·Σ_i R[p][i] + Σ_(i>1) R[p][i]·(k_i − k1), with Σ_i R[p][i] = 1
+        // for θ¹ and 0 for the higher powers (Σ_i b_i(θ) = θ): the round-off of weights up
+        // to 1e5 then multiplies the slopes' differences within the step, not the slopes,
+        // and a constant slope is interpolated exactly.
+        let k1 = &ks[0][..n];
+        for (p, (c, r)) in rest.iter_mut().zip(&VERN6_R).enumerate() {
+            let c = &mut c[..n];
+            let base = if p == 0 { 1.0 } else { 0.0 };
+            for j in 0..n {
+                c[j] = base * k1[j];
+            }
+            for (&ri, ki) in r.iter().zip(&ks).skip(1) {
+                if ri == 0.0 {
+                    continue;
+                }
+                let ki = &ki[..n];
+                for j in 0..n {
+                    c[j] += ri * (ki[j] - k1[j]);
+                }
+            }
+            for v in c.iter_mut() {
+                *v *= h;
             }
         }
     }

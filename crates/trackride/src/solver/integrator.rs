@@ -40,7 +40,8 @@ impl Integrator {
     /// 1e-9·dt_out, with t_k computed as `t0 + k as f64 * dt_out` (never
     /// accumulated, so the times are exact multiples and the last one is t_end
     /// itself when the span is a multiple of dt_out). Between step ends, y comes
-    /// from the dense output: Dopri5's `contd5`; for Rk4 the cubic Hermite
+    /// from the dense output: Dopri5's `contd5`, each other pair's own interpolant
+    /// (see `dense.rs`); for Rk4 the cubic Hermite
     /// interpolant from the end-point values and derivatives, which RK4 has at no
     /// extra cost since f(y_{n+1}) is the next step's k1. A sample on a step's
     /// end gets that step's state itself. The polynomial is only evaluated at
@@ -210,6 +211,7 @@ mod tests {
             let sys = Jump { tb: 0.37, inclusive };
             for settings in [
                 SolverSettings::dopri5(1e-6, 1e-8),
+                SolverSettings::vern6(1e-6, 1e-8),
                 SolverSettings::default(),
                 SolverSettings::rk4(0.1),
                 SolverSettings::rk4(0.05),

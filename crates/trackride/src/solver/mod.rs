@@ -18,8 +18,8 @@
 //!   communication step to the next and whose state is a plain clone;
 //! * later, event location on the same dense output.
 //!
-//! No available crate gives all of these cleanly, so this module implements two
-//! well-known methods in a few hundred lines:
+//! No available crate gives all of these cleanly, so this module implements
+//! well-known methods in a few hundred lines each:
 //!
 //! * [`Method::Dopri5`]: the adaptive Dormand–Prince 5(4) pair exactly as in
 //!   Hairer's `dopri5.f` (Hairer, Nørsett & Wanner, *Solving Ordinary
@@ -29,6 +29,9 @@
 //!   stabilisation with β = 0.04, no growth right after a rejection), the
 //!   initial step guess `hinit`, first-same-as-last reuse of the last stage and
 //!   Shampine's fifth-order-continuous dense output `contd5`.
+//! * [`Method::Tsit5`], [`Method::Dop853`] and [`Method::Vern6`]: Tsitouras 5(4), Hairer's
+//!   DOP853 and Verner's 6(5) pair with their dense outputs, on the same step loop
+//!   (`adaptive.rs`, behind the `Pair` trait of `pair.rs`).
 //! * [`Method::Rk4`]: the classical fixed-step Runge–Kutta method, as a simple,
 //!   predictable reference and for models with rough inputs where error control
 //!   would only fight the roughness.
@@ -124,6 +127,15 @@ pub enum Method {
         /// Absolute tolerance, in state units, > 0.
         atol: f64,
     },
+    /// Adaptive Verner 6(5), the "most efficient" pair of Verner (2010) as OrdinaryDiffEq.jl's
+    /// `Vern6`, with its sixth-order dense output, on the controller of `dopri5.f` with the
+    /// exponent for its fifth-order error estimate.
+    Vern6 {
+        /// Relative tolerance [-], in (0, 0.1].
+        rtol: f64,
+        /// Absolute tolerance, in state units, > 0.
+        atol: f64,
+    },
     /// Classical fixed-step Runge–Kutta 4 with step dt \[s\].
     Rk4 {
         /// Step \[s\], > 0.
@@ -155,13 +167,14 @@ impl Method {
     }
 
     /// The method's name as the command line and the records spell it: `auto`,
-    /// `dopri5`, `tsit5`, `dop853` or `rk4`.
+    /// `dopri5`, `tsit5`, `dop853`, `vern6` or `rk4`.
     pub fn name(self) -> &'static str {
         match self {
             Method::Auto { .. } => "auto",
             Method::Dopri5 { .. } => "dopri5",
             Method::Tsit5 { .. } => "tsit5",
             Method::Dop853 { .. } => "dop853",
+            Method::Vern6 { .. } => "vern6",
             Method::Rk4 { .. } => "rk4",
         }
     }
@@ -172,12 +185,13 @@ impl Method {
             Method::Auto { rtol, atol }
             | Method::Dopri5 { rtol, atol }
             | Method::Tsit5 { rtol, atol }
-            | Method::Dop853 { rtol, atol } => Some((rtol, atol)),
+            | Method::Dop853 { rtol, atol }
+            | Method::Vern6 { rtol, atol } => Some((rtol, atol)),
             Method::Rk4 { .. } => None,
         }
     }
 
-    /// The adaptive method named `name` (`auto`, `dopri5`, `tsit5` or `dop853`) with the
+    /// The adaptive method named `name` (`auto`, `dopri5`, `tsit5`, `dop853` or `vern6`) with the
     /// tolerances rtol [-] and atol [state units]; None for any other name.
     pub fn adaptive(name: &str, rtol: f64, atol: f64) -> Option<Method> {
         Some(match name {
@@ -185,6 +199,7 @@ impl Method {
             "dopri5" => Method::Dopri5 { rtol, atol },
             "tsit5" => Method::Tsit5 { rtol, atol },
             "dop853" => Method::Dop853 { rtol, atol },
+            "vern6" => Method::Vern6 { rtol, atol },
             _ => return None,
         })
     }
@@ -240,8 +255,16 @@ impl SolverSettings {
         }
     }
 
+    /// Adaptive Verner 6(5), tolerances as for [`SolverSettings::dopri5`].
+    pub fn vern6(rtol: f64, atol: f64) -> Self {
+        SolverSettings {
+            method: Method::Vern6 { rtol, atol },
+            ..Self::default()
+        }
+    }
+
     /// The settings of the method named as the command line spells it ([`Method::name`]:
-    /// `auto`, `dopri5`, `tsit5`, `dop853` with `rtol` \[-\] and `atol` \[state units\],
+    /// `auto`, `dopri5`, `tsit5`, `dop853`, `vern6` with `rtol` \[-\] and `atol` \[state units\],
     /// `rk4` with its step `dt` \[s\]), so that every front end reads a name the same way.
     ///
     /// # Errors
@@ -253,11 +276,12 @@ impl SolverSettings {
             "dopri5" => Ok(Self::dopri5(rtol, atol)),
             "tsit5" => Ok(Self::tsit5(rtol, atol)),
             "dop853" => Ok(Self::dop853(rtol, atol)),
+            "vern6" => Ok(Self::vern6(rtol, atol)),
             "rk4" => Ok(Self::rk4(dt)),
             _ => Err(Error::invalid(
                 "solver",
                 name,
-                "auto, dopri5, tsit5, dop853 or rk4",
+                "auto, dopri5, tsit5, dop853, vern6 or rk4",
             )),
         }
     }
@@ -277,7 +301,8 @@ impl SolverSettings {
             Method::Auto { rtol, atol }
             | Method::Dopri5 { rtol, atol }
             | Method::Tsit5 { rtol, atol }
-            | Method::Dop853 { rtol, atol } => {
+            | Method::Dop853 { rtol, atol }
+            | Method::Vern6 { rtol, atol } => {
                 // Above 0.1 the error estimate no longer bounds anything useful.
                 if !(rtol.is_finite() && rtol > 0.0 && rtol <= 0.1) {
                     return Err(Error::invalid(

@@ -12,10 +12,16 @@
 //!   evaluated only for an accepted step, the error norm that combines the fifth- and
 //!   third-order estimators, the controller of `dop853.f` and the seventh-order dense
 //!   output, whose three extra stages are evaluated only for a step that is sampled.
+//! * [`Vern6`]: Verner's "most efficient" 6(5) pair: 9 stages with first-same-as-last,
+//!   its fifth-order embedded estimate on Hairer's RMS norm and `dopri5.f`'s controller
+//!   with the exponent for that order, and the sixth-order dense output,
+//!   whose three extra stages are evaluated only for a step that is sampled.
 
-use super::controller::{Control, DOP853_CONTROL, DOPRI5_CONTROL};
+use super::controller::{Control, DOP853_CONTROL, DOPRI5_CONTROL, VERN6_CONTROL};
 use super::dopri5::{StageTimes, Stages};
-use super::tableau::{DOP853_A, DOP853_BHH, DOP853_C, DOP853_E5, DOPRI5, TSIT5_A, TSIT5_C, TSIT5_E};
+use super::tableau::{
+    DOP853_A, DOP853_BHH, DOP853_C, DOP853_E5, DOPRI5, TSIT5_A, TSIT5_C, TSIT5_E, VERN6_A, VERN6_C, VERN6_E,
+};
 use super::{OdeSystem, Tolerances};
 
 /// Stage buffers of the largest pair (DOP853: 12 stages and the slope at the solution).
@@ -30,6 +36,7 @@ pub(super) enum PairKind {
     Dopri5,
     Tsit5,
     Dop853,
+    Vern6,
 }
 
 /// An embedded explicit Runge–Kutta pair whose last stage, f at the solution, is the
@@ -285,12 +292,59 @@ impl Pair for Dop853 {
     }
 }
 
+/// Verner's 6(5) pair, as OrdinaryDiffEq.jl's `Vern6` steps it.
+pub(super) struct Vern6;
+
+impl Vern6 {
+    /// Component i of the error estimate divided by h: fifth- minus sixth-order solution.
+    #[inline(always)]
+    fn error_rate(k: &[&[f64]], i: usize) -> f64 {
+        let mut e = 0.0;
+        // e2 = e3 = 0.
+        for j in [0, 3, 4, 5, 6, 7, 8] {
+            e += VERN6_E[j] * k[j][i];
+        }
+        e
+    }
+}
+
+impl Pair for Vern6 {
+    const KIND: PairKind = PairKind::Vern6;
+    const LAST: usize = 8;
+    const CONTROL: Control = VERN6_CONTROL;
+
+    #[inline]
+    fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
+        // Stage 9's input is the sixth-order solution: it stays in y1, and its slope, which
+        // the error estimate weighs, is the next step's first.
+        for j in 1..9 {
+            let (done, rest) = st.k.split_at_mut(j);
+            combine(&mut st.y1, y, h, VERN6_A[j], done);
+            sys.rhs(stage_time(t, VERN6_C[j], h, t_full), &st.y1, &mut rest[0]);
+        }
+        8
+    }
+
+    #[inline]
+    fn error_norm(h: f64, y: &[f64], st: &Stages, tol: Tolerances) -> f64 {
+        let n = y.len();
+        let k: [&[f64]; 9] = std::array::from_fn(|j| &st.k[j][..n]);
+        rms(y, &st.y1, tol, |i| h * Self::error_rate(&k, i))
+    }
+
+    fn error(h: f64, k: &Ks<'_>, i: usize) -> f64 {
+        h * Self::error_rate(k, i)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::solver::dense::{DenseWork, PairDense};
+    use crate::solver::tableau::VERN6_R;
     use crate::solver::testing::*;
-    use crate::solver::{SolverSettings, SolverStats};
+    use crate::solver::{Integrator, Method, SolverSettings, SolverStats};
+    use std::ops::ControlFlow;
 
     /// x'' = μ(1 − x²)x' − x as (x, v): a limit cycle whose fast and slow phases make
     /// the controller reject steps.
@@ -356,7 +410,11 @@ mod tests {
                 o
             })
             .collect();
-        let extra = if P::KIND == PairKind::Dop853 { 3 } else { 0 };
+        let extra = if matches!(P::KIND, PairKind::Dop853 | PairKind::Vern6) {
+            3
+        } else {
+            0
+        };
         assert_eq!(
             evals,
             extra,
@@ -441,6 +499,16 @@ mod tests {
             let end = fixed::<Dop853, _>(&Logistic, 0.0, &[0.1], 0.5, 1);
             let expect = if s == 0.0 { 0.1 } else { end[0] };
             assert!((y[0][0] - expect).abs() < 1e-14, "s {s}: {} vs {expect}", y[0][0]);
+            // Vern6's interpolant weights sum terms up to 1e5 to its step's weights, to
+            // within their round-off: 1e-11 of h·|f|.
+            let y = dense_in_one_step::<Vern6, _>(&Logistic, 0.0, &[0.1], 0.5, &[s]);
+            let end = fixed::<Vern6, _>(&Logistic, 0.0, &[0.1], 0.5, 1);
+            let expect = if s == 0.0 { 0.1 } else { end[0] };
+            assert!(
+                (y[0][0] - expect).abs() < 1e-12,
+                "vern6 s {s}: {} vs {expect}",
+                y[0][0]
+            );
         }
     }
 
@@ -537,6 +605,7 @@ mod tests {
             (SolverSettings::tsit5 as fn(f64, f64) -> SolverSettings, 4.0),
             (SolverSettings::dopri5, 4.0),
             (SolverSettings::dop853, 7.0),
+            (SolverSettings::vern6, 5.0),
         ] {
             let mut rows = Vec::new();
             for k in [5, 7, 9, 11] {
@@ -565,6 +634,237 @@ mod tests {
                 "{name}: {work_slope}"
             );
         }
+    }
+
+    /// y' = t⁶, y(0) = 0 → y = t⁷/7: a quadrature whose error terms beyond the sixth-order
+    /// one vanish (f⁽⁷⁾ = 0), so that a step's error is that term alone.
+    struct Sextic;
+    impl OdeSystem for Sextic {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, t: f64, _y: &[f64], d: &mut [f64]) {
+            d[0] = t.powi(6);
+        }
+    }
+
+    /// y' = 1 + y², y(0) = 0 → y = tan t: nonlinear, every elementary differential present.
+    struct Tan;
+    impl OdeSystem for Tan {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = 1.0 + y[0] * y[0];
+        }
+    }
+
+    /// Σ w_i·c_i⁶ − 1/7 for Vern6's nodes: the sixth-order quadrature error constant of
+    /// the weights w of its first stages.
+    fn sextic_constant(w: &[f64], theta: f64) -> f64 {
+        w.iter().zip(VERN6_C).map(|(w, c)| w * c.powi(6)).sum::<f64>() - theta.powi(7) / 7.0
+    }
+
+    #[test]
+    fn fixed_step_vern6_is_sixth_order() {
+        // On y' = t⁶ each step's error is h⁷·(b·c⁶ − 1/7) exactly, wherever it starts: the
+        // global error over T is T·h⁶·(b·c⁶ − 1/7), of order 6 with that constant.
+        let (span, constant) = (2.0, sextic_constant(VERN6_A[8], 1.0));
+        let err = |n: usize| fixed::<Vern6, _>(&Sextic, 0.0, &[0.0], span, n)[0] - span.powi(7) / 7.0;
+        // (The lower-order conditions hold to 1e-14 in these digits, which bounds how far
+        // the halvings can go.)
+        check_order("vern6 fixed t^6", &[1, 2, 4, 8], err, 6.0);
+        for n in [1, 2, 4, 8] {
+            let h = span / n as f64;
+            let expect = span * h.powi(6) * constant;
+            assert!(
+                (err(n) / expect - 1.0).abs() < 1e-2,
+                "n {n}: {} vs {expect:e}",
+                err(n)
+            );
+        }
+        // Its sixth-order error constants are small by design (|b·c⁶ − 1/7| = 8.1e-7, the
+        // tall tree's 3.7e-7, against 1e-4 and more at seventh order), so on a generic
+        // problem the seventh-order terms lead until the errors reach round-off: what
+        // shows there is an order between 6 and 7.5, never below 6.
+        let orders = |name: &str, steps: &[usize], err: &dyn Fn(usize) -> f64| {
+            let e: Vec<f64> = steps.iter().map(|&n| err(n).abs()).collect();
+            let p: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+            eprintln!("{name}: errors {} orders {p:.3?}", sci(&e));
+            for p in p {
+                assert!((5.8..7.6).contains(&p), "{name}: order {p}");
+            }
+        };
+        orders("vern6 fixed exp(sin t)", &[32, 64, 128], &|n| {
+            fixed::<Vern6, _>(&ExpSin, 0.0, &[1.0], 10.0, n)[0] - 10f64.sin().exp()
+        });
+        orders("vern6 fixed tan", &[16, 32, 64], &|n| {
+            fixed::<Vern6, _>(&Tan, 0.0, &[0.0], 1.3, n)[0] - 1.3f64.tan()
+        });
+        orders("vern6 fixed oscillator", &[50, 100, 200], &|n| {
+            osc_error(
+                10.0,
+                &fixed::<Vern6, _>(&Oscillator { w: W }, 0.0, &[1.0, 0.0], 10.0, n),
+            )
+        });
+    }
+
+    #[test]
+    fn vern6_dense_output_is_of_order_six() {
+        // Inside one step of y' = t⁶ from the exact state, the sixth-order interpolant is
+        // off by h⁷·(Σ b_i(θ)·c_i⁶ − θ⁷/7) exactly: local order 7, with that constant.
+        for s in [0.2f64, 0.5, 0.83] {
+            let bt: Vec<f64> = (0..12)
+                .map(|i| (0..6).map(|p| VERN6_R[p][i] * s.powi(p as i32 + 1)).sum())
+                .collect();
+            let constant = sextic_constant(&bt, s);
+            let t0 = 0.3;
+            let err = |n: usize| {
+                let h = 1.6 / n as f64;
+                let y = dense_in_one_step::<Vern6, _>(&Sextic, t0, &[t0.powi(7) / 7.0], h, &[s]);
+                (y[0][0] - (t0 + s * h).powi(7) / 7.0, h.powi(7) * constant)
+            };
+            check_order(
+                &format!("vern6 dense t^6 at s = {s}"),
+                &[1, 2, 4, 8],
+                |n| err(n).0,
+                7.0,
+            );
+            for n in [1, 2, 4] {
+                let (e, expect) = err(n);
+                assert!(
+                    (e / expect - 1.0).abs() < 1e-2,
+                    "s {s}, n {n}: {e:e} vs {expect:e}"
+                );
+            }
+            // On tan, at the smaller steps: the error falls by 2^6 or more per halving.
+            let tan = |n: usize| {
+                let h = 1.0 / n as f64;
+                let y = dense_in_one_step::<Vern6, _>(&Tan, t0, &[t0.tan()], h, &[s]);
+                (y[0][0] - (t0 + s * h).tan()).abs()
+            };
+            for n in [4, 8] {
+                assert!(
+                    tan(2 * n) < tan(n) / 2f64.powf(5.7),
+                    "s {s}, n {n}: {} {}",
+                    tan(n),
+                    tan(2 * n)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn vern6_error_estimate_is_of_order_six_locally() {
+        // One step from the exact state: the estimate, the fifth-order solution minus the
+        // sixth-order one, is the fifth-order local error, O(h^6); and it is that error
+        // itself, since the sixth-order solution is closer to the truth by a factor O(h).
+        let (t0, y0) = (0.4, [0.4f64.sin().exp()]);
+        let step = |n: usize| {
+            let h = 1.6 / n as f64;
+            let mut st = Stages::new(1);
+            ExpSin.rhs(t0, &y0, &mut st.k[0]);
+            Vern6::stages(&ExpSin, &y0, h, t0, t0 + h, &mut st);
+            let e = Vern6::error(h, &stage_order(&st.k, Vern6::LAST, false), 0);
+            let exact = (t0 + h).sin().exp();
+            (e, st.y1[0] + e - exact, st.y1[0] - exact)
+        };
+        check_order("vern6 error estimate", &[8, 16, 32, 64], |n| step(n).0, 6.0);
+        for n in [8, 16, 32, 64] {
+            let (e, fifth, sixth) = step(n);
+            assert!((fifth - e).abs() < 0.2 * e.abs(), "n {n}: {e:e} vs {fifth:e}");
+            assert!(sixth.abs() < 0.2 * fifth.abs(), "n {n}: {sixth:e} vs {fifth:e}");
+        }
+    }
+
+    #[test]
+    fn vern6_stops_exactly_at_breakpoints_of_either_kind() {
+        // y' = max(0, t − tb): y = (t − tb)²/2 after tb, a polynomial that a sixth-order
+        // method integrates exactly once no step straddles the kink.
+        let tbs = vec![0.21, 0.37, 0.64];
+        for jumps in [true, false] {
+            let bps = Marked {
+                times: tbs.clone(),
+                jumps,
+            };
+            let sys = Kink { tb: 0.37 };
+            for dt_out in [0.01, 1.0] {
+                let mut it = Integrator::new(SolverSettings::vern6(1e-6, 1e-8), 1);
+                let mut trace = Vec::new();
+                let stats = it
+                    .integrate_with(&sys, 0.0..=1.0, &[0.0], dt_out, &bps, |t, y| {
+                        trace.push((t, y[0]));
+                        ControlFlow::Continue(())
+                    })
+                    .unwrap();
+                for (t, y) in &trace {
+                    let exact = 0.5 * (t - 0.37_f64).max(0.0).powi(2);
+                    // Inside a step, the round-off of the interpolant's weights (sums of
+                    // terms up to 1e5): 1e-11 of h·|f|.
+                    assert!((y - exact).abs() < 1e-11, "jumps {jumps}, t {t}: {y} vs {exact}");
+                }
+                // At the end, the step's own solution.
+                assert!(
+                    (it.state()[0] - 0.5 * 0.63f64.powi(2)).abs() < 1e-14,
+                    "{:?}",
+                    it.state()
+                );
+                assert_eq!(trace.len(), (1.0 / dt_out) as usize + 1);
+                assert_eq!(stats.rejected_steps, 0, "jumps {jumps}");
+                if dt_out == 1.0 {
+                    // Nothing sampled inside a step: two calls to start, eight per attempt,
+                    // one more per breakpoint only where f may jump.
+                    let restarts = if jumps { tbs.len() as u64 } else { 0 };
+                    assert_eq!(
+                        stats.rhs_evaluations,
+                        pair_calls(
+                            Method::Vern6 {
+                                rtol: 1e-6,
+                                atol: 1e-8
+                            },
+                            stats
+                        ) + restarts,
+                        "jumps {jumps}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn vern6_takes_fewer_steps_than_tsit5_on_the_oscillator() {
+        // A sixth-order pair needs fewer steps than a fifth-order one for the same
+        // tolerance, the more so the tighter it is; per step it costs 8 evaluations
+        // against 6, so it needs fewer evaluations only at tight tolerances.
+        let sys = Oscillator { w: W };
+        let mut step_ratios = Vec::new();
+        for k in [4, 6, 8, 10] {
+            let rtol = 10f64.powi(-k);
+            let go = |s: SolverSettings| {
+                let (_, stats, y) = run(s, &sys, 0.0, &[1.0, 0.0], 10.0, 10.0, &[]).unwrap();
+                assert_eq!(stats.rhs_evaluations, pair_calls(s.method, stats));
+                (stats, osc_error(10.0, &y))
+            };
+            let (v, ev) = go(SolverSettings::vern6(rtol, rtol * 1e-3));
+            let (t, et) = go(SolverSettings::tsit5(rtol, rtol * 1e-3));
+            eprintln!("rtol {rtol:e}: vern6 {v:?} error {ev:.2e}; tsit5 {t:?} error {et:.2e}");
+            let ratio = v.accepted_steps as f64 / t.accepted_steps as f64;
+            step_ratios.push(ratio);
+            assert!((0.2..0.9).contains(&ratio), "rtol {rtol:e}: {ratio}");
+            // Both meet the tolerance to within the same decades.
+            assert!(ev < 1e3 * rtol && et < 1e3 * rtol, "rtol {rtol:e}: {ev:e} {et:e}");
+            assert!(v.rejected_steps <= v.accepted_steps / 10 + 3, "{v:?}");
+            if rtol <= 1e-6 {
+                assert!(v.rhs_evaluations < t.rhs_evaluations, "rtol {rtol:e}");
+            }
+        }
+        // The step ratio falls as the tolerance tightens: (steps ∝ rtol^(−1/6) against
+        // rtol^(−1/5)).
+        assert!(
+            step_ratios.windows(2).all(|w| w[1] < w[0] + 0.02),
+            "{step_ratios:?}"
+        );
+        assert!(step_ratios[3] < step_ratios[0], "{step_ratios:?}");
     }
 
     #[test]

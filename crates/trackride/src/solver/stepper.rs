@@ -9,7 +9,7 @@ use super::adaptive::Buffers;
 use super::controller::Controller;
 use super::dense::{DenseWork, Hermite, PairDense};
 use super::dopri5::Stages;
-use super::pair::{stage_order, Dop853, Dopri5, Pair, PairKind, Tsit5};
+use super::pair::{stage_order, Dop853, Dopri5, Pair, PairKind, Tsit5, Vern6};
 use super::rk4::Rk4Grid;
 use super::{Breakpoints, Method, OdeSystem, SolverSettings, SolverStats, Step, Tolerances};
 use crate::error::{Error, Result};
@@ -235,6 +235,9 @@ impl Stepper {
             Method::Dop853 { rtol, atol } => {
                 self.advance_pair::<Dop853, _, _, _>(sys, t_end, Tolerances { rtol, atol }, bps, observer)
             }
+            Method::Vern6 { rtol, atol } => {
+                self.advance_pair::<Vern6, _, _, _>(sys, t_end, Tolerances { rtol, atol }, bps, observer)
+            }
             Method::Rk4 { dt } => self.advance_rk4(sys, t_end, dt, bps, observer),
         };
         if result.is_err() {
@@ -276,8 +279,8 @@ impl Stepper {
     /// `out` untouched, if `t` is outside that step or no step was taken since the
     /// start or since the last [`Stepper::advance_to`] began (whose steps reuse the
     /// buffers). The same numbers as [`Step::interpolate`]. `sys` must be the system
-    /// the step was taken with: DOP853's dense output evaluates it three times per step
-    /// the first time the step is sampled (counted in [`Stepper::stats`]).
+    /// the step was taken with: the dense output of DOP853 and of Vern6 evaluates it three
+    /// times per step the first time the step is sampled (counted in [`Stepper::stats`]).
     pub fn dense<S: OdeSystem>(&mut self, sys: &S, t: f64, out: &mut [f64]) -> bool {
         let Some(LastStep { start, h, full }) = self.last else {
             return false;
@@ -306,12 +309,14 @@ impl Stepper {
             }
             Method::Tsit5 { .. } => PairKind::Tsit5,
             Method::Dop853 { .. } => PairKind::Dop853,
+            Method::Vern6 { .. } => PairKind::Vern6,
             Method::Dopri5 { .. } | Method::Auto { .. } => PairKind::Dopri5,
         };
         let last = match kind {
             PairKind::Dopri5 => Dopri5::LAST,
             PairKind::Tsit5 => Tsit5::LAST,
             PairKind::Dop853 => Dop853::LAST,
+            PairKind::Vern6 => Vern6::LAST,
         };
         PairDense {
             kind,
@@ -377,6 +382,7 @@ mod tests {
                     Method::Dopri5 { .. }
                     | Method::Tsit5 { .. }
                     | Method::Dop853 { .. }
+                    | Method::Vern6 { .. }
                     | Method::Auto { .. } => {
                         // The last stage is carried over and the controller is not
                         // restarted: no evaluation beyond the start's two and the stages

@@ -1,6 +1,6 @@
 //! The coefficients of the Runge–Kutta pairs: Dormand–Prince 5(4) with Shampine's
 //! dense-output weights, as in Hairer's `cdopri` and `contd5`; Tsitouras 5(4) with its
-//! interpolant; DOP853 with its dense output.
+//! interpolant; DOP853 with its dense output; Verner's 6(5) pair with its interpolant.
 //!
 //! Each row of the stage matrix is an array, so that a formula can destructure
 //! exactly the coefficients it uses; the zero entries (a72, e2, d2) are left out
@@ -387,6 +387,196 @@ pub(super) const DOP853_D: [[f64; 16]; 4] = [
     ],
 ];
 
+/// Verner's "most efficient" 6(5) pair with its sixth-order interpolant (J. H. Verner,
+/// *Numerically optimal Runge–Kutta pairs with interpolants*, Numer. Algorithms 53, 2010,
+/// pp. 383–396), in the digits of OrdinaryDiffEq.jl's `Vern6` Float64 tableau
+/// (`verner_tableaus.jl`, within one ulp of its rational one): nodes c1…c12 [-] of the
+/// nine stages of the step (stage 9, c9 = 1, is f at the solution, the next step's first)
+/// and the three stages of the dense output.
+pub(super) const VERN6_C: [f64; 12] = [
+    0.0,
+    0.06,
+    0.09593333333333333,
+    0.1439,
+    0.4973,
+    0.9725,
+    0.9995,
+    1.0,
+    1.0,
+    0.5,
+    0.828,
+    0.28,
+];
+/// The stage matrix of Vern6, row j (stage j + 1) holding a_{j+1,1}…a_{j+1,j}; row 8 is
+/// the sixth-order weights b, which make stage 9 the solution's slope (FSAL); rows 9…11
+/// are the stages of the dense output, which use stage 9.
+pub(super) const VERN6_A: [&[f64]; 12] = [
+    &[],
+    &[0.06],
+    &[0.019239962962962962, 0.07669337037037037],
+    &[0.035975, 0.0, 0.107925],
+    &[1.3186834152331484, 0.0, -5.042058063628562, 4.220674648395414],
+    &[
+        -41.87259166432751,
+        0.0,
+        159.43256216313748,
+        -122.11921356501004,
+        5.531743066200053,
+    ],
+    &[
+        -54.430156935316504,
+        0.0,
+        207.06725136501848,
+        -158.61081378459,
+        6.991816585950242,
+        -0.01859723106220323,
+    ],
+    &[
+        -54.66374178728198,
+        0.0,
+        207.95280625538936,
+        -159.2889574744995,
+        7.018743740796944,
+        -0.018338785905045722,
+        -0.0005119484997882099,
+    ],
+    &[
+        0.03438957868357036,
+        0.0,
+        0.0,
+        0.25826245556335037,
+        0.4209371189673537,
+        4.40539646966931,
+        -176.48311902429865,
+        172.36413340141507,
+    ],
+    &[
+        0.016524159013572806,
+        0.0,
+        0.0,
+        0.3053128187514179,
+        0.2071200938201979,
+        -1.293879140655123,
+        57.11988411588149,
+        -55.87979207510932,
+        0.024830028297766014,
+    ],
+    &[
+        0.038150081818627744,
+        0.0,
+        0.0,
+        0.2502358252513705,
+        0.3249441447817608,
+        1.8224606658327962,
+        -67.7137233269262,
+        66.03587911808127,
+        -0.0363881087495127,
+        0.106441599909888,
+    ],
+    &[
+        0.11178168039666012,
+        0.0,
+        0.0,
+        0.025757505109345213,
+        3.785140856363646,
+        92.34088993695727,
+        -3819.461508432344,
+        3732.492711530704,
+        -1.0756940209963033,
+        -3.231539970732086,
+        -4.707539085458635,
+    ],
+];
+/// The error weights of Vern6's nine stages: the fifth-order embedded weights minus the
+/// sixth-order ones (OrdinaryDiffEq's `btilde`; e2 = e3 = 0).
+pub(super) const VERN6_E: [f64; 9] = [
+    0.008623404282200854,
+    0.0,
+    0.0,
+    -0.019434029953152708,
+    0.028450072588037983,
+    -2.1097110610652914,
+    103.45854289996397,
+    -101.39980461914912,
+    0.03333333333333333,
+];
+/// Vern6's sixth-order interpolant: b_i(θ) = Σ_p R\[p\]\[i\]·θ^(p+1), p = 0…5, for the
+/// twelve stages i, y(t + θh) = y + h·Σ b_i(θ)·k_i; b_i(1) are the weights b of the step,
+/// so the interpolant is continuous across steps (only stage 1 has a θ¹ term).
+pub(super) const VERN6_R: [[f64; 12]; 6] = [
+    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [
+        -7.778593856495576,
+        0.0,
+        0.0,
+        16.632102138279762,
+        27.10835046149758,
+        283.70753264670356,
+        -11365.512865164834,
+        11100.250191051131,
+        -3.0022825150732126,
+        -19.610347376201034,
+        -18.23029074639409,
+        -13.563796638614157,
+    ],
+    [
+        27.0524385722671,
+        0.0,
+        0.0,
+        -86.25583404770623,
+        -140.58676162962996,
+        -1471.3371557366656,
+        58942.74718938947,
+        -57567.067013355576,
+        14.946122435958785,
+        93.13370014508226,
+        96.74593449012313,
+        90.62137973668116,
+    ],
+    [
+        -45.780190114576975,
+        0.0,
+        0.0,
+        171.73305461826962,
+        279.90447579689163,
+        2929.3928569314394,
+        -117353.43045697975,
+        114614.48808378985,
+        -27.826954732510288,
+        -165.3493635542416,
+        -199.08634973839895,
+        -204.04515601697273,
+    ],
+    [
+        36.723777410436384,
+        0.0,
+        0.0,
+        -149.67744091315947,
+        -243.95644583707966,
+        -2553.17199842168,
+        102281.77209230464,
+        -99894.591091309,
+        21.824672217437076,
+        129.73901617804057,
+        180.85605899200485,
+        190.48135937835858,
+    ],
+    [
+        -11.183042432947357,
+        0.0,
+        0.0,
+        47.826380659879696,
+        77.95131832728772,
+        815.8141610498723,
+        -32682.059078573824,
+        31919.283963225014,
+        -5.941557405812358,
+        -37.91300539268019,
+        -60.285352997334954,
+        -63.493786459452856,
+    ],
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -417,5 +607,172 @@ mod tests {
         // the dense output is exact on a constant slope: both sum to zero.
         assert!(sum(&t.e).abs() < 1e-16, "{}", sum(&t.e));
         assert!(sum(&SHAMPINE).abs() < 1e-14, "{}", sum(&SHAMPINE));
+    }
+
+    /// A rooted tree as the indices of its subtrees in the list of all trees.
+    struct Tree {
+        order: usize,
+        children: Vec<usize>,
+    }
+
+    /// Every rooted tree of up to `max` vertices, by order: a tree of order n is a
+    /// root over a multiset of trees whose orders sum to n − 1 (taken as non-decreasing
+    /// index lists, so that each multiset comes once).
+    fn rooted_trees(max: usize) -> Vec<Tree> {
+        fn multisets(
+            trees: &[Tree],
+            left: usize,
+            from: usize,
+            cur: &mut Vec<usize>,
+            out: &mut Vec<Vec<usize>>,
+        ) {
+            if left == 0 {
+                out.push(cur.clone());
+                return;
+            }
+            for i in from..trees.len() {
+                if trees[i].order <= left {
+                    cur.push(i);
+                    multisets(trees, left - trees[i].order, i, cur, out);
+                    cur.pop();
+                }
+            }
+        }
+        let mut trees = vec![Tree {
+            order: 1,
+            children: vec![],
+        }];
+        for n in 2..=max {
+            let mut sets = Vec::new();
+            multisets(&trees, n - 1, 0, &mut Vec::new(), &mut sets);
+            trees.extend(sets.into_iter().map(|children| Tree { order: n, children }));
+        }
+        trees
+    }
+
+    /// Per tree, its elementary weights Φ_i (one per stage of the matrix `a` with nodes
+    /// `c`) and its density γ: the order conditions read Σ b_i·Φ_i = 1/γ. A leaf under a
+    /// vertex contributes its node c_i rather than the row sum Σ_j a_ij, which the row-sum
+    /// condition checks apart.
+    fn elementary_weights(trees: &[Tree], a: &[Vec<f64>], c: &[f64]) -> Vec<(Vec<f64>, f64)> {
+        let s = a.len();
+        let mut out: Vec<(Vec<f64>, f64)> = Vec::new();
+        for t in trees {
+            let mut phi = vec![1.0; s];
+            let mut gamma = t.order as f64;
+            for &k in &t.children {
+                let (child, g) = &out[k];
+                gamma *= g;
+                for i in 0..s {
+                    phi[i] *= if k == 0 {
+                        c[i]
+                    } else {
+                        (0..s).map(|j| a[i][j] * child[j]).sum::<f64>()
+                    };
+                }
+            }
+            out.push((phi, gamma));
+        }
+        out
+    }
+
+    /// The largest |Σ w_i·Φ_i(t) − θ^|t|/γ(t)| over the trees t of order ≤ p that `keep`.
+    fn worst_of(
+        trees: &[Tree],
+        ew: &[(Vec<f64>, f64)],
+        w: &[f64],
+        theta: f64,
+        p: usize,
+        keep: impl Fn(&Tree) -> bool,
+    ) -> f64 {
+        trees
+            .iter()
+            .zip(ew)
+            .filter(|(t, _)| t.order <= p && keep(t))
+            .map(|(t, (phi, gamma))| {
+                let sum: f64 = w.iter().zip(phi).map(|(w, p)| w * p).sum();
+                (sum - theta.powi(t.order as i32) / gamma).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// [`worst_of`] over every tree of order ≤ p.
+    fn worst_condition(trees: &[Tree], ew: &[(Vec<f64>, f64)], w: &[f64], theta: f64, p: usize) -> f64 {
+        worst_of(trees, ew, w, theta, p, |_| true)
+    }
+
+    #[test]
+    fn vern6_satisfies_its_order_conditions() {
+        let trees = rooted_trees(7);
+        let count = |p: usize| trees.iter().filter(|t| t.order <= p).count();
+        assert_eq!((count(5), count(6), count(7)), (17, 37, 85));
+        // The twelve stages, the dense output's included, as a full matrix.
+        let a: Vec<Vec<f64>> = VERN6_A
+            .iter()
+            .map(|row| (0..12).map(|j| row.get(j).copied().unwrap_or(0.0)).collect())
+            .collect();
+        for (i, row) in VERN6_A.iter().enumerate() {
+            let sum: f64 = row.iter().sum();
+            let size: f64 = row.iter().map(|v| v.abs()).sum();
+            assert!(
+                (sum - VERN6_C[i]).abs() < 1e-15 * size.max(1.0),
+                "row {}: {sum} vs {}",
+                i + 1,
+                VERN6_C[i]
+            );
+        }
+        let ew = elementary_weights(&trees, &a, &VERN6_C);
+        let b: Vec<f64> = (0..12).map(|j| a[8][j]).collect();
+        let bhat: Vec<f64> = (0..12)
+            .map(|j| b[j] + VERN6_E.get(j).copied().unwrap_or(0.0))
+            .collect();
+        // The quadrature conditions (bushy trees) Σ b_i·c_i^(k−1) = 1/k: k ≤ 6 for b,
+        // k ≤ 5 for the embedded weights.
+        let bushy = |t: &Tree| t.children.iter().all(|&k| k == 0);
+        let worst = worst_of(&trees, &ew, &b, 1.0, 6, bushy);
+        assert!(worst < 1e-13, "b quadrature: {worst:e}");
+        let worst = worst_of(&trees, &ew, &bhat, 1.0, 5, bushy);
+        assert!(worst < 1e-13, "bhat quadrature: {worst:e}");
+        // All 37 conditions of order ≤ 6 for b, all 17 of order ≤ 5 for the embedded
+        // weights. Their bound is the coefficients' own rounding: a one-ulp change of a
+        // coefficient near 200 moves Σ b_i·(A·c)_i by ~1e-12 (exact rational arithmetic on
+        // these Float64 digits leaves 6.8e-13 there), against 1e-6 and more for a condition
+        // the weights do not meet: the seventh-order ones, and the sixth-order ones for the
+        // embedded weights.
+        let worst = worst_condition(&trees, &ew, &b, 1.0, 6);
+        eprintln!("b: order-6 conditions within {worst:e}");
+        assert!(worst < 2e-12, "b: {worst:e}");
+        assert!(worst_condition(&trees, &ew, &b, 1.0, 7) > 1e-7);
+        let worst = worst_condition(&trees, &ew, &bhat, 1.0, 5);
+        eprintln!("bhat: order-5 conditions within {worst:e}");
+        assert!(worst < 2e-12, "bhat: {worst:e}");
+        assert!(worst_condition(&trees, &ew, &bhat, 1.0, 6) > 1e-4);
+        // The interpolant is of order 6 at every fraction θ of the step (the conditions
+        // Σ b_i(θ)·Φ_i = θ^|t|/γ), with the step's own weights at θ = 1.
+        for theta in [0.1f64, 0.37, 0.5, 0.8, 1.0] {
+            let bt: Vec<f64> = (0..12)
+                .map(|i| {
+                    (0..6)
+                        .map(|p| VERN6_R[p][i] * theta.powi(p as i32 + 1))
+                        .sum::<f64>()
+                })
+                .collect();
+            let worst = worst_condition(&trees, &ew, &bt, theta, 6);
+            eprintln!("interpolant at θ = {theta}: order-6 conditions within {worst:e}");
+            // (Its weights are sums of terms up to 1e5: their round-off, 1e-11, bounds it.)
+            assert!(worst < 5e-11, "θ {theta}: {worst:e}");
+            assert!(worst_condition(&trees, &ew, &bt, theta, 7) > 1e-8, "θ {theta}");
+        }
+        // Σ_i b_i(θ) = θ: the weights of θ¹ sum to 1, those of the higher powers to 0 (which
+        // the dense output uses to weigh slope differences).
+        for (p, r) in VERN6_R.iter().enumerate() {
+            let sum: f64 = r.iter().sum();
+            let expect = if p == 0 { 1.0 } else { 0.0 };
+            assert!((sum - expect).abs() < 1e-10, "θ^{}: {sum}", p + 1);
+        }
+        for i in 0..12 {
+            let at1: f64 = (0..6).map(|p| VERN6_R[p][i]).sum();
+            assert!((at1 - b[i]).abs() < 1e-10, "stage {}: {at1} vs {}", i + 1, b[i]);
+        }
     }
 }

@@ -148,23 +148,26 @@ pub(super) fn run<S: OdeSystem>(
 }
 
 /// Every adaptive pair at a tight tolerance, and one fixed-step setting.
-pub(super) fn methods() -> [SolverSettings; 4] {
+pub(super) fn methods() -> [SolverSettings; 5] {
     [
         SolverSettings::dopri5(1e-9, 1e-12),
         SolverSettings::tsit5(1e-9, 1e-12),
         SolverSettings::dop853(1e-9, 1e-12),
+        SolverSettings::vern6(1e-9, 1e-12),
         SolverSettings::rk4(1e-3),
     ]
 }
 
-/// The right-hand-side calls of an adaptive run with no restart and no DOP853 dense
-/// output: f(y0) and the initial-step probe, then six per attempt for the fifth-order
-/// pairs (the last stage is the next first), eleven per attempt and one per accepted
-/// step for DOP853 (whose last stage is evaluated only for an accepted step).
+/// The right-hand-side calls of an adaptive run with no restart and no dense output of
+/// DOP853 or Vern6: f(y0) and the initial-step probe, then six per attempt for the
+/// fifth-order pairs and eight for Vern6 (the last stage is the next first), eleven per
+/// attempt and one per accepted step for DOP853 (whose last stage is evaluated only for
+/// an accepted step).
 pub(super) fn pair_calls(method: Method, s: SolverStats) -> u64 {
     let attempts = s.accepted_steps + s.rejected_steps;
     match method.resolved() {
         Method::Dop853 { .. } => 2 + 11 * attempts + s.accepted_steps,
+        Method::Vern6 { .. } => 2 + 8 * attempts,
         _ => 2 + 6 * attempts,
     }
 }
