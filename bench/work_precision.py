@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Work against precision of trackride's adaptive methods (dopri5, tsit5, dop853) on
+"""Work against precision of trackride's adaptive methods (dopri5, tsit5, dop853, vern6) on
 
 - the seed model (`bmp1-seed`) on the 30 mm sine road (wavelength 6 m), 20 km/h, 30 s;
 - the complete model (`bmp1`) on its default random road, 20 km/h, 30 s;
@@ -32,7 +32,7 @@ import numpy as np
 
 BENCH = Path(__file__).resolve().parent
 ROOT = BENCH.parent
-METHODS = ["dopri5", "tsit5", "dop853"]
+METHODS = ["dopri5", "tsit5", "dop853", "vern6"]
 RTOLS = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10]
 REFERENCE = (1e-13, 1e-15)
 MODELS = [

@@ -149,7 +149,7 @@ fn rk4_and_dopri5_agree() {
     let b = run(&["--solver", "rk4", "--dt", "0.0002"]);
     assert!((a - b).abs() < 1e-4 * a, "{a} vs {b}");
     // Every adaptive method agrees with the others at the same tight tolerance.
-    for solver in ["dopri5", "tsit5", "dop853", "auto"] {
+    for solver in ["dopri5", "tsit5", "dop853", "vern6", "auto"] {
         let c = run(&["--solver", solver, "--rtol", "1e-9", "--atol", "1e-11"]);
         assert!((a - c).abs() < 1e-6 * a, "{solver}: {a} vs {c}");
     }
@@ -185,6 +185,7 @@ fn summary_records_the_method_that_ran_and_the_one_asked_for() {
         record(&["--solver", "dop853"]),
         ("dop853".into(), "dop853".into())
     );
+    assert_eq!(record(&["--solver", "vern6"]), ("vern6".into(), "vern6".into()));
     let o = trackride(&dir, &["simulate", "--solver", "dop54"]);
     assert_eq!(o.status.code(), Some(2));
 }
