@@ -339,7 +339,7 @@ impl RoadProfile {
 
     /// How smooth z(X) is between its [`RoadProfile::breakpoints`]: analytic for the
     /// built-in analytic kinds, a spline for a Hermite profile (C¹, C² as
-    /// [`crate::contact::effective_ground`] makes it), rough for grid and file roads, linear
+    /// the contact's `effective_ground` makes it), rough for grid and file roads, linear
     /// between points.
     pub fn smoothness(&self) -> Smoothness {
         match self.shape {

@@ -93,6 +93,14 @@ impl SolverRecord {
     }
 }
 
+impl From<Method> for SolverRecord {
+    /// The record of a run asked for with `m`, [`Method::Auto`] resolved by the rule for
+    /// rough inputs ([`Method::resolved`]): for the front ends' records of studies.
+    fn from(m: Method) -> Self {
+        SolverRecord::new(m, m.resolved())
+    }
+}
+
 /// The static equilibrium a run starts from, measured from the free state.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StaticRecord {
