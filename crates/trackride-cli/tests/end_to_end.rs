@@ -178,8 +178,9 @@ fn summary_records_the_method_that_ran_and_the_one_asked_for() {
             s["requested"].as_str().unwrap().to_string(),
         )
     };
-    // The default is auto, which runs Dormand–Prince at rtol 1e-6 and Tsit5 at 1e-4.
-    assert_eq!(record(&[]), ("dopri5".into(), "auto".into()));
+    // The default is auto, which on the flat road (the radial tyre's spline ground) runs
+    // Tsit5 at rtol ≥ 1e-8, so at the default 1e-6 and at 1e-4.
+    assert_eq!(record(&[]), ("tsit5".into(), "auto".into()));
     assert_eq!(record(&["--rtol", "1e-4"]), ("tsit5".into(), "auto".into()));
     assert_eq!(
         record(&["--solver", "dop853"]),
