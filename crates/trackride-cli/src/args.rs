@@ -87,9 +87,9 @@ pub struct SolverArgs {
     /// for --rtol and the road: Tsitouras 5(4) at rtol ≥ 1e-5 (on the radial tyre's
     /// spline ground of a smooth road ≥ 1e-8); below, Dormand–Prince 5(4) on grid and
     /// file roads and DOP853 on smooth ones, left for Dormand–Prince if it rejects too
-    /// many steps; see bench/work_precision.md), an adaptive method by name (dopri5, tsit5, dop853: error
-    /// control with --rtol and --atol) or rk4 (fixed step --dt). A name it does not know
-    /// is refused with the list of those it does.
+    /// many steps; see bench/work_precision.md), an adaptive method by name (dopri5, tsit5,
+    /// dop853, vern6: error control with --rtol and --atol) or rk4 (fixed step --dt). A name
+    /// it does not know is refused with the list of those it does.
     #[arg(long, default_value = "auto", value_name = "METHOD")]
     pub solver: String,
     /// Relative tolerance of the adaptive methods [-].

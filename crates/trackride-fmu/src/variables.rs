@@ -580,7 +580,7 @@ impl Interface {
             "",
             "integrator, named as trackride simulate --solver names it: auto (the adaptive \
              pair with the fewest right-hand-side evaluations for solver.rtol), an adaptive \
-             method (dopri5, tsit5, dop853; solver.rtol, solver.atol) or rk4 (fixed step \
+             method (dopri5, tsit5, dop853, vern6; solver.rtol, solver.atol) or rk4 (fixed step \
              solver.dt)"
                 .into(),
             Start::Text(SolverSettings::default().method.name().to_owned()),

@@ -9,7 +9,7 @@ use super::adaptive::{Buffers, Flow, Watch};
 use super::controller::Controller;
 use super::dense::{DenseWork, Hermite, PairDense};
 use super::dopri5::Stages;
-use super::pair::{stage_order, Dop853, Dopri5, Pair, PairKind, Tsit5};
+use super::pair::{stage_order, Dop853, Dopri5, Pair, PairKind, Tsit5, Vern6};
 use super::rk4::Rk4Grid;
 use super::{Breakpoints, Method, OdeSystem, SolverSettings, SolverStats, Step, Tolerances};
 use crate::error::{Error, Result};
@@ -267,6 +267,13 @@ impl Stepper {
                     bps,
                     &mut observer,
                 ),
+                Method::Vern6 { rtol, atol } => self.advance_pair::<Vern6, _, _, _>(
+                    sys,
+                    t_end,
+                    Tolerances { rtol, atol },
+                    bps,
+                    &mut observer,
+                ),
                 Method::Rk4 { dt } => self
                     .advance_rk4(sys, t_end, dt, bps, &mut observer)
                     .map(|()| Flow::Done),
@@ -324,8 +331,8 @@ impl Stepper {
     /// `out` untouched, if `t` is outside that step or no step was taken since the
     /// start or since the last [`Stepper::advance_to`] began (whose steps reuse the
     /// buffers). The same numbers as [`Step::interpolate`]. `sys` must be the system
-    /// the step was taken with: DOP853's dense output evaluates it three times per step
-    /// the first time the step is sampled (counted in [`Stepper::stats`]).
+    /// the step was taken with: the dense output of DOP853 and of Vern6 evaluates it three
+    /// times per step the first time the step is sampled (counted in [`Stepper::stats`]).
     pub fn dense<S: OdeSystem>(&mut self, sys: &S, t: f64, out: &mut [f64]) -> bool {
         let Some(LastStep { start, h, full }) = self.last else {
             return false;
@@ -354,12 +361,14 @@ impl Stepper {
             }
             Method::Tsit5 { .. } => PairKind::Tsit5,
             Method::Dop853 { .. } => PairKind::Dop853,
+            Method::Vern6 { .. } => PairKind::Vern6,
             Method::Dopri5 { .. } | Method::Auto { .. } => PairKind::Dopri5,
         };
         let last = match kind {
             PairKind::Dopri5 => Dopri5::LAST,
             PairKind::Tsit5 => Tsit5::LAST,
             PairKind::Dop853 => Dop853::LAST,
+            PairKind::Vern6 => Vern6::LAST,
         };
         PairDense {
             kind,
@@ -425,6 +434,7 @@ mod tests {
                     Method::Dopri5 { .. }
                     | Method::Tsit5 { .. }
                     | Method::Dop853 { .. }
+                    | Method::Vern6 { .. }
                     | Method::Auto { .. } => {
                         // The last stage is carried over and the controller is not
                         // restarted: no evaluation beyond the start's two and the stages
