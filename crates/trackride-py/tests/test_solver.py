@@ -74,9 +74,11 @@ def test_the_plan_records_the_method_that_runs_and_keeps_it_when_pickled():
     road = [tr.Road("flat")]
     auto = tr.SweepPlan(tr.Vehicle.bmp1(), [5.0], road, [], 1.0, 0.01, 1e-6, 1e-8)
     assert auto.solver["requested"] == "auto" and auto.solver["rtol"] == 1e-6
-    # The library's rule: auto runs Tsitouras 5(4) from rtol 1e-5 on, Dormand–Prince below.
-    loose = tr.SweepPlan(tr.Vehicle.bmp1(), [5.0], road, [], 1.0, 0.01, 1e-4, 1e-8)
-    assert (auto.solver["method"], loose.solver["method"]) == ("dopri5", "tsit5")
+    # A plan's cases may ride roads of several kinds, each of which auto resolves by its
+    # own smoothness: the plan records auto itself; a method by name records that method.
+    assert auto.solver == {"method": "auto", "requested": "auto", "rtol": 1e-6, "atol": 1e-8}
+    named = tr.SweepPlan(tr.Vehicle.bmp1(), [5.0], road, [], 1.0, 0.01, 1e-4, 1e-8, "tsit5")
+    assert (named.solver["method"], named.solver["requested"]) == ("tsit5", "tsit5")
     rk4 = tr.SweepPlan(tr.Vehicle.bmp1(), [5.0], road, [], 1.0, 0.01, 1e-6, 1e-8, "rk4", 0.0004)
     assert rk4.solver == {"method": "rk4", "dt": 0.0004}
     again = pickle.loads(pickle.dumps(rk4))

@@ -234,8 +234,9 @@ class SweepPlan:
     def ids(self) -> List[str]: ...
     @property
     def solver(self) -> Dict[str, Any]:
-        """The integrator of every case: ``method`` (the one that runs), ``requested``
-        and ``rtol``/``atol``, or rk4's ``dt`` [s]."""
+        """The integrator of every case: ``method`` (the one that runs; ``auto`` for auto,
+        which each case resolves by its road), ``requested`` and ``rtol``/``atol``, or
+        rk4's ``dt`` [s]."""
     @property
     def speeds(self) -> List[float]: ...
     @property
