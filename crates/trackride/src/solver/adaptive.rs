@@ -314,26 +314,11 @@ mod tests {
             w_drive: 0.0,
             claims: Smoothness::Analytic,
         };
-        let auto = run(
-            SolverSettings::auto(1e-9, 1e-11),
-            &sys,
-            0.0,
-            &[0.01, 0.0],
-            20.0,
-            0.01,
-            &[],
-        )
-        .unwrap();
-        let dop853 = run(
-            SolverSettings::dop853(1e-9, 1e-11),
-            &sys,
-            0.0,
-            &[0.01, 0.0],
-            20.0,
-            0.01,
-            &[],
-        )
-        .unwrap();
+        let solve = |settings| run(settings, &sys, 0.0, &[0.01, 0.0], 20.0, 0.01, &[]).unwrap();
+        let (auto, dop853) = (
+            solve(SolverSettings::auto(1e-9, 1e-11)),
+            solve(SolverSettings::dop853(1e-9, 1e-11)),
+        );
         assert_eq!(auto.1.auto_fallback_step, None);
         assert_eq!(auto, dop853);
     }
@@ -347,27 +332,10 @@ mod tests {
         };
         let (rtol, atol) = (1e-9, 1e-11);
         let y0 = [0.01, 0.0];
-        let auto = run(SolverSettings::auto(rtol, atol), &sys, 0.0, &y0, 20.0, 0.01, &[]).unwrap();
-        let dop853 = run(
-            SolverSettings::dop853(rtol, atol),
-            &sys,
-            0.0,
-            &y0,
-            20.0,
-            0.01,
-            &[],
-        )
-        .unwrap();
-        let dopri5 = run(
-            SolverSettings::dopri5(rtol, atol),
-            &sys,
-            0.0,
-            &y0,
-            20.0,
-            0.01,
-            &[],
-        )
-        .unwrap();
+        let solve = |settings| run(settings, &sys, 0.0, &y0, 20.0, 0.01, &[]).unwrap();
+        let auto = solve(SolverSettings::auto(rtol, atol));
+        let dop853 = solve(SolverSettings::dop853(rtol, atol));
+        let dopri5 = solve(SolverSettings::dopri5(rtol, atol));
         let (a, e, d) = (auto.1, dop853.1, dopri5.1);
         let share = e.rejected_steps as f64 / (e.accepted_steps + e.rejected_steps) as f64;
         assert!(share > FALLBACK_REJECTED_SHARE, "DOP853 rejects {share:.2}");
