@@ -139,6 +139,14 @@ impl PySweepPlan {
         to_python(py, &SolverRecord::asked(self.plan.base().solver.method))
     }
 
+    /// The method name a resume compares, as the CLI's `sweep_inputs.json` records it:
+    /// auto by the rule for rough roads (`Method::resolved`), so that records written
+    /// before the method was recorded (Dormand–Prince 5(4)) resume under the default.
+    #[getter]
+    fn _resume_solver(&self) -> &'static str {
+        self.plan.base().solver.method.resolved().name()
+    }
+
     /// The header of results.csv (the CLI's).
     #[getter]
     fn header(&self) -> Vec<String> {

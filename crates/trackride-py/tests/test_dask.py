@@ -65,13 +65,17 @@ def test_a_dask_sweep_runs_the_solver_asked_for_and_resumes_only_with_it(client,
     with pytest.raises(ValueError, match="another solver"):
         trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, solver="dopri5", out=out, resume=True)
     # A record from before the method was recorded ran Dormand–Prince 5(4): it resumes
-    # under the default, auto, which runs it at rtol 1e-6.
-    trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, solver="dopri5", out=out)
-    old = json.loads(inputs.read_text())
+    # under the default, auto, which runs it at rtol 1e-6 on a grid road (on the sine,
+    # whose spline ground is smooth, auto runs Tsit5 there).
+    rough = dict(kw, roads=["random"])
+    earlier = tmp_path / "earlier.csv"
+    trackride.dask.sweep(client, tr.Vehicle.bmp1(), **rough, solver="dopri5", out=earlier)
+    record = earlier.with_name("earlier.inputs.json")
+    old = json.loads(record.read_text())
     del old["solver"]
-    inputs.write_text(json.dumps(old))
-    again = trackride.dask.sweep(client, tr.Vehicle.bmp1(), **kw, out=out, resume=True)
-    assert again.text_rows == tr.sweep(tr.Vehicle.bmp1(), **kw).text_rows
+    record.write_text(json.dumps(old))
+    again = trackride.dask.sweep(client, tr.Vehicle.bmp1(), **rough, out=earlier, resume=True)
+    assert again.text_rows == tr.sweep(tr.Vehicle.bmp1(), **rough).text_rows
 
 
 SCRIPT = textwrap.dedent(

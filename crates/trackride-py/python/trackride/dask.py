@@ -202,8 +202,9 @@ def sweep(
     plan = _plan(vehicle, speeds, roads, vary, duration, dt_out, solver, rtol, atol, dt)
     ids, header = plan.ids, plan.header
     # What a resumed sweep must share with the one that wrote the file (the case ids
-    # carry the speeds, roads and swept values): the method that runs, not the name
-    # asked for (`auto` and the method it resolves to give the same rows).
+    # carry the speeds, roads and swept values): the method, as the CLI's
+    # sweep_inputs.json names it (auto by the rough roads' rule, so that it and the
+    # method it resolves to there give the same rows).
     ran = plan.solver
     inputs = {
         "vehicle_toml": (vehicle or Vehicle.bmp1()).to_toml(),
@@ -211,7 +212,7 @@ def sweep(
         "dt_out_s": float(dt_out),
         "rtol": float(rtol),
         "atol": float(atol),
-        "solver": ran["method"],
+        "solver": plan._resume_solver,
     }
     if "dt" in ran:  # a fixed step decides the rows as the tolerances do an adaptive pair's
         inputs["dt_s"] = ran["dt"]
