@@ -146,19 +146,17 @@ impl PairDense<'_> {
             y: input,
             ..
         } = &mut *self.work;
-        let [e10, e11, e12] = extra;
         let mut ks: [&[f64]; 12] = [&[]; 12];
         ks[..9].copy_from_slice(&k[..9]);
-        let at = |c: f64| (t + c * h).min(t_full);
-        combine(input, y0, h, VERN6_A[9], &ks[..9]);
-        self.sys.rhs(at(VERN6_C[9]), input, e10);
-        ks[9] = e10;
-        combine(input, y0, h, VERN6_A[10], &ks[..10]);
-        self.sys.rhs(at(VERN6_C[10]), input, e11);
-        ks[10] = e11;
-        combine(input, y0, h, VERN6_A[11], &ks[..11]);
-        self.sys.rhs(at(VERN6_C[11]), input, e12);
-        ks[11] = e12;
+        extra_stages(
+            self.sys,
+            (t, h, t_full),
+            y0,
+            (&VERN6_A, &VERN6_C),
+            &mut ks,
+            input,
+            extra,
+        );
         *self.evals += 3;
         let [c0, rest @ .., _] = cont;
         c0[..n].copy_from_slice(&y0[..n]);
@@ -199,19 +197,17 @@ impl PairDense<'_> {
             y: input,
             ..
         } = &mut *self.work;
-        let [e14, e15, e16] = extra;
         let mut ks: [&[f64]; 16] = [&[]; 16];
         ks[..13].copy_from_slice(k);
-        let at = |c: f64| (t + c * h).min(t_full);
-        combine(input, y0, h, DOP853_A[13], &ks[..13]);
-        self.sys.rhs(at(DOP853_C[13]), input, e14);
-        ks[13] = e14;
-        combine(input, y0, h, DOP853_A[14], &ks[..14]);
-        self.sys.rhs(at(DOP853_C[14]), input, e15);
-        ks[14] = e15;
-        combine(input, y0, h, DOP853_A[15], &ks[..15]);
-        self.sys.rhs(at(DOP853_C[15]), input, e16);
-        ks[15] = e16;
+        extra_stages(
+            self.sys,
+            (t, h, t_full),
+            y0,
+            (&DOP853_A, &DOP853_C),
+            &mut ks,
+            input,
+            extra,
+        );
         *self.evals += 3;
         let [c0, c1, c2, c3, rest @ ..] = cont;
         let (k1, k13) = (&k[0][..n], &k[12][..n]);
@@ -399,4 +395,27 @@ impl Step<'_> {
 #[inline]
 pub(super) fn fraction(start: f64, end: f64, t: f64) -> Option<f64> {
     (t < end).then(|| ((t - start) / (end - start)).max(0.0))
+}
+
+/// The last three stages of a dense output's tableau (rows `a`, nodes `c`, as long as
+/// `ks`), which only the interpolant uses: each from the step's start `y0` and the
+/// stages before it, evaluated at most at `t_full` (just left of a breakpoint), written
+/// into `extra` and put in `ks` after the step's own stages, which `ks` holds already.
+fn extra_stages<'k>(
+    sys: &dyn OdeSystem,
+    (t, h, t_full): (f64, f64, f64),
+    y0: &[f64],
+    (a, c): (&[&[f64]], &[f64]),
+    ks: &mut [&'k [f64]],
+    input: &mut [f64],
+    extra: &'k mut [Vec<f64>; 3],
+) {
+    let first = ks.len() - extra.len();
+    for (j, e) in extra.iter_mut().enumerate() {
+        let s = first + j;
+        combine(input, y0, h, a[s], &ks[..s]);
+        sys.rhs((t + c[s] * h).min(t_full), input, e);
+        let e: &'k Vec<f64> = e;
+        ks[s] = e;
+    }
 }
