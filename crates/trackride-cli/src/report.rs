@@ -177,7 +177,10 @@ pub fn markup_char(c: char) -> bool {
 
 /// `text` with every character that [`markup_char`] refuses replaced by U+FFFD.
 pub fn legal_markup(text: &str) -> std::borrow::Cow<'_, str> {
-    if text.chars().all(markup_char) {
+    // Printable ASCII, tab and newlines (the whole of a report's SVG) checked a byte at a
+    // time first: decoding every character cost 8.8 M instructions of the default run.
+    let plain = |b: &u8| matches!(b, b' '..=b'~' | b'\t' | b'\n' | b'\r');
+    if text.as_bytes().iter().all(plain) || text.chars().all(markup_char) {
         std::borrow::Cow::Borrowed(text)
     } else {
         text.chars()

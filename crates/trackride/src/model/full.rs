@@ -251,6 +251,20 @@ impl FullVehicleModel {
         y: &[f64],
         dydt: &mut [f64],
         inputs: &[R; 2],
+        station: F,
+    ) -> [Option<BeltLoad>; 2] {
+        self.evaluate_as::<R, F, true>(y, dydt, inputs, station)
+    }
+
+    /// [`Self::evaluate`], with the wheels' tyres and rates only when `WHEELS` (see
+    /// [`HalfVehicleModel::side_forces`]): without them the hull's rows of `dydt` are the
+    /// same bits and the wheels' rows are not written.
+    #[inline(always)]
+    fn evaluate_as<R: WheelInputs, F: FnMut(Side, usize, &StationState), const WHEELS: bool>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        inputs: &[R; 2],
         mut station: F,
     ) -> [Option<BeltLoad>; 2] {
         let l = self.layout;
@@ -266,7 +280,7 @@ impl FullVehicleModel {
         let internal = &y[2 * p..];
         let (i_left, i_right) = internal.split_at(l.internal[0]);
         let [left_inputs, right_inputs] = inputs;
-        let left = self.side_load(
+        let left = self.side_load::<R, F, WHEELS>(
             Side::Left,
             y,
             d_left,
@@ -276,7 +290,7 @@ impl FullVehicleModel {
             left_inputs,
             &mut station,
         );
-        let right = self.side_load(
+        let right = self.side_load::<R, F, WHEELS>(
             Side::Right,
             y,
             d_right,
@@ -299,7 +313,7 @@ impl FullVehicleModel {
     /// above the side moving with z_b + y·ψ.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn side_load<R: WheelInputs, F: FnMut(Side, usize, &StationState)>(
+    fn side_load<R: WheelInputs, F: FnMut(Side, usize, &StationState), const WHEELS: bool>(
         &self,
         side: Side,
         y: &[f64],
@@ -331,7 +345,7 @@ impl FullVehicleModel {
             d_wheel_velocity,
             d_internal,
         };
-        m.side_forces(hull, state, rates, inputs, |i, s| station(side, i, s))
+        m.side_forces::<R, _, WHEELS>(hull, state, rates, inputs, |i, s| station(side, i, s))
     }
 
     /// Right-hand side plus the per-station forces (for output), `stations` holding the
@@ -347,6 +361,13 @@ impl FullVehicleModel {
         self.evaluate(y, dydt, &self.road_inputs(t), |side, i, s| {
             stations[side_index(side) * n + i] = *s
         })
+    }
+
+    /// The hull's rates at time t \[s\] of state `y` written to `dydt`, the same bits as
+    /// [`OdeSystem::rhs`]'s, without evaluating the tyres; the wheels' rows are left as
+    /// they were (see [`HalfVehicleModel::hull_rates`]).
+    pub(crate) fn hull_rates(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.evaluate_as::<_, _, false>(y, dydt, &self.road_inputs(t), |_, _, _| {});
     }
 
     /// Each side's road inputs at time t \[s\]: its own profile travelled at the model's speed.

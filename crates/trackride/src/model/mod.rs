@@ -453,6 +453,21 @@ impl HalfVehicleModel {
         inputs: &R,
         station: F,
     ) -> Option<BeltLoad> {
+        self.evaluate_as::<R, F, true>(y, dydt, inputs, station)
+    }
+
+    /// [`Self::evaluate`], with the wheels' tyres and rates only when `WHEELS`: without
+    /// them the hull's rows of `dydt` are the same bits (the tyres act on the hull only
+    /// through the wheels' motion, which the state holds), the wheels' rows are not
+    /// written and no station is reported.
+    #[inline(always)]
+    fn evaluate_as<R: WheelInputs, F: FnMut(usize, &StationState), const WHEELS: bool>(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        inputs: &R,
+        station: F,
+    ) -> Option<BeltLoad> {
         let n = self.layout.wheels;
         let p = n + 2;
         let state = self.layout.view(y);
@@ -474,7 +489,7 @@ impl HalfVehicleModel {
             d_wheel_velocity: &mut d_velocity[2..2 + n],
             d_internal,
         };
-        let load = self.side_forces(hull, side, rates, inputs, station);
+        let load = self.side_forces::<R, F, WHEELS>(hull, side, rates, inputs, station);
         d_position[0] = hull.vz;
         d_position[1] = hull.vpitch;
         d_velocity[0] = load.force * self.inv_hull_mass - GRAVITY;
@@ -486,8 +501,10 @@ impl HalfVehicleModel {
     /// with the wheels' and the dampers' rates written to `rates` and each station's
     /// forces reported to `station`: the one account of a side's physics, for the half
     /// model and for each side of the whole vehicle.
+    /// Without `WHEELS` only the hull's load: the tyres are not evaluated, `rates.d_wheel`
+    /// is not written and `station` is not called.
     #[inline(always)]
-    fn side_forces<R: WheelInputs, F: FnMut(usize, &StationState)>(
+    fn side_forces<R: WheelInputs, F: FnMut(usize, &StationState), const WHEELS: bool>(
         &self,
         hull: HullMotion,
         side: SideState<'_>,
@@ -535,6 +552,11 @@ impl HalfVehicleModel {
                 }
             }
             u -= self.ratio * damper_force;
+            sum_u += u;
+            sum_xu += xi * u;
+            if !WHEELS {
+                continue;
+            }
             let (road, tire_force) = match &self.contact {
                 TireContact::Point if self.tire_damping == 0.0 => {
                     let road = inputs.height(i);
@@ -568,8 +590,6 @@ impl HalfVehicleModel {
                     (under.at(0.0).0, rc.0.force(zw, vw, &under))
                 }
             };
-            sum_u += u;
-            sum_xu += xi * u;
             d_wheel[i] = vw;
             let external = if belt.is_some() {
                 tire_force + d_wheel_velocity[i]
@@ -628,6 +648,14 @@ impl HalfVehicleModel {
     #[inline]
     pub fn road_under(&self, i: usize, t: f64) -> f64 {
         self.track.at(self.speed * t).height(i)
+    }
+
+    /// The hull's rates at time t \[s\] of state `y` written to `dydt`: its rows of
+    /// [`OdeSystem::rhs`] (the same bits, so [`Self::seat_acceleration`] of them is the
+    /// full evaluation's), without evaluating the tyres. The wheels' rows are left as
+    /// they were: this is for samples that need only the hull's accelerations.
+    pub(crate) fn hull_rates(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.evaluate_as::<_, _, false>(y, dydt, &self.road_inputs(t), |_, _| {});
     }
 
     /// Seat vertical acceleration z_b'' + seat_x·phi'' [m/s²] from a state derivative.

@@ -169,6 +169,16 @@ trait SampledModel: OdeSystem {
         t: f64,
         y: &[f64],
     ) -> &'b Sample;
+    /// The motion of the sample of state `y` at time t \[s\] (see
+    /// [`SampleBuilder::fill_motion`]): the same bits as [`Self::fill`]'s motion, without
+    /// the tyres' forces.
+    fn fill_motion<'b>(
+        &self,
+        builder: &'b mut SampleBuilder,
+        eq: &Self::Equilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &'b Sample;
 }
 
 impl SampledModel for HalfVehicleModel {
@@ -183,6 +193,16 @@ impl SampledModel for HalfVehicleModel {
     ) -> &'b Sample {
         builder.fill(self, eq, t, y)
     }
+    #[inline]
+    fn fill_motion<'b>(
+        &self,
+        builder: &'b mut SampleBuilder,
+        eq: &StaticEquilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &'b Sample {
+        builder.fill_motion(self, eq, t, y)
+    }
 }
 
 impl SampledModel for FullVehicleModel {
@@ -196,6 +216,16 @@ impl SampledModel for FullVehicleModel {
         y: &[f64],
     ) -> &'b Sample {
         builder.fill_full(self, eq, t, y)
+    }
+    #[inline]
+    fn fill_motion<'b>(
+        &self,
+        builder: &'b mut SampleBuilder,
+        eq: &FullStaticEquilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &'b Sample {
+        builder.fill_full_motion(self, eq, t, y)
     }
 }
 
@@ -506,7 +536,14 @@ impl Simulation {
             &[self.config.dt_out, shock_dt],
             &self.breakpoints,
             |t, y, on| {
-                let sample = m.fill(&mut builder, eq, t, y);
+                let statistics = on.second && seat.take();
+                // Half the shock grid's samples feed only the seat's shock figures: their
+                // motion is the full sample's, without the tyres' cost.
+                let sample = if on.first || statistics {
+                    m.fill(&mut builder, eq, t, y)
+                } else {
+                    m.fill_motion(&mut builder, eq, t, y)
+                };
                 if on.second {
                     if let Some((state, value, bound)) = diverged(sample) {
                         failure = Some(Error::Solver(SolverError::Diverged {
@@ -518,7 +555,7 @@ impl Simulation {
                         return ControlFlow::Break(());
                     }
                     acc.add_shock(sample.acc_seat);
-                    if seat.take() {
+                    if statistics {
                         acc.add(sample, limits, static_pitch);
                     }
                 }
@@ -930,6 +967,84 @@ mod tests {
             assert_eq!(s.value(names.len()), None);
         })
         .unwrap();
+    }
+
+    /// The motion fields of a sample: what [`SampleBuilder::fill_motion`] promises.
+    fn motion(s: &Sample) -> Vec<u64> {
+        let mut v = vec![
+            s.t,
+            s.x,
+            s.z_hull,
+            s.pitch,
+            s.vz_hull,
+            s.vpitch,
+            s.acc_hull,
+            s.acc_pitch,
+            s.acc_seat,
+        ];
+        v.extend(s.wheels.iter().map(|w| w.z_wheel));
+        if let Some(r) = &s.roll {
+            v.extend([r.roll, r.vroll, r.acc_roll, r.acc_seat_y]);
+        }
+        v.into_iter().map(f64::to_bits).collect()
+    }
+
+    /// A state off the equilibrium in every position and velocity, the hull's and the
+    /// wheels', so that springs, dampers and the track all carry load changes.
+    fn disturbed(mut y: Vec<f64>, positions: usize) -> Vec<f64> {
+        use crate::math::PortableMath;
+        for (k, v) in y.iter_mut().take(2 * positions).enumerate() {
+            *v += if k < positions { 0.004 } else { 0.3 } * (1.0 + 0.37 * k as f64).psin();
+        }
+        y
+    }
+
+    /// The shock grid's samples without the tyres are the full samples' motion, bit for
+    /// bit, for point contact with table dampers (the seed), radial contact with a track
+    /// (the complete BMP-1) and the whole vehicle, so that skipping the tyres changes no
+    /// shock figure.
+    #[test]
+    fn the_motion_without_the_tyres_is_the_full_samples() {
+        let spec = crate::road::RoadSpec::Sine {
+            amplitude: 0.03,
+            wavelength: 6.0,
+        };
+        let (t, t_other) = (0.8, 1.3);
+        for vehicle in [Vehicle::bmp1_seed(), Vehicle::bmp1()] {
+            let road = RoadProfile::from_spec(&spec, 50.0).unwrap();
+            let model = HalfVehicleModel::new(&vehicle, road, 5.0).unwrap();
+            let eq = model.static_equilibrium().unwrap();
+            let y = disturbed(model.rest_state(&eq), model.layout.positions());
+            let full = SampleBuilder::new(&model).fill(&model, &eq, t, &y).clone();
+            let mut builder = SampleBuilder::new(&model);
+            builder.fill(&model, &eq, t_other, &model.rest_state(&eq));
+            let light = builder.fill_motion(&model, &eq, t, &y);
+            assert_eq!(motion(light), motion(&full), "{}", vehicle.name());
+            let touching = full.wheels.iter().filter(|w| w.tire_force > 0.0).count();
+            assert!(
+                full.acc_seat.abs() > 0.1 && touching >= 4,
+                "{} {touching}",
+                full.acc_seat
+            );
+        }
+        let road = crate::road::TrackPair::from_spec(
+            &"left=sine:amplitude=0.03,wavelength=6;right=sine:amplitude=0.02,wavelength=4"
+                .parse()
+                .unwrap(),
+            50.0,
+        )
+        .unwrap();
+        let model = FullVehicleModel::new(&Vehicle::bmp1_full(), road, 5.0).unwrap();
+        let eq = model.static_equilibrium().unwrap();
+        let y = disturbed(model.rest_state(&eq), model.layout.positions());
+        let full = SampleBuilder::for_full(&model)
+            .fill_full(&model, &eq, t, &y)
+            .clone();
+        let mut builder = SampleBuilder::for_full(&model);
+        builder.fill_full(&model, &eq, t_other, &model.rest_state(&eq));
+        let light = builder.fill_full_motion(&model, &eq, t, &y);
+        assert_eq!(motion(light), motion(&full));
+        assert!(full.roll.unwrap().acc_roll.abs() > 0.01);
     }
 
     #[test]

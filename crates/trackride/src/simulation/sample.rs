@@ -315,6 +315,44 @@ impl SampleBuilder {
         y: &[f64],
         belts: [Option<BeltLoad>; 2],
     ) -> &Sample {
+        self.finish_full_motion(m, eq, t, x, y);
+        let n = m.layout.wheels;
+        let sample = &mut self.sample;
+        for side in Side::BOTH {
+            let k = side_index(side);
+            let rest = &eq.sides[k];
+            for i in 0..n {
+                let s = &self.stations[k * n + i];
+                let w = &mut sample.wheels[k * n + i];
+                w.road = s.road;
+                w.susp_defl = s.deflection - rest.susp_defl[i];
+                w.spring_force = s.spring_force;
+                w.damper_force = s.damper_force;
+                w.tire_force = s.tire_force;
+            }
+        }
+        if let (Some(tension), Some(load)) = (&mut sample.track_tension, belts[0]) {
+            *tension = load.tension;
+        }
+        if let (Some(r), Some(load)) = (&mut sample.roll, belts[1]) {
+            if let Some(tension) = &mut r.track_tension_right {
+                *tension = load.tension;
+            }
+        }
+        sample
+    }
+
+    /// The whole vehicle's motion in the sample (see [`Self::finish_motion`]), with the
+    /// roll and the seat's lateral acceleration.
+    #[inline]
+    fn finish_full_motion(
+        &mut self,
+        m: &FullVehicleModel,
+        eq: &FullStaticEquilibrium,
+        t: f64,
+        x: f64,
+        y: &[f64],
+    ) {
         let l = m.layout;
         let (n, p) = (l.wheels, l.positions());
         let dy = &self.dydt;
@@ -333,30 +371,15 @@ impl SampleBuilder {
             let k = side_index(side);
             let rest = &eq.sides[k];
             for i in 0..n {
-                let s = &self.stations[k * n + i];
-                sample.wheels[k * n + i] = WheelSample {
-                    road: s.road,
-                    z_wheel: y[l.wheel(side, i)] - rest.z_wheel[i],
-                    susp_defl: s.deflection - rest.susp_defl[i],
-                    spring_force: s.spring_force,
-                    damper_force: s.damper_force,
-                    tire_force: s.tire_force,
-                };
+                sample.wheels[k * n + i].z_wheel = y[l.wheel(side, i)] - rest.z_wheel[i];
             }
-        }
-        if let (Some(tension), Some(load)) = (&mut sample.track_tension, belts[0]) {
-            *tension = load.tension;
         }
         if let Some(r) = &mut sample.roll {
             r.roll = roll;
             r.vroll = y[p + FullLayout::ROLL];
             r.acc_roll = dy[p + 2];
             r.acc_seat_y = m.seat_lateral_acceleration(roll, dy[p + 2]);
-            if let (Some(tension), Some(load)) = (&mut r.track_tension_right, belts[1]) {
-                *tension = load.tension;
-            }
         }
-        sample
     }
 
     /// The last sample filled.
@@ -374,6 +397,26 @@ impl SampleBuilder {
         y: &[f64],
         belt: Option<BeltLoad>,
     ) -> &Sample {
+        self.finish_motion(m, eq, t, x, y);
+        let sample = &mut self.sample;
+        for (i, (w, s)) in sample.wheels.iter_mut().zip(&self.stations).enumerate() {
+            w.road = s.road;
+            w.susp_defl = s.deflection - eq.susp_defl[i];
+            w.spring_force = s.spring_force;
+            w.damper_force = s.damper_force;
+            w.tire_force = s.tire_force;
+        }
+        if let (Some(tension), Some(load)) = (&mut sample.track_tension, belt) {
+            *tension = load.tension;
+        }
+        sample
+    }
+
+    /// The sample's motion, read from the state and the hull's rows of `dydt`: time,
+    /// distance, the hull's displacements, rates and accelerations, the seat's
+    /// acceleration and the wheels' heights.
+    #[inline]
+    fn finish_motion(&mut self, m: &HalfVehicleModel, eq: &StaticEquilibrium, t: f64, x: f64, y: &[f64]) {
         let p = m.layout.positions();
         let dy = &self.dydt;
         let sample = &mut self.sample;
@@ -387,19 +430,40 @@ impl SampleBuilder {
         sample.acc_hull = dy[p];
         sample.acc_pitch = dy[p + 1];
         sample.acc_seat = m.seat_acceleration(dy);
-        for (i, (w, s)) in sample.wheels.iter_mut().zip(&self.stations).enumerate() {
-            *w = WheelSample {
-                road: s.road,
-                z_wheel: state.z_wheels()[i] - eq.z_wheel[i],
-                susp_defl: s.deflection - eq.susp_defl[i],
-                spring_force: s.spring_force,
-                damper_force: s.damper_force,
-                tire_force: s.tire_force,
-            };
+        for (i, w) in sample.wheels.iter_mut().enumerate() {
+            w.z_wheel = state.z_wheels()[i] - eq.z_wheel[i];
         }
-        if let (Some(tension), Some(load)) = (&mut sample.track_tension, belt) {
-            *tension = load.tension;
-        }
-        sample
+    }
+
+    /// The motion of the sample at time t \[s\] of state `y`, as [`Self::fill`] gives it
+    /// (the same bits), without the tyres: the wheels' road, deflection and forces and
+    /// the track's tension are left from the last full sample. For the shock grid's
+    /// samples, which need only the seat's acceleration and the divergence check's states.
+    #[inline]
+    pub(super) fn fill_motion(
+        &mut self,
+        model: &HalfVehicleModel,
+        eq: &StaticEquilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &Sample {
+        model.hull_rates(t, y, &mut self.dydt[..model.dim()]);
+        self.finish_motion(model, eq, t, model.speed() * t, y);
+        &self.sample
+    }
+
+    /// The whole vehicle's [`Self::fill_motion`]: its motion (hull, roll, the seat's
+    /// accelerations, the wheels' heights) the same bits as [`Self::fill_full`]'s.
+    #[inline]
+    pub(super) fn fill_full_motion(
+        &mut self,
+        m: &FullVehicleModel,
+        eq: &FullStaticEquilibrium,
+        t: f64,
+        y: &[f64],
+    ) -> &Sample {
+        m.hull_rates(t, y, &mut self.dydt[..m.dim()]);
+        self.finish_full_motion(m, eq, t, m.speed() * t, y);
+        &self.sample
     }
 }
