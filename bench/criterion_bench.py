@@ -76,10 +76,11 @@ def main():
     times = {b: {name: [] for name, _, _ in BENCHES} for b in builds}
     for rep in range(args.reps):
         for b, checkout in builds.items():
-            for name, value in run(checkout).items():
+            found = run(checkout)
+            for name, value in found.items():
                 if name in times[b]:
                     times[b][name].append(value)
-            print(f"repetition {rep + 1}, {b}: done", flush=True)
+            print(f"repetition {rep + 1}, {b}: " + ", ".join(show(found[n]) for n, _, _ in BENCHES), flush=True)
     load_end = os.getloadavg()
 
     md = ["# The core's criterion benchmarks, before and after\n"]

@@ -372,6 +372,40 @@ def fig_peers(r):
     return "\n".join(lines)
 
 
+def sweep_bench_section(title):
+    """The tables of one section of `bench/sweep.md`, which `python3 bench/sweep_bench.py`
+    writes (run with --bench; this copies them)."""
+    with open(os.path.join(ROOT, "bench", "sweep.md")) as f:
+        text = f.read()
+    section = text.split(f"## {title}", 1)[1].split("\n## ", 1)[0]
+    return section
+
+
+def fig_sweep_width(r):
+    """The 200-case sweep's parallel efficiency and CPU time per case, and the ride-limit
+    over classes B-E, before and after, from `bench/sweep.md`."""
+    sweep = [line for line in sweep_bench_section("A 200-case sweep").splitlines() if line.startswith("|")]
+    # The second table: efficiency and CPU time per case.
+    second = [i for i, line in enumerate(sweep) if "parallel efficiency" in line][0]
+    lines = ["| build | parallel efficiency on 2 threads | CPU time on 1 thread / on 2 | CPU per case [ms] | ride-limit B-E, wall [s] |",
+             "|---|--:|--:|--:|--:|"]
+    ride = {}
+    for line in sweep_bench_section("Ride-limited speed over ISO 8608 classes B-E").splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if line.startswith("|") and len(cells) == 3 and cells[0] not in ("build", "---"):
+            ride[cells[0]] = cells[1]
+    for line in sweep[second + 2:]:
+        b, eff, cpu, per_case = [c.strip() for c in line.strip("|").split("|")]
+        lines.append(f"| {b} | {eff} | {cpu} | {per_case} | {ride.get(b, '—')} |")
+    return "\n".join(lines)
+
+
+def fig_output_cost(r):
+    """The default run's instruction breakdown before and after, from `bench/sweep.md`."""
+    section = sweep_bench_section("Instructions of the default `trackride simulate` (callgrind)")
+    return "\n".join(line for line in section.splitlines() if line.startswith("|"))
+
+
 def modes(r, vehicle):
     return {m["label"]: m for m in r.json(["modes", "--vehicle", vehicle])["modes"]}
 
@@ -501,6 +535,8 @@ FIGURES = {
     "contact-agreement": (fig_contact_agreement, "fast"),
     "speed-core": (fig_speed_core, "bench"),
     "peers": (fig_peers, "bench"),
+    "sweep-width": (fig_sweep_width, "bench"),
+    "output-cost": (fig_output_cost, "bench"),
 }
 
 MARKER = re.compile(r"(<!-- figure:([a-z0-9-]+) -->\n)(.*?)(<!-- /figure:\2 -->)", re.S)
