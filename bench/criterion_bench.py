@@ -90,23 +90,31 @@ def main():
         f"{load_start[0]:.1f} at the start and {load_end[0]:.1f} at the end. before = "
         f"commit {git(args.before, 'rev-parse', '--short', 'HEAD')}, after = commit "
         f"{git(args.after, 'rev-parse', '--short', 'HEAD')}"
-        f"{' with uncommitted changes' if git(args.after, 'status', '--porcelain', '--untracked-files=no') else ''}. "
+        f"{' with uncommitted changes to the code' if git(args.after, 'status', '--porcelain', '--untracked-files=no', '--', 'crates', 'Cargo.toml', 'Cargo.lock') else ''}. "
         "`cargo bench -p trackride --bench simulate` (4 s of measurement each), the two "
         "checkouts interleaved; each cell is the median (min-max) of criterion's point "
         "estimates over the repetitions. The machine is a shared virtual one: its speed "
         "drifts by up to a third between minutes, which the interleaving spreads over "
         "both builds.\n"
     )
-    md.append("| benchmark | before | after | after / before | after, simulated s per wall s |")
-    md.append("|---|--:|--:|--:|--:|")
+    md.append("| benchmark | before | after | after / before, medians | after / before, minima | after, simulated s per wall s |")
+    md.append("|---|--:|--:|--:|--:|--:|")
     for name, what, simulated in BENCHES:
         cells = []
         for b in builds:
             v = times[b][name]
             cells.append(f"{show(statistics.median(v))} ({show(min(v))}-{show(max(v))})")
         ratio = statistics.median(times["after"][name]) / statistics.median(times["before"][name])
+        fastest = min(times["after"][name]) / min(times["before"][name])
         rate = f"{simulated / statistics.median(times['after'][name]):,.0f}" if simulated else ""
-        md.append(f"| {what} (`{name}`) | {cells[0]} | {cells[1]} | {ratio:.2f} | {rate} |")
+        md.append(f"| {what} (`{name}`) | {cells[0]} | {cells[1]} | {ratio:.2f} | {fastest:.2f} | {rate} |")
+    md.append("")
+    md.append("Every repetition's point estimates, in the order of the table:\n")
+    md.append("| repetition | build | " + " | ".join(f"`{n}`" for n, _, _ in BENCHES) + " |")
+    md.append("|---|---|" + "--:|" * len(BENCHES))
+    for rep in range(args.reps):
+        for b in builds:
+            md.append(f"| {rep + 1} | {b} | " + " | ".join(show(times[b][n][rep]) for n, _, _ in BENCHES) + " |")
     md.append("")
     Path(args.out).write_text("\n".join(md))
     print(f"wrote {args.out}")

@@ -74,4 +74,33 @@ mod tests {
             assert_eq!(a.to_bits(), b.to_bits());
         }
     }
+
+    /// The text of the output contract: no `+` in a positive exponent, the exponent form
+    /// outside 1e-5 ≤ |v| < 1e16, a `.0` on whole numbers.
+    #[test]
+    fn numbers_are_written_as_the_contract_has_them() {
+        let cases = [
+            (1e16, "1e16"),
+            (1.234e21, "1.234e21"),
+            (-6.02e23, "-6.02e23"),
+            (f64::MAX, "1.7976931348623157e308"),
+            (9999999999999998.0, "9999999999999998.0"),
+            (1e-5, "0.00001"),
+            (1e-7, "1e-7"),
+            (-2.5e-8, "-2.5e-8"),
+            (5e-324, "5e-324"),
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (100.0, "100.0"),
+            (0.1 + 0.2, "0.30000000000000004"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ];
+        let mut csv = TimeSeriesCsv::new(cases.len());
+        let mut text = Vec::new();
+        let values: Vec<f64> = cases.iter().map(|c| c.0).collect();
+        csv.write_rows(&mut text, &values).unwrap();
+        let want: Vec<&str> = cases.iter().map(|c| c.1).collect();
+        assert_eq!(String::from_utf8(text).unwrap(), want.join(",") + "\n");
+    }
 }
