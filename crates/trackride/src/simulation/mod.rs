@@ -157,27 +157,28 @@ struct StationLimits {
     rebound: Vec<f64>,
 }
 
+/// What a sample holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fill {
+    /// Every column: the model evaluated with its tyres.
+    Whole,
+    /// The motion alone (see [`SampleBuilder::fill_motion`]): the same bits as the whole
+    /// sample's motion, without the tyres' cost; the forces are the last whole sample's.
+    Motion,
+}
+
 /// A model whose states a [`SampleBuilder`] turns into output samples.
 trait SampledModel: OdeSystem {
     /// The static equilibrium the samples are measured from.
     type Equilibrium;
-    /// The sample of state `y` at time t \[s\].
+    /// The sample of state `y` at time t \[s\], whole or its motion alone.
     fn fill<'b>(
         &self,
         builder: &'b mut SampleBuilder,
         eq: &Self::Equilibrium,
         t: f64,
         y: &[f64],
-    ) -> &'b Sample;
-    /// The motion of the sample of state `y` at time t \[s\] (see
-    /// [`SampleBuilder::fill_motion`]): the same bits as [`Self::fill`]'s motion, without
-    /// the tyres' forces.
-    fn fill_motion<'b>(
-        &self,
-        builder: &'b mut SampleBuilder,
-        eq: &Self::Equilibrium,
-        t: f64,
-        y: &[f64],
+        what: Fill,
     ) -> &'b Sample;
 }
 
@@ -190,18 +191,12 @@ impl SampledModel for HalfVehicleModel {
         eq: &StaticEquilibrium,
         t: f64,
         y: &[f64],
+        what: Fill,
     ) -> &'b Sample {
-        builder.fill(self, eq, t, y)
-    }
-    #[inline]
-    fn fill_motion<'b>(
-        &self,
-        builder: &'b mut SampleBuilder,
-        eq: &StaticEquilibrium,
-        t: f64,
-        y: &[f64],
-    ) -> &'b Sample {
-        builder.fill_motion(self, eq, t, y)
+        match what {
+            Fill::Whole => builder.fill(self, eq, t, y),
+            Fill::Motion => builder.fill_motion(self, eq, t, y),
+        }
     }
 }
 
@@ -214,18 +209,12 @@ impl SampledModel for FullVehicleModel {
         eq: &FullStaticEquilibrium,
         t: f64,
         y: &[f64],
+        what: Fill,
     ) -> &'b Sample {
-        builder.fill_full(self, eq, t, y)
-    }
-    #[inline]
-    fn fill_motion<'b>(
-        &self,
-        builder: &'b mut SampleBuilder,
-        eq: &FullStaticEquilibrium,
-        t: f64,
-        y: &[f64],
-    ) -> &'b Sample {
-        builder.fill_full_motion(self, eq, t, y)
+        match what {
+            Fill::Whole => builder.fill_full(self, eq, t, y),
+            Fill::Motion => builder.fill_full_motion(self, eq, t, y),
+        }
     }
 }
 
@@ -539,11 +528,12 @@ impl Simulation {
                 let statistics = on.second && seat.take();
                 // Half the shock grid's samples feed only the seat's shock figures: their
                 // motion is the full sample's, without the tyres' cost.
-                let sample = if on.first || statistics {
-                    m.fill(&mut builder, eq, t, y)
+                let what = if on.first || statistics {
+                    Fill::Whole
                 } else {
-                    m.fill_motion(&mut builder, eq, t, y)
+                    Fill::Motion
                 };
+                let sample = m.fill(&mut builder, eq, t, y, what);
                 if on.second {
                     if let Some((state, value, bound)) = diverged(sample) {
                         failure = Some(Error::Solver(SolverError::Diverged {
