@@ -97,6 +97,15 @@ impl Body {
         }
     }
 
+    /// The model's kink coordinates, which depend on its state alone (see
+    /// [`OdeSystem::kink_coordinates`]).
+    fn kinks(&self) -> &dyn OdeSystem {
+        match self {
+            Body::Half(half) => &half.0,
+            Body::Full(full) => &full.0,
+        }
+    }
+
     fn state_name(&self, inputs: &HeldInputs, i: usize) -> String {
         match self {
             Body::Half(half) => DrivenModel::new(&half.0, inputs).state_name(i),
@@ -237,6 +246,16 @@ impl OdeSystem for Driven<'_> {
     fn state_name(&self, i: usize) -> String {
         let inputs = self.inputs.borrow();
         self.plant.body.state_name(&inputs, i)
+    }
+    fn kink_coordinates(&self) -> usize {
+        self.plant.body.kinks().kink_coordinates()
+    }
+    fn kink_values(&self, t: f64, y: &[f64], c: &mut [f64]) {
+        let model = self.plant.body.kinks();
+        model.kink_values(t, &y[..model.dim()], c);
+    }
+    fn kink_knots(&self, j: usize) -> &[f64] {
+        self.plant.body.kinks().kink_knots(j)
     }
 }
 

@@ -670,6 +670,35 @@ impl OdeSystem for FullVehicleModel {
     fn smoothness(&self) -> Smoothness {
         self.sides[0].smoothness().min(self.sides[1].smoothness())
     }
+    fn kink_coordinates(&self) -> usize {
+        self.sides.iter().map(HalfVehicleModel::side_kink_count).sum()
+    }
+    fn kink_values(&self, _t: f64, y: &[f64], c: &mut [f64]) {
+        let (n, p) = (self.layout.wheels, self.layout.positions());
+        let split = self.sides[0].side_kink_count();
+        let (left, right) = c.split_at_mut(split);
+        for (side, c) in [(Side::Left, left), (Side::Right, right)] {
+            // The hull's line above the side, as in `side_load`.
+            let ys = self.track_y(side);
+            let hull = HullMotion {
+                z: y[0] + ys * y[2],
+                pitch: y[1],
+                vz: y[p] + ys * y[p + 2],
+                vpitch: y[p + 1],
+            };
+            let first = 3 + side_index(side) * n;
+            let (z, v) = (&y[first..first + n], &y[p + first..p + first + n]);
+            self.sides[side_index(side)].side_kinks(hull, z, v, c);
+        }
+    }
+    fn kink_knots(&self, j: usize) -> &[f64] {
+        let split = self.sides[0].side_kink_count();
+        if j < split {
+            self.sides[0].side_kink_knots(j)
+        } else {
+            self.sides[1].side_kink_knots(j - split)
+        }
+    }
     fn state_name(&self, i: usize) -> String {
         let p = self.layout.positions();
         if i >= 2 * p {

@@ -226,6 +226,15 @@ impl OdeSystem for DrivenModel<'_> {
             self.model.state_name(i)
         }
     }
+    fn kink_coordinates(&self) -> usize {
+        self.model.kink_coordinates()
+    }
+    fn kink_values(&self, t: f64, y: &[f64], c: &mut [f64]) {
+        self.model.kink_values(t, &y[..self.model.dim()], c);
+    }
+    fn kink_knots(&self, j: usize) -> &[f64] {
+        self.model.kink_knots(j)
+    }
 }
 
 /// Each side's road heights `road` \[m\] and rates `rate` [m/s] given directly, the left
@@ -324,6 +333,15 @@ impl OdeSystem for DrivenFullModel<'_> {
         } else {
             self.model.state_name(i)
         }
+    }
+    fn kink_coordinates(&self) -> usize {
+        self.model.kink_coordinates()
+    }
+    fn kink_values(&self, t: f64, y: &[f64], c: &mut [f64]) {
+        self.model.kink_values(t, &y[..self.model.dim()], c);
+    }
+    fn kink_knots(&self, j: usize) -> &[f64] {
+        self.model.kink_knots(j)
     }
 }
 

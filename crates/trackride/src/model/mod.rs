@@ -120,6 +120,60 @@ pub(crate) struct SideRates<'a> {
     pub(crate) d_internal: &'a mut [f64],
 }
 
+/// Which of a station's coordinates a [`Kink`] follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum KinkCoordinate {
+    /// The piston velocity [m/s], rebound positive: a static damper's knots.
+    PistonVelocity,
+    /// The spring deflection δ \[m\], compression positive: the spring's stops.
+    Deflection,
+}
+
+/// A coordinate of one station's motion at whose knots the station's force stays
+/// continuous but its slope jumps; the integrator ends its steps there
+/// ([`OdeSystem::kink_coordinates`]).
+#[derive(Debug, Clone, PartialEq)]
+struct Kink {
+    /// Station, 0-based from the front.
+    station: usize,
+    coordinate: KinkCoordinate,
+    /// Increasing, in the coordinate's units.
+    knots: Vec<f64>,
+}
+
+/// The kinks of a side's stations: the knots of a linearly interpolated damper table
+/// (the force's slope jumps at each), the bilinear damper's zero, the torsion bar's
+/// free position and full bump (the stops). A monotone cubic table is smooth in slope,
+/// a linear damper and a linear spring have no kinks, and a series damper's force
+/// follows its own internal state.
+fn station_kinks(spring: &Spring, dampers: &[StationDamper]) -> Vec<Kink> {
+    let mut kinks = Vec::new();
+    for (station, damper) in dampers.iter().enumerate() {
+        let knots = match damper {
+            StationDamper::Static(Damper::Table { velocity, .. }) => velocity.clone(),
+            StationDamper::Static(Damper::Bilinear { compression, rebound }) if compression != rebound => {
+                vec![0.0]
+            }
+            _ => continue,
+        };
+        kinks.push(Kink {
+            station,
+            coordinate: KinkCoordinate::PistonVelocity,
+            knots,
+        });
+    }
+    if let Spring::TorsionBar(bar) = spring {
+        for station in 0..dampers.len() {
+            kinks.push(Kink {
+                station,
+                coordinate: KinkCoordinate::Deflection,
+                knots: vec![0.0, bar.full_travel],
+            });
+        }
+    }
+    kinks
+}
+
 /// The half-vehicle model ready to integrate at a given speed over a given road.
 #[derive(Debug, Clone)]
 pub struct HalfVehicleModel {
@@ -153,6 +207,8 @@ pub struct HalfVehicleModel {
     too_fast: Option<Error>,
     /// How smooth the road input is between its breakpoints, as the wheels read it.
     smoothness: Smoothness,
+    /// The stations' kinks, which the integrator ends its steps on.
+    kinks: Vec<Kink>,
 }
 
 impl HalfVehicleModel {
@@ -332,12 +388,13 @@ impl HalfVehicleModel {
             tire_damping: wheels.tire_damping,
             contact,
             belt: vehicle.track().map(TrackBelt::new),
-            spring,
-            station_damper,
             ratio: dampers.ratio(),
             track: WheelTrack::new(input, ground_offset),
             speed,
             smoothness,
+            kinks: station_kinks(&spring, &station_damper),
+            spring,
+            station_damper,
         };
         if model.belt.is_some() {
             let eq = model.static_equilibrium()?;
@@ -715,6 +772,31 @@ impl HalfVehicleModel {
         }
     }
 
+    /// This side's kink coordinates ([`OdeSystem::kink_values`]) with the hull moving as
+    /// `hull` and the wheels at `z_wheel` \[m\] with `v_wheel` [m/s], written to `c`
+    /// (one per kink).
+    #[inline]
+    pub(crate) fn side_kinks(&self, hull: HullMotion, z_wheel: &[f64], v_wheel: &[f64], c: &mut [f64]) {
+        for (kink, c) in self.kinks.iter().zip(c) {
+            let (i, xi) = (kink.station, self.x[kink.station]);
+            *c = match kink.coordinate {
+                // As in `side_forces`.
+                KinkCoordinate::PistonVelocity => -self.ratio * (v_wheel[i] - hull.vz - xi * hull.vpitch),
+                KinkCoordinate::Deflection => z_wheel[i] - hull.z - xi * hull.pitch,
+            };
+        }
+    }
+
+    /// The knots of this side's kink j, increasing.
+    pub(crate) fn side_kink_knots(&self, j: usize) -> &[f64] {
+        &self.kinks[j].knots
+    }
+
+    /// How many kinks this side's stations have.
+    pub(crate) fn side_kink_count(&self) -> usize {
+        self.kinks.len()
+    }
+
     /// The station (0-based) whose series damper's deflection is internal state `k` of
     /// this side, if any.
     fn internal_station(&self, k: usize) -> Option<usize> {
@@ -734,6 +816,22 @@ impl OdeSystem for HalfVehicleModel {
     }
     fn smoothness(&self) -> Smoothness {
         self.smoothness
+    }
+    fn kink_coordinates(&self) -> usize {
+        self.side_kink_count()
+    }
+    fn kink_values(&self, _t: f64, y: &[f64], c: &mut [f64]) {
+        let state = self.layout.view(y);
+        let hull = HullMotion {
+            z: state.z_hull(),
+            pitch: state.pitch(),
+            vz: state.vz_hull(),
+            vpitch: state.vpitch(),
+        };
+        self.side_kinks(hull, state.z_wheels(), state.v_wheels(), c);
+    }
+    fn kink_knots(&self, j: usize) -> &[f64] {
+        self.side_kink_knots(j)
     }
     fn state_name(&self, i: usize) -> String {
         let first = self.layout.internal(0);

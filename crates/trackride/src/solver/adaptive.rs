@@ -28,6 +28,15 @@ pub(super) const FALLBACK_WINDOW: u32 = 512;
 /// or obstacle roads) 32–57 %.
 pub(super) const FALLBACK_REJECTED_SHARE: f64 = 0.4;
 
+/// The relative tolerance [-] at and below which an attempt that crosses a kink
+/// ([`OdeSystem::kink_coordinates`]) is cut back to end on it before its error is
+/// judged; above it only when its error rejects it. On the seed's model over the 30 mm
+/// sine (`bench/work_precision.md`) a cut costs more than it saves at rtol ≥ 1e-4
+/// (Tsit5 28 k evaluations instead of 18.5 k at 1e-3 for a 1.3× smaller error), and
+/// saves from 1e-5 down (DOP853 at 1e-9: 145 k instead of 182 k, for an error 11×
+/// smaller).
+pub(super) const KINK_CUTS_UNJUDGED_FROM: f64 = 1e-5;
+
 /// [`Method::Auto`](super::Method::Auto)'s count of DOP853's attempts in the current window.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(super) struct Watch {
@@ -153,8 +162,11 @@ impl Stepper {
             buffers,
             stats,
             watch,
+            kinks,
             ..
         } = self;
+        // The step wanted before the last attempt was cut back to end on a kink.
+        let mut cut_from: Option<f64> = None;
         let mut rough = false;
         let mut attempts: u64 = 0;
         let mut next_bp = bps.next_after(*t).filter(|&b| b <= t_end);
@@ -163,6 +175,7 @@ impl Stepper {
             if let Some(at) = pending.take() {
                 sys.rhs(at, y, &mut stages.k[0]);
                 stats.rhs_evaluations += 1;
+                kinks.forget();
                 *buffers = Buffers::Fresh;
                 if std::mem::take(needs_initial_step) {
                     controller.h = if initial_step > 0.0 {
@@ -185,9 +198,12 @@ impl Stepper {
             if h < min_step {
                 return Err(too_small::<P, S>(sys, *t, min_step, *buffers, y, stages, tol));
             }
-            let wanted = h;
-            // Stretching a step by up to 1 % avoids a sliver step before the target.
-            let lands = *t + 1.01 * h - target > 0.0;
+            let cut = cut_from.take();
+            let wanted = cut.map_or(h, |w| w.max(h));
+            // Stretching a step by up to 1 % avoids a sliver step before the target; a
+            // step cut to end on a kink is not stretched over it again.
+            let stretch = if cut.is_some() { 1.0 } else { 1.01 };
+            let lands = *t + stretch * h - target > 0.0;
             if lands {
                 h = target - *t;
             }
@@ -203,11 +219,33 @@ impl Stepper {
             let ends = lands && target == t_end;
             attempts += 1;
             stats.rhs_evaluations += P::stages(sys, y, h, *t, t_full, stages);
-            let err = P::error_norm(h, y, stages, tol);
+            let mut err = f64::NAN;
+            if kinks.watched() {
+                let (crossing, evaluations) =
+                    kinks.crossing(sys, (*t, h, t_full, wanted), y, &stages.k[0], &stages.y1);
+                stats.rhs_evaluations += evaluations;
+                let judged_first = tol.rtol > KINK_CUTS_UNJUDGED_FROM;
+                if judged_first && crossing.is_some() {
+                    err = P::error_norm(h, y, stages, tol);
+                }
+                // A cut below the step floor would end the run: such an attempt is judged.
+                let cut_to = crossing.filter(|&theta| (!judged_first || err > 1.0) && theta * h >= min_step);
+                if let Some(theta) = cut_to {
+                    controller.h = theta * h;
+                    cut_from = Some(wanted);
+                    *buffers = Buffers::Rejected(h);
+                    stats.kink_stops += 1;
+                    continue;
+                }
+            }
+            if err.is_nan() {
+                err = P::error_norm(h, y, stages, tol);
+            }
             let attempt = controller::Attempt {
                 h,
                 wanted,
-                lands,
+                // A step cut to end on a kink is fitted to it as to a breakpoint.
+                lands: lands || cut.is_some(),
                 // The step the next call starts with is not limited by this call's span.
                 hmax: if ends { max_step } else { hmax },
             };
@@ -229,6 +267,9 @@ impl Stepper {
                 }));
             }
             stats.rhs_evaluations += P::accept(sys, t_full, stages);
+            if kinks.watched() {
+                kinks.accept();
+            }
             // First same as last: the last stage, f(t_new, y_new), is the next step's first.
             std::mem::swap(y, &mut stages.y1);
             stages.k.swap(0, P::LAST);

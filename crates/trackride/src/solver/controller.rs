@@ -265,6 +265,7 @@ mod tests {
                 rejected_steps: rejected,
                 rhs_evaluations: rhs,
                 auto_fallback_step: None,
+                kink_stops: 0,
             };
             assert_eq!(stats, expected, "rtol {rtol:e}");
             assert!((y[0] - x_end).abs() < 1e-14, "rtol {rtol:e}: {}", y[0]);

@@ -58,6 +58,7 @@ mod controller;
 mod dense;
 mod dopri5;
 mod integrator;
+mod kinks;
 mod pair;
 mod rk4;
 mod samples;
@@ -93,6 +94,27 @@ pub trait OdeSystem {
     /// that is never badly wrong).
     fn smoothness(&self) -> Smoothness {
         Smoothness::Rough
+    }
+    /// How many kink coordinates the system has: functions of (t, y) at whose knots f
+    /// stays continuous but its slope jumps (a damper table's knots, a spring's stops).
+    /// The adaptive pairs end a step where a coordinate meets a knot, as on a breakpoint,
+    /// so that no step spans a kink. Default 0.
+    fn kink_coordinates(&self) -> usize {
+        0
+    }
+    /// Writes the kink coordinates at t \[s\], y into `c` (len = `kink_coordinates()`),
+    /// each in its own units.
+    fn kink_values(&self, _t: f64, _y: &[f64], _c: &mut [f64]) {}
+    /// Writes the kink coordinates' rates at t \[s\], y with y' = `dydt` into `c`, in their
+    /// units per second. The default holds for coordinates linear in y with no term of
+    /// their own in t (a velocity difference, a deflection): their rates are the
+    /// coordinates of `dydt`.
+    fn kink_rates(&self, t: f64, _y: &[f64], dydt: &[f64], c: &mut [f64]) {
+        self.kink_values(t, dydt, c);
+    }
+    /// The knots of kink coordinate j, increasing, in the coordinate's units.
+    fn kink_knots(&self, _j: usize) -> &[f64] {
+        &[]
     }
 }
 
@@ -459,6 +481,9 @@ pub struct SolverStats {
     /// road promised: wheels lifting off, impacts); `None` if it did not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto_fallback_step: Option<u64>,
+    /// Attempts cut back, before their error was judged, to end where a kink coordinate
+    /// meets a knot ([`OdeSystem::kink_coordinates`]); counted neither accepted nor rejected.
+    pub kink_stops: u64,
 }
 
 /// The tolerances of Dormand–Prince: relative [-] and absolute [state units].

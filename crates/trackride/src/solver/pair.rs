@@ -556,6 +556,7 @@ mod tests {
                     rejected_steps: rejected,
                     rhs_evaluations: rhs,
                     auto_fallback_step: None,
+                    kink_stops: 0,
                 };
                 assert_eq!(stats, expected, "{name} rtol {rtol:e}");
                 for i in 0..2 {

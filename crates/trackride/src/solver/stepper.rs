@@ -9,6 +9,7 @@ use super::adaptive::{Buffers, Flow, Watch};
 use super::controller::Controller;
 use super::dense::{DenseWork, Hermite, PairDense};
 use super::dopri5::Stages;
+use super::kinks::Kinks;
 use super::pair::{stage_order, Dop853, Dopri5, Pair, PairKind, Tsit5, Vern6};
 use super::rk4::Rk4Grid;
 use super::{Breakpoints, Method, OdeSystem, SolverSettings, SolverStats, Step, Tolerances};
@@ -121,6 +122,8 @@ pub struct Stepper {
     pub(super) last: Option<LastStep>,
     /// What the stage buffers hold, to diagnose a collapsed Dormand–Prince step.
     pub(super) buffers: Buffers,
+    /// The kink coordinates' segments, for steps that end on a kink.
+    pub(super) kinks: Kinks,
     pub(super) stats: SolverStats,
 }
 
@@ -144,6 +147,7 @@ impl Stepper {
             pending: None,
             last: None,
             buffers: Buffers::Fresh,
+            kinks: Kinks::default(),
             stats: SolverStats::default(),
         }
     }
@@ -174,6 +178,7 @@ impl Stepper {
             self.stages.resize(n);
             self.dense.resize(n);
         }
+        self.kinks.resize(sys.kink_coordinates(), n);
         self.method = self.settings.method.resolved_for(sys.smoothness());
         self.watch = (matches!(self.settings.method, Method::Auto { .. })
             && matches!(self.method, Method::Dop853 { .. }))
