@@ -279,3 +279,31 @@ fn the_statics_on_its_own_roads_are_those_on_the_heights_under_its_wheels() {
         );
     }
 }
+
+/// The whole vehicle's kink coordinates are each side's, left first, on the hull's line
+/// above that side (rolled).
+#[test]
+fn the_whole_vehicles_kinks_are_each_sides() {
+    let vehicle = Vehicle::bmp1_full()
+        .with_overrides(&["shock_absorber.interpolation=linear".to_string()])
+        .unwrap();
+    let road = TrackPair::from_spec(&"sine:amplitude=0.02,wavelength=6".parse().unwrap(), 50.0).unwrap();
+    let model = FullVehicleModel::new(&vehicle, road, 5.0).unwrap();
+    let eq = model.static_equilibrium().unwrap();
+    let mut y = model.rest_state(&eq);
+    let (n, p) = (model.layout.wheels, model.layout.positions());
+    y[FullLayout::ROLL] += 0.01;
+    for (k, v) in y[p..2 * p].iter_mut().enumerate() {
+        *v = 0.07 * (k as f64 % 5.0 - 2.0);
+    }
+    let mut c = vec![0.0; model.kink_coordinates()];
+    model.kink_values(0.3, &y, &mut c);
+    let mut dy = vec![0.0; model.dim()];
+    let mut stations = vec![StationState::default(); 2 * n];
+    model.rhs_with_stations(0.3, &y, &mut dy, &mut stations);
+    let split = model.sides[0].side_kink_count();
+    assert_eq!(c.len(), 2 * split);
+    super::super::tests::check_kinks(&model.sides[0], &c[..split], &stations[..n]);
+    super::super::tests::check_kinks(&model.sides[1], &c[split..], &stations[n..]);
+    assert_ne!(c[..split], c[split..], "the roll moves the sides apart");
+}

@@ -90,3 +90,67 @@ fn state_names_follow_output_columns() {
     assert_eq!(l.name(17), "damper_state_2");
     assert_eq!(l.dim(), 18);
 }
+
+/// Checks each of a side's kink coordinates against the station it follows, as
+/// `side_forces` computed it: a damper's knots are where its force's slope jumps, so
+/// the coordinate must be the velocity the damper is read at; a spring's stops are at
+/// deflections 0 and full bump.
+pub(super) fn check_kinks(side: &HalfVehicleModel, c: &[f64], stations: &[StationState]) {
+    assert!(!side.kinks.is_empty());
+    for (kink, &c) in side.kinks.iter().zip(c) {
+        let s = &stations[kink.station];
+        match (kink.coordinate, &side.station_damper[kink.station]) {
+            (KinkCoordinate::PistonVelocity, StationDamper::Static(d)) => {
+                assert_eq!(d.force(c), s.damper_force, "station {}", kink.station);
+                if let Damper::Table { velocity, .. } = d {
+                    assert_eq!(&kink.knots, velocity);
+                }
+            }
+            (KinkCoordinate::Deflection, _) => {
+                assert_eq!(c, s.deflection, "station {}", kink.station);
+                assert_eq!(kink.knots[0], 0.0);
+            }
+            (coordinate, damper) => panic!("{coordinate:?} at a station with {damper:?}"),
+        }
+    }
+}
+
+#[test]
+fn the_kinks_are_where_the_dampers_and_springs_have_them() {
+    let m = bmp1_model();
+    // The seed: a linear table on wheels 1 and 6 and a torsion bar on every wheel.
+    assert_eq!(m.kink_coordinates(), 2 + 6);
+    let eq = m.static_equilibrium().unwrap();
+    let mut y = m.rest_state(&eq);
+    let p = m.layout.positions();
+    // Moving, off its rest: piston velocities between the knots and on either side.
+    for (k, v) in y[p..2 * p].iter_mut().enumerate() {
+        *v = 0.13 * (k as f64 + 1.0) * if k % 2 == 0 { 1.0 } else { -1.0 };
+    }
+    y[0] += 0.02;
+    y[1] -= 0.01;
+    let mut c = vec![0.0; m.kink_coordinates()];
+    m.kink_values(0.0, &y, &mut c);
+    let mut dy = vec![0.0; m.dim()];
+    let mut stations = vec![StationState::default(); 6];
+    m.rhs_with_stations(0.0, &y, &mut dy, &mut stations);
+    check_kinks(&m, &c, &stations);
+    // The coordinates are linear in the state: their rates are those of dy/dt.
+    let mut rates = vec![0.0; c.len()];
+    m.kink_rates(0.0, &y, &dy, &mut rates);
+    let h = 1e-7;
+    let y_ahead: Vec<f64> = y.iter().zip(&dy).map(|(a, b)| a + h * b).collect();
+    let mut ahead = vec![0.0; c.len()];
+    m.kink_values(h, &y_ahead, &mut ahead);
+    for j in 0..c.len() {
+        assert!(
+            ((ahead[j] - c[j]) / h - rates[j]).abs() <= 1e-6 * rates[j].abs().max(1.0),
+            "kink {j}"
+        );
+    }
+    // A monotone cubic table has no kinks; the linear spring no stops.
+    let smooth = Vehicle::bmp1_seed()
+        .with_overrides(&["shock_absorber.interpolation=pchip".to_string()])
+        .unwrap();
+    assert_eq!(model_of(&smooth).kink_coordinates(), 6);
+}

@@ -244,8 +244,11 @@ impl Stepper {
             let attempt = controller::Attempt {
                 h,
                 wanted,
-                // A step cut to end on a kink is fitted to it as to a breakpoint.
-                lands: lands || cut.is_some(),
+                // A step cut to end on a kink is fitted to it as to a breakpoint when it
+                // reached the kink. One that fell short goes on from its own error: the
+                // location came from a step too long to place the kink well, and going
+                // back to that step would creep towards the kink a short step at a time.
+                lands: lands || (cut.is_some() && kinks.crossed()),
                 // The step the next call starts with is not limited by this call's span.
                 hmax: if ends { max_step } else { hmax },
             };

@@ -81,6 +81,12 @@ impl Kinks {
         self.known = false;
     }
 
+    /// Whether the last attempt ended past a knot of some coordinate (in another
+    /// segment than its start): a step cut to a kink that ends short of it did not.
+    pub fn crossed(&self) -> bool {
+        self.start != self.end
+    }
+
     /// Takes the last attempt's end as the new start: that attempt was accepted.
     #[inline]
     pub fn accept(&mut self) {
