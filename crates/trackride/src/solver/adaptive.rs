@@ -24,7 +24,8 @@ pub(super) const FALLBACK_WINDOW: u32 = 512;
 /// leaves DOP853 for Dormand–Prince 5(4) for the rest of the integration. From
 /// `bench/work_precision.md`: where DOP853 needs the fewest evaluations (the seed's model
 /// over a 30 mm sine, the complete model over its spline ground) it rejects 3–29 % of its
-/// attempts, where it needs 1.3–3× more than Dormand–Prince (wheels lifting off, rough
+/// attempts (the seed's model 3–8 % since its steps end on the damper table's knots,
+/// whose cuts the watch does not count), where it needs 1.3–3× more than Dormand–Prince (wheels lifting off, rough
 /// or obstacle roads) 32–57 %.
 pub(super) const FALLBACK_REJECTED_SHARE: f64 = 0.4;
 

@@ -203,8 +203,8 @@ pub const AUTO_TSIT5_FROM: [(Smoothness, f64); 3] = [
 /// Below [`AUTO_TSIT5_FROM`], [`Method::Auto`]'s pair by [`Smoothness`]: on rough forcing
 /// Dormand–Prince 5(4) (DOP853 needs 2–3× more evaluations there, its long steps cut at
 /// every node of the road), on a spline and on analytic forcing DOP853 (on the seed's
-/// model over the sine road 16–59 % fewer than Dormand–Prince at rtol ≤ 1e-6, in spite
-/// of the damper table's knots, which every method must step over). Where the forcing
+/// model over the sine road 13–66 % fewer than Dormand–Prince at rtol 1e-6…1e-10, its
+/// steps ending on the damper table's knots). Where the forcing
 /// is rougher than the road promised (wheels lifting off, impacts), DOP853 rejects many
 /// of its attempts: Auto then leaves it for Dormand–Prince for the rest of the run
 /// ([`SolverStats::auto_fallback_step`]).
