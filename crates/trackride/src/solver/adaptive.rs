@@ -34,9 +34,21 @@ pub(super) const FALLBACK_REJECTED_SHARE: f64 = 0.4;
 /// judged; above it only when its error rejects it. On the seed's model over the 30 mm
 /// sine (`bench/work_precision.md`) a cut costs more than it saves at rtol ≥ 1e-4
 /// (Tsit5 28 k evaluations instead of 18.5 k at 1e-3 for a 1.3× smaller error), and
-/// saves from 1e-5 down (DOP853 at 1e-9: 145 k instead of 182 k, for an error 11×
+/// saves from 1e-5 down (DOP853 at 1e-9: 157 k instead of 182 k, for an error 2000×
 /// smaller).
 pub(super) const KINK_CUTS_UNJUDGED_FROM: f64 = 1e-5;
+
+/// [`KINK_CUTS_UNJUDGED_FROM`] on a road of [`Smoothness::Rough`](super::Smoothness::Rough),
+/// whose own kinks cut the steps anyway. At rtol 1e-6 cuts before judging doubled the
+/// seed's default run (its random road, wheels lifting off: 611 k evaluations against
+/// 307 k without kinks, 320 k with rejected attempts cut only) and the complete model's
+/// with a linear damper table (346 k, 165 k, 160 k). At 1e-9 that model takes 769 k
+/// evaluations with cuts before judging, 656 k without and 868 k without kinks, with
+/// peak-bounce errors of 5e-11, 4.5e-10 and 6.6e-10 m. Below this bound every crossing
+/// is cut, whatever the error estimate says of it, so that runs that differ only in
+/// their error norm (the half model and the whole vehicle on identical tracks) meet the
+/// kinks alike.
+pub(super) const KINK_CUTS_UNJUDGED_ON_ROUGH_FROM: f64 = 1e-8;
 
 /// [`Method::Auto`](super::Method::Auto)'s count of DOP853's attempts in the current window.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -166,6 +178,9 @@ impl Stepper {
             kinks,
             ..
         } = self;
+        // On a rough road the road's own kinks cut the steps short anyway: a cut to a
+        // model's kink is made only for an attempt its error rejects.
+        let rough_road = sys.smoothness() == crate::solver::Smoothness::Rough;
         // The step wanted before the last attempt was cut back to end on a kink.
         let mut cut_from: Option<f64> = None;
         let mut rough = false;
@@ -225,7 +240,12 @@ impl Stepper {
                 let (crossing, evaluations) =
                     kinks.crossing(sys, (*t, h, t_full, wanted), y, &stages.k[0], &stages.y1);
                 stats.rhs_evaluations += evaluations;
-                let judged_first = tol.rtol > KINK_CUTS_UNJUDGED_FROM;
+                let judged_first = tol.rtol
+                    > if rough_road {
+                        KINK_CUTS_UNJUDGED_ON_ROUGH_FROM
+                    } else {
+                        KINK_CUTS_UNJUDGED_FROM
+                    };
                 if judged_first && crossing.is_some() {
                     err = P::error_norm(h, y, stages, tol);
                 }

@@ -27,12 +27,15 @@ const AT_THE_START: f64 = 1e-6;
 /// the scratch buffers of the location.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Kinks {
-    /// Per coordinate: how many of its knots are ≤ its value at the stepper's state.
-    start: Vec<u32>,
-    /// The same at the last attempt's end.
-    end: Vec<u32>,
-    /// Whether `start` is that of the stepper's present state.
+    /// Per coordinate, the knots that bound its value at the step's start: lower ≤ c <
+    /// upper (infinite beyond the end knots).
+    bounds: Vec<(f64, f64)>,
+    /// Whether `bounds` and `values_start` are those of the stepper's present state.
     known: bool,
+    /// Whether `rates_start` is.
+    rates_known: bool,
+    /// Whether the last attempt ended past a knot of some coordinate.
+    ended_past: bool,
     /// The coordinates at the attempt's end.
     values: Vec<f64>,
     /// The coordinates at the step's start.
@@ -48,17 +51,21 @@ pub(super) struct Kinks {
     f_end: Vec<f64>,
 }
 
-/// How many of `knots` are ≤ c (NaN counts as below every knot).
+/// The knots that bound c: the largest ≤ c and the smallest > c, infinite where there
+/// is none (NaN lies below every knot).
 #[inline]
-fn segment(knots: &[f64], c: f64) -> u32 {
-    knots.partition_point(|&k| k <= c) as u32
+fn bounds(knots: &[f64], c: f64) -> (f64, f64) {
+    let s = knots.partition_point(|&k| k <= c);
+    (
+        s.checked_sub(1).map_or(f64::NEG_INFINITY, |i| knots[i]),
+        knots.get(s).copied().unwrap_or(f64::INFINITY),
+    )
 }
 
 impl Kinks {
     /// Buffers for `coordinates` kink coordinates of a system of `dim` states.
     pub fn resize(&mut self, coordinates: usize, dim: usize) {
-        self.start.resize(coordinates, 0);
-        self.end.resize(coordinates, 0);
+        self.bounds.resize(coordinates, (0.0, 0.0));
         self.values.resize(coordinates, 0.0);
         self.values_start.resize(coordinates, 0.0);
         self.probe.resize(coordinates, 0.0);
@@ -68,12 +75,13 @@ impl Kinks {
         self.state.resize(scratch, 0.0);
         self.f_end.resize(scratch, 0.0);
         self.known = false;
+        self.ended_past = false;
     }
 
     /// Whether the system has kinks to watch.
     #[inline]
     pub fn watched(&self) -> bool {
-        !self.start.is_empty()
+        !self.bounds.is_empty()
     }
 
     /// The stepper's state changed other than by an accepted step (a start, a restart).
@@ -84,16 +92,20 @@ impl Kinks {
     /// Whether the last attempt ended past a knot of some coordinate (in another
     /// segment than its start): a step cut to a kink that ends short of it did not.
     pub fn crossed(&self) -> bool {
-        self.start != self.end
+        self.ended_past
     }
 
     /// Takes the last attempt's end as the new start: that attempt was accepted.
     #[inline]
     pub fn accept(&mut self) {
-        std::mem::swap(&mut self.start, &mut self.end);
-        std::mem::swap(&mut self.values_start, &mut self.values);
-        // The new start's slope is not known before the pair has evaluated it.
-        self.known = false;
+        if self.ended_past {
+            self.known = false;
+        } else {
+            // The same segments; the new start's slope is not known before the pair has
+            // evaluated it.
+            std::mem::swap(&mut self.values_start, &mut self.values);
+            self.rates_known = false;
+        }
     }
 
     /// For an attempt of h \[s\] from (t, y) with slope `f0` = f(t, y) to `y1` (its stages
@@ -113,38 +125,55 @@ impl Kinks {
     ) -> (Option<f64>, u64) {
         if !self.known {
             sys.kink_values(t, y, &mut self.values_start);
-            for (j, s) in self.start.iter_mut().enumerate() {
-                *s = segment(sys.kink_knots(j), self.values_start[j]);
+            for (j, b) in self.bounds.iter_mut().enumerate() {
+                *b = bounds(sys.kink_knots(j), self.values_start[j]);
             }
-            sys.kink_rates(t, y, f0, &mut self.rates_start);
             self.known = true;
+            self.rates_known = false;
+        }
+        if !self.rates_known {
+            sys.kink_rates(t, y, f0, &mut self.rates_start);
+            self.rates_known = true;
         }
         sys.kink_values(t + h, y1, &mut self.values);
-        let mut flagged = false;
-        for j in 0..self.start.len() {
-            let knots = sys.kink_knots(j);
-            let (s0, c0, c1) = (self.start[j], self.values_start[j], self.values[j]);
-            self.end[j] = segment(knots, c1);
-            self.suspect[j] = if self.end[j] != s0 {
-                // The first knot met going from the start's segment towards the end's.
-                Some((knots[if self.end[j] > s0 { s0 } else { s0 - 1 } as usize], 1.0))
+        let (mut flagged, mut past) = (false, false);
+        for j in 0..self.bounds.len() {
+            let ((lower, upper), c0, c1) = (self.bounds[j], self.values_start[j], self.values[j]);
+            self.suspect[j] = if c1 >= upper {
+                past = true;
+                Some((upper, 1.0))
+            } else if c1 < lower {
+                past = true;
+                Some((lower, 1.0))
             } else {
+                // The parabola's slope at the start and at the end differ in sign: it
+                // turns inside the step.
                 let slope = self.rates_start[j] * h;
-                let curve = c1 - c0 - slope;
-                let turn = -slope / (2.0 * curve);
-                let peak = c0 + turn * (slope + curve * turn);
-                let sp = segment(knots, peak);
-                (turn > 0.0 && turn < 1.0 && sp != s0)
-                    .then(|| (knots[if sp > s0 { s0 } else { s0 - 1 } as usize], turn))
+                let chord = c1 - c0;
+                if slope * (2.0 * chord - slope) < 0.0 {
+                    let curve = chord - slope;
+                    let turn = -slope / (2.0 * curve);
+                    let peak = c0 + turn * (slope + curve * turn);
+                    if peak >= upper {
+                        Some((upper, turn))
+                    } else if peak < lower {
+                        Some((lower, turn))
+                    } else {
+                        None
+                    }
+                } else {
+                    None
+                }
             };
             flagged |= self.suspect[j].is_some();
         }
+        self.ended_past = past;
         if !flagged {
             return (None, 0);
         }
         sys.rhs(t_full, y1, &mut self.f_end);
         let mut first = 1.0f64;
-        for j in 0..self.start.len() {
+        for j in 0..self.bounds.len() {
             let Some((knot, reach)) = self.suspect[j] else {
                 continue;
             };
