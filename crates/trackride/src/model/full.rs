@@ -309,6 +309,19 @@ impl FullVehicleModel {
         [left.belt, right.belt]
     }
 
+    /// The hull's line above `side` in state `y`: z_b + y·ψ and its rate, the pitch and
+    /// its rate.
+    #[inline(always)]
+    fn side_hull(&self, side: Side, y: &[f64]) -> HullMotion {
+        let (p, ys) = (self.layout.positions(), self.track_y(side));
+        HullMotion {
+            z: y[0] + ys * y[2],
+            pitch: y[1],
+            vz: y[p] + ys * y[p + 2],
+            vpitch: y[p + 1],
+        }
+    }
+
     /// One side's forces on the hull and its wheels' and dampers' rates, the hull's line
     /// above the side moving with z_b + y·ψ.
     #[inline(always)]
@@ -327,13 +340,7 @@ impl FullVehicleModel {
         let l = self.layout;
         let (n, p) = (l.wheels, l.positions());
         let m = &self.sides[side_index(side)];
-        let ys = self.track_y(side);
-        let hull = HullMotion {
-            z: y[0] + ys * y[2],
-            pitch: y[1],
-            vz: y[p] + ys * y[p + 2],
-            vpitch: y[p + 1],
-        };
+        let hull = self.side_hull(side, y);
         let first = 3 + side_index(side) * n;
         let state = SideState {
             z_wheel: &y[first..first + n],
@@ -678,14 +685,7 @@ impl OdeSystem for FullVehicleModel {
         let split = self.sides[0].side_kink_count();
         let (left, right) = c.split_at_mut(split);
         for (side, c) in [(Side::Left, left), (Side::Right, right)] {
-            // The hull's line above the side, as in `side_load`.
-            let ys = self.track_y(side);
-            let hull = HullMotion {
-                z: y[0] + ys * y[2],
-                pitch: y[1],
-                vz: y[p] + ys * y[p + 2],
-                vpitch: y[p + 1],
-            };
+            let hull = self.side_hull(side, y);
             let first = 3 + side_index(side) * n;
             let (z, v) = (&y[first..first + n], &y[p + first..p + first + n]);
             self.sides[side_index(side)].side_kinks(hull, z, v, c);

@@ -94,6 +94,19 @@ pub(crate) struct HullMotion {
     pub(crate) vpitch: f64,
 }
 
+impl HullMotion {
+    /// The half model's hull motion in its state.
+    #[inline(always)]
+    fn of(state: &layout::StateView<'_>) -> HullMotion {
+        HullMotion {
+            z: state.z_hull(),
+            pitch: state.pitch(),
+            vz: state.vz_hull(),
+            vpitch: state.vpitch(),
+        }
+    }
+}
+
 /// What one side's struts and track put on the hull: the vertical force \[N\], up
 /// positive, its moment about the CG's lateral axis \[N·m\], nose-up positive, and the
 /// track's load, if the side has a track.
@@ -528,12 +541,7 @@ impl HalfVehicleModel {
         let n = self.layout.wheels;
         let p = n + 2;
         let state = self.layout.view(y);
-        let hull = HullMotion {
-            z: state.z_hull(),
-            pitch: state.pitch(),
-            vz: state.vz_hull(),
-            vpitch: state.vpitch(),
-        };
+        let hull = HullMotion::of(&state);
         let (d_position, rest) = dydt.split_at_mut(p);
         let (d_velocity, d_internal) = rest.split_at_mut(p);
         let side = SideState {
@@ -822,13 +830,7 @@ impl OdeSystem for HalfVehicleModel {
     }
     fn kink_values(&self, _t: f64, y: &[f64], c: &mut [f64]) {
         let state = self.layout.view(y);
-        let hull = HullMotion {
-            z: state.z_hull(),
-            pitch: state.pitch(),
-            vz: state.vz_hull(),
-            vpitch: state.vpitch(),
-        };
-        self.side_kinks(hull, state.z_wheels(), state.v_wheels(), c);
+        self.side_kinks(HullMotion::of(&state), state.z_wheels(), state.v_wheels(), c);
     }
     fn kink_knots(&self, j: usize) -> &[f64] {
         self.side_kink_knots(j)
