@@ -3,10 +3,11 @@
 //! slope that jumps inside it, which no Runge–Kutta pair's order conditions allow for:
 //! its error estimate rejects it, often several times, and the step it finally keeps
 //! is short and less accurate than the tolerance promises. An attempt that crosses a
-//! knot is therefore cut back, before its error is judged, to end where the
-//! coordinate meets the knot, located on the cubic Hermite interpolant between the
-//! attempt's ends (f is continuous across a kink, so the next step starts from there
-//! with the slope of either side).
+//! knot is therefore cut back to end where the coordinate meets the knot, located on
+//! the cubic Hermite interpolant between the attempt's ends (f is continuous across a
+//! kink, so the next step starts from there with the slope of either side): before its
+//! error is judged at tight tolerances, only when its error rejects it at loose ones
+//! (`adaptive.rs`, `KINK_CUTS_UNJUDGED_FROM`).
 
 use super::OdeSystem;
 
