@@ -25,8 +25,8 @@ pub(super) const FALLBACK_WINDOW: u32 = 512;
 /// `bench/work_precision.md`: where DOP853 needs the fewest evaluations (the seed's model
 /// over a 30 mm sine, the complete model over its spline ground) it rejects 3–29 % of its
 /// attempts (the seed's model 3–8 % since its steps end on the damper table's knots,
-/// whose cuts the watch does not count), where it needs 1.3–3× more than Dormand–Prince (wheels lifting off, rough
-/// or obstacle roads) 32–57 %.
+/// whose cuts the watch does not count), where it needs 1.3–3× more than Dormand–Prince
+/// (wheels lifting off, rough or obstacle roads) 32–57 %.
 pub(super) const FALLBACK_REJECTED_SHARE: f64 = 0.4;
 
 /// The relative tolerance [-] at and below which an attempt that crosses a kink
@@ -178,8 +178,8 @@ impl Stepper {
             kinks,
             ..
         } = self;
-        // On a rough road the road's own kinks cut the steps short anyway: a cut to a
-        // model's kink is made only for an attempt its error rejects.
+        // On a rough road the road's own kinks cut the steps short anyway: a model's kink
+        // is cut to before judging only at tight tolerances.
         let rough_road = sys.smoothness() == crate::solver::Smoothness::Rough;
         // The step wanted before the last attempt was cut back to end on a kink.
         let mut cut_from: Option<f64> = None;
