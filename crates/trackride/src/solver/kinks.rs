@@ -110,9 +110,10 @@ impl Kinks {
     }
 
     /// For an attempt of h \[s\] from (t, y) with slope `f0` = f(t, y) to `y1` (its stages
-    /// evaluated no later than `t_full`; the controller wanted a step of `wanted`): the fraction of h at which a coordinate first
-    /// meets a knot, if that is inside the step (further than [`AT_THE_START`] and
-    /// [`AT_THE_END`] from its ends), and the right-hand-side calls made. A coordinate
+    /// evaluated no later than `t_full`; the controller wanted a step of `wanted`): the
+    /// fraction of h at which a coordinate first meets a knot, if that is inside the step
+    /// (further than [`AT_THE_START`] and [`AT_THE_END`] from its ends), and the
+    /// right-hand-side calls made. A coordinate
     /// whose ends lie in one segment may still cross a knot and come back, near its
     /// turning point: the parabola through its start, its start's rate and its end
     /// flags that, and the cubic Hermite interpolant confirms it.
