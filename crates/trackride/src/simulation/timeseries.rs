@@ -5,7 +5,7 @@
 use std::io::{self, Write};
 
 /// Writes a run's samples as CSV: numbers as the shortest text that reads back to the
-/// same f64 (ryu), comma-separated, `\n` after each row, no quoting (the column names
+/// same f64 (Żmij's algorithm, the `zmij` crate, in Ryū's layout), comma-separated, `\n` after each row, no quoting (the column names
 /// are plain identifiers and numbers never need it).
 ///
 /// ```
@@ -19,7 +19,7 @@ use std::io::{self, Write};
 /// ```
 pub struct TimeSeriesCsv {
     width: usize,
-    number: ryu::Buffer,
+    number: zmij::Buffer,
 }
 
 impl TimeSeriesCsv {
@@ -27,7 +27,7 @@ impl TimeSeriesCsv {
     pub fn new(width: usize) -> TimeSeriesCsv {
         TimeSeriesCsv {
             width: width.max(1),
-            number: ryu::Buffer::new(),
+            number: zmij::Buffer::new(),
         }
     }
 
@@ -45,11 +45,24 @@ impl TimeSeriesCsv {
                 if j > 0 {
                     w.write_all(b",")?;
                 }
-                w.write_all(self.number.format(*v).as_bytes())?;
+                write_number(w, self.number.format(*v))?;
             }
             w.write_all(b"\n")?;
         }
         Ok(())
+    }
+}
+
+/// Writes `text`, a number as `zmij` has it, in the contract's form: `zmij` writes a
+/// positive exponent with a `+` (`1e+16`), which the contract (and Ryū, which wrote the
+/// file before) does not. Only |v| ≥ 1e16 has one, so the search is over a short string.
+fn write_number(w: &mut impl Write, text: &str) -> io::Result<()> {
+    match text.find("e+") {
+        Some(e) => {
+            w.write_all(&text.as_bytes()[..e + 1])?;
+            w.write_all(&text.as_bytes()[e + 2..])
+        }
+        None => w.write_all(text.as_bytes()),
     }
 }
 
@@ -72,6 +85,31 @@ mod tests {
         assert_eq!(text.lines().count(), 2);
         for (a, b) in values.iter().zip(&read) {
             assert_eq!(a.to_bits(), b.to_bits());
+        }
+    }
+
+    /// Żmij writes what Ryū wrote before it, byte for byte: over random bit patterns
+    /// (every exponent, NaNs and infinities) and over a run's magnitudes.
+    #[test]
+    fn numbers_are_ryus_text() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let mut csv = TimeSeriesCsv::new(1);
+        let mut ryu = ryu::Buffer::new();
+        for k in 0..400_000 {
+            let v = if k % 2 == 0 {
+                f64::from_bits(rng.random())
+            } else {
+                (rng.random::<f64>() - 0.5) * 10f64.powi(rng.random_range(-12..8))
+            };
+            let mut text = Vec::new();
+            csv.write_rows(&mut text, &[v]).unwrap();
+            let want = if v.is_finite() {
+                ryu.format_finite(v)
+            } else {
+                ryu.format(v)
+            };
+            assert_eq!(std::str::from_utf8(&text).unwrap(), format!("{want}\n"), "{v:e}");
         }
     }
 
