@@ -177,10 +177,7 @@ pub fn markup_char(c: char) -> bool {
 
 /// `text` with every character that [`markup_char`] refuses replaced by U+FFFD.
 pub fn legal_markup(text: &str) -> std::borrow::Cow<'_, str> {
-    // Printable ASCII, tab and newlines (the whole of a report's SVG) checked a byte at a
-    // time first: decoding every character cost 8.8 M instructions of the default run.
-    let plain = |b: &u8| matches!(b, b' '..=b'~' | b'\t' | b'\n' | b'\r');
-    if text.as_bytes().iter().all(plain) || text.chars().all(markup_char) {
+    if legal_bytes(text.as_bytes()) {
         std::borrow::Cow::Borrowed(text)
     } else {
         text.chars()
@@ -188,6 +185,28 @@ pub fn legal_markup(text: &str) -> std::borrow::Cow<'_, str> {
             .collect::<String>()
             .into()
     }
+}
+
+/// Whether the UTF-8 `bytes` hold only characters that [`markup_char`] allows, read a
+/// byte at a time: decoding every character cost 12 M instructions of the default run
+/// (its reports and figures carry `²`, `·` and `–`, so an ASCII-only test fell through to
+/// the decoding). The refused characters are single bytes (the C0 controls but tab, LF
+/// and CR; DEL), `C2 80`…`C2 9F` (the C1 controls) and `EF BF BE`/`EF BF BF`.
+fn legal_bytes(bytes: &[u8]) -> bool {
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b' '..=b'~' | b'\t' | b'\n' | b'\r' => {}
+            0xC2 if matches!(bytes.get(i + 1), Some(0x80..=0x9F)) => return false,
+            0xEF if bytes.get(i + 1) == Some(&0xBF) && matches!(bytes.get(i + 2), Some(0xBE | 0xBF)) => {
+                return false
+            }
+            0x80..=0xFF => {}
+            _ => return false,
+        }
+        i += 1;
+    }
+    true
 }
 
 /// The `<svg>` element of an SVG document, ready to sit inside HTML: an XML
@@ -303,6 +322,23 @@ fn looks_numeric(cell: &str) -> bool {
 mod tests {
     use super::*;
     use serde_json::json;
+
+    /// The byte-wise test refuses exactly the characters `markup_char` refuses, each alone
+    /// and between others.
+    #[test]
+    fn bytes_are_legal_exactly_when_their_characters_are() {
+        for c in (0..=0x10FFFFu32).filter_map(char::from_u32) {
+            let text = format!("a{c}b");
+            assert_eq!(
+                legal_bytes(c.to_string().as_bytes()),
+                markup_char(c),
+                "U+{:04X}",
+                c as u32
+            );
+            assert_eq!(legal_bytes(text.as_bytes()), markup_char(c), "U+{:04X}", c as u32);
+        }
+        assert_eq!(legal_markup("m/s² – \u{85}"), "m/s² – \u{fffd}");
+    }
 
     #[test]
     fn escapes_markup() {
