@@ -103,6 +103,26 @@ fn runs(c: &mut Criterion) {
             .unwrap()
         })
     });
+    // The default run's integration alone, the steps of `complete_default` without its
+    // samples: the denominator of what the whole process costs besides its integration.
+    let sim = setup("complete", "random", &[]);
+    g.bench_function("complete_default_integration_alone", |b| {
+        b.iter(|| {
+            black_box(sim.integrate_states(|t, y| {
+                black_box((t, y));
+            }))
+            .unwrap()
+        })
+    });
+    // As the CLI runs it: the samples taken on a second thread.
+    g.bench_function("complete_default_pipelined", |b| {
+        b.iter(|| {
+            black_box(sim.run_pipelined(|s| {
+                black_box(s);
+            }))
+            .unwrap()
+        })
+    });
     for (name, vehicle, road, o) in [
         ("complete_default", "complete", "random", &[][..]),
         (

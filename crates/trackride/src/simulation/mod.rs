@@ -14,7 +14,7 @@ use serde::Serialize;
 use crate::comfort::{ComfortMeter, ComfortMetrics, ShockMeter, ShockMetrics, Weighting};
 use crate::error::{short_num as short, Error, Result};
 use crate::road::{largest_obstacle_height, Obstacle, RoadProfile, Side, TrackPair};
-use crate::solver::{Breakpoints, Integrator, OdeSystem, SolverSettings, SolverStats};
+use crate::solver::{Breakpoints, Integrator, OdeSystem, OnGrids, SolverSettings, SolverStats};
 use crate::track::BeltLoad;
 
 /// Rate at which the summary's figures sample the solution \[Hz\]: W_k spans 0.5–80 Hz, and
@@ -426,9 +426,33 @@ impl Simulation {
         self.run_from(&y0, observer)
     }
 
+    /// [`Simulation::run`] with its sampling on a second thread: the samples' model
+    /// evaluations, statistics and `observer` (the CLI's CSV rows) run beside the
+    /// integrator instead of between its steps. The samples, summary and error are those
+    /// of [`Simulation::run`], in the same order; only the wall time is shorter. On a
+    /// machine with one core, or without threads (WebAssembly), it runs in sequence.
+    pub fn run_pipelined<F: FnMut(&Sample) + Send>(&self, observer: F) -> Result<RunSummary> {
+        let y0 = self.rest_state();
+        let parallel = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+        if parallel && !cfg!(target_family = "wasm") {
+            self.run_scheduled(&y0, observer, Pipelined)
+        } else {
+            self.run_scheduled(&y0, observer, InSequence)
+        }
+    }
+
     /// Runs from an arbitrary initial state (absolute, from the free state); outputs
     /// are still measured from the static equilibrium.
     pub fn run_from<F: FnMut(&Sample)>(&self, y0: &[f64], observer: F) -> Result<RunSummary> {
+        self.run_scheduled(y0, observer, InSequence)
+    }
+
+    fn run_scheduled<F: FnMut(&Sample), S: Schedule<F>>(
+        &self,
+        y0: &[f64],
+        observer: F,
+        schedule: S,
+    ) -> Result<RunSummary> {
         let statistics_dt = 1.0 / STATISTICS_RATE_HZ;
         let shock_dt = 1.0 / SHOCK_RATE_HZ;
         match &self.model {
@@ -442,7 +466,17 @@ impl Simulation {
                     rebound: vec![spring.rebound_stop_deflection(); n],
                 };
                 let acc = Accumulator::new(n, statistics_dt, shock_dt);
-                self.integrate(m, eq, SampleBuilder::new(m), y0, acc, &limits, eq.pitch, observer)
+                self.integrate(
+                    m,
+                    eq,
+                    SampleBuilder::new(m),
+                    y0,
+                    acc,
+                    &limits,
+                    eq.pitch,
+                    observer,
+                    schedule,
+                )
             }
             RunModel::Full(full) => {
                 let (m, eq) = (&full.0, &full.1);
@@ -465,7 +499,7 @@ impl Simulation {
                 let track = m.side(Side::Left).track_belt().is_some();
                 let acc = Accumulator::whole(m.layout.wheels, statistics_dt, shock_dt, track);
                 let builder = SampleBuilder::for_full(m);
-                self.integrate(m, eq, builder, y0, acc, &limits, eq.pitch, observer)
+                self.integrate(m, eq, builder, y0, acc, &limits, eq.pitch, observer, schedule)
             }
         }
     }
@@ -499,69 +533,50 @@ impl Simulation {
         }
     }
 
-    /// The one integration loop of a run, for either model.
+    /// The one integration loop of a run, for either model, its samples taken as
+    /// `schedule` has them.
     #[allow(clippy::too_many_arguments)]
-    fn integrate<M: SampledModel, F: FnMut(&Sample)>(
+    fn integrate<M: SampledModel + Sync, F: FnMut(&Sample), S: Schedule<F>>(
         &self,
         m: &M,
         eq: &M::Equilibrium,
-        mut builder: SampleBuilder,
+        builder: SampleBuilder,
         y0: &[f64],
-        mut acc: Accumulator,
+        acc: Accumulator,
         limits: &StationLimits,
         static_pitch: f64,
-        mut observer: F,
-    ) -> Result<RunSummary> {
-        let mut integrator = Integrator::new(self.config.solver, m.dim());
-        let shock_dt = 1.0 / SHOCK_RATE_HZ;
-        // The second grid is the shock figures'.
-        let mut seat = SeatGrid::new(0.0);
-        let mut outputs = 0;
-        let mut failure = None;
-        let stats = integrator.integrate_on_grids(
+        observer: F,
+        schedule: S,
+    ) -> Result<RunSummary>
+    where
+        M::Equilibrium: Sync,
+    {
+        let sampling = Sampling {
             m,
-            0.0..=self.config.duration,
-            y0,
-            &[self.config.dt_out, shock_dt],
-            &self.breakpoints,
-            |t, y, on| {
-                let statistics = on.second && seat.take();
-                // Half the shock grid's samples feed only the seat's shock figures: their
-                // motion is the full sample's, without the tyres' cost.
-                let what = if on.first || statistics {
-                    Fill::Whole
-                } else {
-                    Fill::Motion
-                };
-                let sample = m.fill(&mut builder, eq, t, y, what);
-                if on.second {
-                    if let Some((state, value, bound)) = diverged(sample) {
-                        failure = Some(Error::Solver(SolverError::Diverged {
-                            time: t,
-                            state,
-                            value,
-                            bound,
-                        }));
-                        return ControlFlow::Break(());
-                    }
-                    acc.add_shock(sample.acc_seat);
-                    if statistics {
-                        acc.add(sample, limits, static_pitch);
-                    }
-                }
-                if on.first {
-                    outputs += 1;
-                    observer(sample);
-                }
-                ControlFlow::Continue(())
-            },
-        );
-        let stats = stats?;
-        if let Some(e) = failure {
+            eq,
+            builder,
+            acc,
+            limits,
+            static_pitch,
+            seat: SeatGrid::new(0.0),
+            outputs: 0,
+            failure: None,
+            observer,
+        };
+        let mut integrator = Integrator::new(self.config.solver, m.dim());
+        // The second grid is the shock figures'.
+        let grids = [self.config.dt_out, 1.0 / SHOCK_RATE_HZ];
+        let span = 0.0..=self.config.duration;
+        let (stats, sampling) = schedule.run(sampling, m.dim(), |take| {
+            integrator.integrate_on_grids(m, span, y0, &grids, &self.breakpoints, take)
+        });
+        // A divergence stops the integration, so it comes before whatever the integrator
+        // met after it (the pipelined integrator may have run on for a few samples).
+        if let Some(e) = sampling.failure {
             return Err(e);
         }
-        let mut summary = acc.finish(stats);
-        summary.samples = outputs;
+        let mut summary = sampling.acc.finish(stats?);
+        summary.samples = sampling.outputs;
         summary.warnings.extend(self.obstacle.iter().cloned());
         Ok(summary)
     }
@@ -683,6 +698,188 @@ const DIVERGED_DISPLACEMENT_M: f64 = 5.0;
 const DIVERGED_PITCH_RAD: f64 = 1.0;
 /// Velocity bound [m/s] of the hull and the wheels.
 const DIVERGED_VELOCITY_M_S: f64 = 100.0;
+
+/// What a run makes of each state the integrator interpolates onto its grids: the
+/// sample, its divergence check, the statistics and the observer's call.
+struct Sampling<'a, M: SampledModel, F> {
+    m: &'a M,
+    eq: &'a M::Equilibrium,
+    builder: SampleBuilder,
+    acc: Accumulator,
+    limits: &'a StationLimits,
+    static_pitch: f64,
+    seat: SeatGrid,
+    /// Samples of the output grid handed to the observer.
+    outputs: u64,
+    /// The divergence that stopped the run.
+    failure: Option<Error>,
+    observer: F,
+}
+
+impl<M: SampledModel, F: FnMut(&Sample)> Sampling<'_, M, F> {
+    /// Takes state `y` at time t \[s\], on the grids `on`; breaks off on a divergence.
+    fn take(&mut self, t: f64, y: &[f64], on: OnGrids) -> ControlFlow<()> {
+        let statistics = on.second && self.seat.take();
+        // Half the shock grid's samples feed only the seat's shock figures: their
+        // motion is the full sample's, without the tyres' cost.
+        let what = if on.first || statistics {
+            Fill::Whole
+        } else {
+            Fill::Motion
+        };
+        let sample = self.m.fill(&mut self.builder, self.eq, t, y, what);
+        if on.second {
+            if let Some((state, value, bound)) = diverged(sample) {
+                self.failure = Some(Error::Solver(SolverError::Diverged {
+                    time: t,
+                    state,
+                    value,
+                    bound,
+                }));
+                return ControlFlow::Break(());
+            }
+            self.acc.add_shock(sample.acc_seat);
+            if statistics {
+                self.acc.add(sample, self.limits, self.static_pitch);
+            }
+        }
+        if on.first {
+            self.outputs += 1;
+            (self.observer)(sample);
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Samples in a batch handed from the integrator to the sampling thread: large enough
+/// that handing one over costs nothing beside its samples, small enough to stay in cache.
+const PIPELINE_BATCH_SAMPLES: usize = 256;
+
+/// Batches in flight between the two threads: the integrator fills one while the
+/// sampling thread takes another and two wait.
+const PIPELINE_BATCHES: usize = 4;
+
+/// The integrator's closure that takes each interpolated state: time \[s\], states, the
+/// grids it is on.
+type Take<'t> = dyn FnMut(f64, &[f64], OnGrids) -> ControlFlow<()> + 't;
+
+/// How a run's integration and its sampling share the work.
+trait Schedule<F> {
+    /// Runs `integrate`, which hands every interpolated state to the closure it is given,
+    /// and takes each with `sampling`; returns the integrator's result and the sampling.
+    fn run<'a, M, I>(
+        self,
+        sampling: Sampling<'a, M, F>,
+        dim: usize,
+        integrate: I,
+    ) -> (Result<SolverStats>, Sampling<'a, M, F>)
+    where
+        M: SampledModel + Sync,
+        M::Equilibrium: Sync,
+        I: FnOnce(&mut Take<'_>) -> Result<SolverStats>;
+}
+
+/// Each sample taken as the integrator interpolates it, on its thread.
+struct InSequence;
+
+impl<F: FnMut(&Sample)> Schedule<F> for InSequence {
+    fn run<'a, M, I>(
+        self,
+        mut sampling: Sampling<'a, M, F>,
+        _dim: usize,
+        integrate: I,
+    ) -> (Result<SolverStats>, Sampling<'a, M, F>)
+    where
+        M: SampledModel + Sync,
+        M::Equilibrium: Sync,
+        I: FnOnce(&mut Take<'_>) -> Result<SolverStats>,
+    {
+        let stats = integrate(&mut |t, y, on| sampling.take(t, y, on));
+        (stats, sampling)
+    }
+}
+
+/// The integrator on this thread and the sampling on a second one: the integrator copies
+/// each interpolated state (time, grids, the `dim` states) into a batch and goes on. Both
+/// threads then work at once, and the samples are taken in the same order and with the
+/// same arithmetic as in sequence, so the run's every figure and row are the same. A
+/// divergence found by the sampling thread stops the integrator at its next sample.
+struct Pipelined;
+
+impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined {
+    fn run<'a, M, I>(
+        self,
+        mut sampling: Sampling<'a, M, F>,
+        dim: usize,
+        integrate: I,
+    ) -> (Result<SolverStats>, Sampling<'a, M, F>)
+    where
+        M: SampledModel + Sync,
+        M::Equilibrium: Sync,
+        I: FnOnce(&mut Take<'_>) -> Result<SolverStats>,
+    {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::sync::mpsc::sync_channel;
+        let record = dim + 2;
+        let (full_tx, full_rx) = sync_channel::<Vec<f64>>(PIPELINE_BATCHES);
+        let (empty_tx, empty_rx) = sync_channel::<Vec<f64>>(PIPELINE_BATCHES);
+        for _ in 1..PIPELINE_BATCHES {
+            let _ = empty_tx.send(Vec::with_capacity(PIPELINE_BATCH_SAMPLES * record));
+        }
+        let stopped = AtomicBool::new(false);
+        std::thread::scope(|scope| {
+            let stop = &stopped;
+            // The taker owns its ends of both channels: when it stops early, the
+            // integrator's waits for an empty batch or to hand a full one over fail.
+            let taker = scope.spawn(move || {
+                for batch in full_rx {
+                    for r in batch.chunks_exact(record) {
+                        let on = OnGrids {
+                            first: r[1] as u8 & 1 != 0,
+                            second: r[1] as u8 & 2 != 0,
+                        };
+                        if sampling.take(r[0], &r[2..], on).is_break() {
+                            stop.store(true, Ordering::Relaxed);
+                            return sampling;
+                        }
+                    }
+                    // Never blocks: there are no more batches than the channel holds.
+                    let _ = empty_tx.send(batch);
+                }
+                sampling
+            });
+            let mut batch = Vec::with_capacity(PIPELINE_BATCH_SAMPLES * record);
+            let mut hand_over = |t: f64, y: &[f64], on: OnGrids| {
+                if stopped.load(Ordering::Relaxed) {
+                    return ControlFlow::Break(());
+                }
+                batch.push(t);
+                batch.push(f64::from(u8::from(on.first) | u8::from(on.second) << 1));
+                batch.extend_from_slice(y);
+                if batch.len() >= PIPELINE_BATCH_SAMPLES * record {
+                    let next = match empty_rx.recv() {
+                        Ok(next) => next,
+                        Err(_) => return ControlFlow::Break(()),
+                    };
+                    if full_tx.send(std::mem::replace(&mut batch, next)).is_err() {
+                        return ControlFlow::Break(());
+                    }
+                    batch.clear();
+                }
+                ControlFlow::Continue(())
+            };
+            let stats = integrate(&mut hand_over);
+            if !batch.is_empty() {
+                let _ = full_tx.send(batch);
+            }
+            drop(full_tx);
+            match taker.join() {
+                Ok(sampling) => (stats, sampling),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        })
+    }
+}
 
 /// The first state of `sample` beyond the physical bounds, with its value and bound
 /// (checked at every statistics sample, so it allocates only when it finds one).
@@ -932,6 +1129,66 @@ mod tests {
         };
         assert!(*time > 0.0 && *time < 5.0 && value.abs() > *bound, "{e}");
         assert!(!e.is_input_error());
+    }
+
+    /// Every row and figure of a run and the run's error, in sequence and pipelined.
+    fn in_sequence_and_pipelined(sim: &Simulation) -> [(Vec<f64>, Result<RunSummary>); 2] {
+        let rows = |pipelined: bool| {
+            let (mut rows, mut row) = (Vec::new(), Vec::new());
+            let observe = |s: &Sample| {
+                s.values_into(&mut row);
+                rows.extend_from_slice(&row);
+            };
+            let summary = if pipelined {
+                sim.run_pipelined(observe)
+            } else {
+                sim.run(observe)
+            };
+            (rows, summary)
+        };
+        [rows(false), rows(true)]
+    }
+
+    #[test]
+    fn a_pipelined_run_has_the_rows_and_figures_of_one_in_sequence() {
+        let config = RunConfig {
+            duration: 3.0,
+            ..RunConfig::default()
+        };
+        let road = RoadProfile::from_spec(&"random".parse().unwrap(), config.road_length()).unwrap();
+        for vehicle in [Vehicle::bmp1(), Vehicle::bmp1_full()] {
+            let sim = Simulation::new(&vehicle, &road, config).unwrap();
+            let [(rows, summary), (piped_rows, piped)] = in_sequence_and_pipelined(&sim);
+            let (summary, piped) = (summary.unwrap(), piped.unwrap());
+            assert_eq!(rows.len(), 301 * sim.column_names().len());
+            // Bit for bit, NaNs aside (there are none).
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&rows), bits(&piped_rows));
+            assert_eq!(summary, piped);
+            assert!(summary.solver.accepted_steps > 100);
+        }
+    }
+
+    #[test]
+    fn a_pipelined_run_that_diverges_stops_where_one_in_sequence_does() {
+        let vehicle = seed_with(&["torsion_bar.bump_stop_stiffness=1e9"]);
+        let config = RunConfig {
+            duration: 5.0,
+            solver: SolverSettings::rk4(0.004),
+            ..RunConfig::default()
+        };
+        let spec = crate::road::RoadSpec::Sine {
+            amplitude: 0.1,
+            wavelength: 6.0,
+        };
+        let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
+        let sim = Simulation::new(&vehicle, &road, config).unwrap();
+        let [(rows, e), (piped_rows, piped_e)] = in_sequence_and_pipelined(&sim);
+        let (e, piped_e) = (e.unwrap_err(), piped_e.unwrap_err());
+        assert!(matches!(e, Error::Solver(SolverError::Diverged { .. })), "{e}");
+        assert_eq!(e.to_string(), piped_e.to_string());
+        assert!(!rows.is_empty() && rows.len() < 501 * sim.column_names().len());
+        assert_eq!(rows.len(), piped_rows.len());
     }
 
     #[test]

@@ -137,9 +137,11 @@ pub struct StaticRecord {
 /// front end's output.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WallTime {
-    /// The simulation: integration, output interpolation and statistics \[s\].
+    /// The simulation: integration, output interpolation and statistics \[s\] (the CLI
+    /// takes its samples on a second thread, beside the integration).
     pub integration: f64,
-    /// The front end's handling of the samples (formatting, writing, plots) \[s\].
+    /// The front end's handling of the samples (formatting, writing, plots) \[s\]; in
+    /// the CLI on the sampling thread, overlapping `integration`.
     pub output: f64,
 }
 
