@@ -152,12 +152,12 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     let mut done = 0u64;
     let mut output_time = Duration::ZERO;
     let run_started = Instant::now();
-    // Rows wait in a bounded batch and are formatted together: formatting a row between
-    // every few steps evicted the integrator's code and branch history and slowed the
-    // integration itself by half as much again as the formatting cost.
+    // The rows are formatted on the sampling thread, beside the integrator. They wait in
+    // a bounded batch and are formatted together: formatting a row between every few
+    // samples evicts the sampling's code and branch history.
     let batch_rows = 256;
     let mut batch: Vec<f64> = Vec::with_capacity(batch_rows * columns.len());
-    let summary = sim.run(|s| {
+    let summary = sim.run_pipelined(|s| {
         let started = Instant::now();
         s.values_into(&mut row);
         batch.extend_from_slice(&row);
@@ -187,7 +187,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
     }
     csv.finish()?;
     let timing = Timing {
-        integration: run_time.saturating_sub(output_time),
+        integration: run_time,
         output: output_time,
     };
 
@@ -248,15 +248,21 @@ fn progress_bar(samples: u64, duration: f64) -> ProgressBar {
 /// Wall time of a run, split so that the integrator's speed is visible apart from the
 /// cost of formatting and writing its output.
 struct Timing {
-    /// In `Simulation::run` outside the sample callback: integration, output
-    /// interpolation and the summary statistics.
+    /// In `Simulation::run_pipelined`: the integration, with the samples' model
+    /// evaluations, statistics and the sample callback beside it on a second thread.
     integration: Duration,
-    /// In the sample callback: CSV formatting and writing, plot decimation.
+    /// In the sample callback (on the second thread, so overlapping `integration`) and
+    /// the last rows' flush: CSV formatting and writing, plot decimation.
     output: Duration,
 }
 
-/// Writes the plots; returns their file names.
-fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[String]) -> Result<Vec<String>> {
+/// Writes the hull's, the seat's and the road's plots.
+fn write_hull_seat_and_road_plots(
+    staging: &Staging,
+    p: &PlotData,
+    vehicle: &Vehicle,
+    wheels: &[String],
+) -> Result<()> {
     let mut hull = vec![
         Panel::new(
             "(a) angular displacement (pitch, nose-up +)",
@@ -289,7 +295,6 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[Str
         "acceleration [m/s²]",
         &[Series::line("acc_seat", &p.t, &p.acc_seat)],
     )?;
-    let labels: Vec<String> = wheels.iter().map(|i| format!("wheel {i}")).collect();
     // Front and rear only: six overlaid, delayed copies of one profile hide each other.
     // On both tracks, the front wheels of each side: the two profiles side by side.
     let last = vehicle.wheel_count() - 1;
@@ -324,7 +329,12 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[Str
         "time [s]",
         "road height [mm]",
         &road,
-    )?;
+    )
+}
+
+/// Writes the plot of the stations' deflections, a line per wheel.
+fn write_deflection_plot(staging: &Staging, p: &PlotData, wheels: &[String]) -> Result<()> {
+    let labels: Vec<String> = wheels.iter().map(|i| format!("wheel {i}")).collect();
     let defl: Vec<Series> = p
         .defl_mm
         .iter()
@@ -337,7 +347,21 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[Str
         "time [s]",
         "deflection [mm]",
         &defl,
-    )?;
+    )
+}
+
+/// Writes the plots, the stations' deflections (the largest, a line per wheel) on a second
+/// thread beside the other three; returns their file names.
+fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[String]) -> Result<Vec<String>> {
+    std::thread::scope(|scope| {
+        let deflections = scope.spawn(|| write_deflection_plot(staging, p, wheels));
+        let others = write_hull_seat_and_road_plots(staging, p, vehicle, wheels);
+        let deflections = deflections
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        // The first failure in the order the plots are listed.
+        others.and(deflections)
+    })?;
     Ok([
         "hull_response.svg",
         "seat_acceleration.svg",
