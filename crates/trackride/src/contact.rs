@@ -1184,72 +1184,155 @@ pub fn effective_ground(
             .elastic;
     let ceiling = road.ceiling(contact.reach());
     let n = (((x_end - x_start) / dx - 1e-9).ceil().max(1.0) as usize) + 1;
+    let ground = GroundPoints {
+        contact,
+        road,
+        ceiling: &ceiling,
+        static_load,
+        x_start,
+        dx,
+    };
+    // Stretches of points, each solved from a cold start, so that they can be solved at
+    // once and the ground is the same whatever the number of threads.
+    let stretches: Vec<std::ops::Range<usize>> = (0..n)
+        .step_by(GROUND_STRETCH_POINTS)
+        .map(|k| k..(k + GROUND_STRETCH_POINTS).min(n))
+        .collect();
+    let threads = if cfg!(target_family = "wasm") {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |t| t.get())
+    }
+    .min(stretches.len());
+    let solved: Vec<Result<(Vec<f64>, Vec<f64>)>> = if threads > 1 {
+        // Thread j solves stretches j, j + threads, …: neighbouring stretches cost about
+        // the same, so the threads finish together.
+        let mut solved: Vec<Option<Result<(Vec<f64>, Vec<f64>)>>> =
+            (0..stretches.len()).map(|_| None).collect();
+        std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..threads)
+                .map(|j| {
+                    let (ground, stretches) = (&ground, &stretches);
+                    scope.spawn(move || {
+                        stretches
+                            .iter()
+                            .enumerate()
+                            .skip(j)
+                            .step_by(threads)
+                            .map(|(i, ks)| (i, ground.solve(ks.clone())))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            for worker in workers {
+                let done = worker
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                for (i, stretch) in done {
+                    solved[i] = Some(stretch);
+                }
+            }
+        });
+        solved.into_iter().flatten().collect()
+    } else {
+        stretches.iter().map(|ks| ground.solve(ks.clone())).collect()
+    };
     let (mut heights, mut slopes) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    // The level-ground sinkage under the calibration load (exact by the calibration).
-    let sinkage = contact.static_sinkage;
-    let mut predicted = f64::NAN;
-    // Newton's quadratic rate, |next step| ≈ rate·step², as the last point measured it
-    // [1/m]: it varies slowly along X.
-    let mut rate = f64::NAN;
-    for k in 0..n {
-        let x = x_start + k as f64 * dx;
-        let terrain = SlopeWindow {
-            road,
-            x,
-            ceiling: ceiling.at(x),
-        };
-        // Newton on the convex F(z): from the deep side (F above the load) it climbs to
-        // the root without overshooting, from the shallow side it overshoots once. Start
-        // from the neighbour's solution carried along its slope.
-        let mut z = if predicted.is_finite() {
-            predicted
-        } else {
-            terrain.at(0.0).0 - sinkage
-        };
-        let mut converged = false;
-        let mut last = Patch::default();
-        let mut previous_step = f64::NAN;
-        for _ in 0..100 {
-            let p = contact.patch(z, &terrain);
-            let g = contact.stiffness * p.elastic - static_load;
-            last = p;
-            if g < 0.0 && p.measure == 0.0 {
-                z -= sinkage.max(1e-3);
-                previous_step = f64::NAN;
-                continue;
-            }
-            let step = g / (contact.stiffness * p.measure);
-            z += step;
-            // Newton converges quadratically: once a step is below 1e-10 m the height is
-            // within round-off of the root. So is it when the next step, by the rate
-            // this point's last two steps show (or, after one step, the last point's
-            // with a margin of 10), would be below a hundredth of that: the patch need
-            // not be integrated again to confirm it (its slope integral, which only
-            // carries the start of the next point, changes far less than its force).
-            if previous_step.is_finite() && previous_step != 0.0 {
-                rate = (step / (previous_step * previous_step)).abs();
-            }
-            let next = if previous_step.is_finite() {
-                rate * step * step
-            } else {
-                10.0 * rate * step * step
-            };
-            if step.abs() <= EFFECTIVE_GROUND_TOLERANCE || next <= 0.01 * EFFECTIVE_GROUND_TOLERANCE {
-                converged = true;
-                break;
-            }
-            previous_step = step;
-        }
-        if !converged {
-            return Err(NumericsError::UncarriedLoad { x }.into());
-        }
-        let slope = last.rate / last.measure;
-        predicted = z + slope * dx;
-        heights.push(z + sinkage);
-        slopes.push(slope);
+    for stretch in solved {
+        let (h, s) = stretch?;
+        heights.extend(h);
+        slopes.extend(s);
     }
     spline_slopes(&heights, &mut slopes, dx);
     Ok(RoadProfile::from_hermite(x_start, dx, heights, slopes))
+}
+
+/// Stretch of the effective ground's points solved from one cold start: long enough that
+/// the start's extra Newton steps cost nothing (about 0.5 %), short enough for the threads
+/// to share the points evenly.
+const GROUND_STRETCH_POINTS: usize = 512;
+
+/// What every point of an effective ground is solved from (see [`effective_ground`]).
+struct GroundPoints<'a> {
+    contact: &'a RadialContact,
+    road: &'a RoadProfile,
+    ceiling: &'a crate::road::RoadCeiling,
+    /// The calibration load the springs carry \[N\].
+    static_load: f64,
+    x_start: f64,
+    dx: f64,
+}
+
+impl GroundPoints<'_> {
+    /// Heights and slopes of the effective ground at points `ks`, each point's Newton
+    /// started from its neighbour's solution, the first from the road's height.
+    fn solve(&self, ks: std::ops::Range<usize>) -> Result<(Vec<f64>, Vec<f64>)> {
+        let (mut heights, mut slopes) = (Vec::with_capacity(ks.len()), Vec::with_capacity(ks.len()));
+        // The level-ground sinkage under the calibration load (exact by the calibration).
+        let sinkage = self.contact.static_sinkage;
+        let mut predicted = f64::NAN;
+        // Newton's quadratic rate, |next step| ≈ rate·step², as the last point measured it
+        // [1/m]: it varies slowly along X.
+        let mut rate = f64::NAN;
+        for k in ks {
+            let x = self.x_start + k as f64 * self.dx;
+            let terrain = SlopeWindow {
+                road: self.road,
+                x,
+                ceiling: self.ceiling.at(x),
+            };
+            // Newton on the convex F(z): from the deep side (F above the load) it climbs to
+            // the root without overshooting, from the shallow side it overshoots once. Start
+            // from the neighbour's solution carried along its slope.
+            let mut z = if predicted.is_finite() {
+                predicted
+            } else {
+                terrain.at(0.0).0 - sinkage
+            };
+            let mut converged = false;
+            let mut last = Patch::default();
+            let mut previous_step = f64::NAN;
+            for _ in 0..100 {
+                let p = self.contact.patch(z, &terrain);
+                let g = self.contact.stiffness * p.elastic - self.static_load;
+                last = p;
+                if g < 0.0 && p.measure == 0.0 {
+                    z -= sinkage.max(1e-3);
+                    previous_step = f64::NAN;
+                    continue;
+                }
+                let step = g / (self.contact.stiffness * p.measure);
+                z += step;
+                // Newton converges quadratically: once a step is below 1e-10 m the height is
+                // within round-off of the root. So is it when the next step, by the rate
+                // this point's last two steps show (or, after one step, the last point's
+                // with a margin of 10), would be below a hundredth of that: the patch need
+                // not be integrated again to confirm it (its slope integral, which only
+                // carries the start of the next point, changes far less than its force).
+                if previous_step.is_finite() && previous_step != 0.0 {
+                    rate = (step / (previous_step * previous_step)).abs();
+                }
+                let next = if previous_step.is_finite() {
+                    rate * step * step
+                } else {
+                    10.0 * rate * step * step
+                };
+                if step.abs() <= EFFECTIVE_GROUND_TOLERANCE || next <= 0.01 * EFFECTIVE_GROUND_TOLERANCE {
+                    converged = true;
+                    break;
+                }
+                previous_step = step;
+            }
+            if !converged {
+                return Err(NumericsError::UncarriedLoad { x }.into());
+            }
+            let slope = last.rate / last.measure;
+            predicted = z + slope * self.dx;
+            heights.push(z + sinkage);
+            slopes.push(slope);
+        }
+        Ok((heights, slopes))
+    }
 }
 
 /// A road around one ground coordinate `x` \[m\], its rates read as slopes (unit speed),

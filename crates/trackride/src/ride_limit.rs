@@ -971,8 +971,8 @@ mod tests {
 
     /// On identical tracks the whole vehicle's absorbed power is the half model's: with a
     /// fixed step bit for bit (each side of the whole vehicle steps as the half model), so
-    /// the search finds the same speed; with error control as close as the half model's
-    /// own limits at two tolerances. A two-track spec of one road twice is that road.
+    /// the search finds the same speed; with error control within the half model's own
+    /// scatter at that tolerance. A two-track spec of one road twice is that road.
     #[test]
     fn whole_vehicle_on_identical_tracks_has_the_half_models_limit() {
         let limit = |solver: crate::solver::SolverSettings, vehicle: &Vehicle, spec: &str| {
@@ -996,17 +996,21 @@ mod tests {
         );
         assert_eq!(whole.evaluations, half.evaluations);
 
-        let tight = crate::solver::SolverSettings::dopri5(1e-9, 1e-11);
-        let (half, _) = limit(tight, &Vehicle::bmp1(), single);
-        let (whole, _) = limit(tight, &Vehicle::bmp1_full(), single);
-        let (own, _) = limit(
-            crate::solver::SolverSettings::dopri5(1e-10, 1e-12),
-            &Vehicle::bmp1(),
-            single,
-        );
-        let (error, own_error) = ((whole.speed - half.speed).abs(), (own.speed - half.speed).abs());
+        // The half model's own scatter at this tolerance: its limit at rtol 1e-10, and at
+        // rtols 10 % either side of 1e-9. A limit found by error control moves by its own
+        // size under any change of the step sequence (an atol 1 ulp away moved it by
+        // 1.9e-5 km/h), so the whole vehicle's, whose error norm takes other steps, is held
+        // to that scatter, not to one sample of it.
+        let dopri5 = |rtol: f64| crate::solver::SolverSettings::dopri5(rtol, 1e-2 * rtol);
+        let (half, _) = limit(dopri5(1e-9), &Vehicle::bmp1(), single);
+        let (whole, _) = limit(dopri5(1e-9), &Vehicle::bmp1_full(), single);
+        let own_error = [1e-10, 0.9e-9, 1.1e-9]
+            .map(|rtol| (limit(dopri5(rtol), &Vehicle::bmp1(), single).0.speed - half.speed).abs())
+            .into_iter()
+            .fold(0.0, f64::max);
+        let error = (whole.speed - half.speed).abs();
         eprintln!(
-            "ride limit {:.6} km/h: whole vehicle {:.3e} km/h off, the half model at rtol 1e-10 {:.3e}",
+            "ride limit {:.6} km/h: whole vehicle {:.3e} km/h off, the half model's scatter {:.3e}",
             half.speed * 3.6,
             error * 3.6,
             own_error * 3.6
