@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Times a 200-case sweep on 1 and 2 threads, the ride-limit over ISO 8608 classes
-B-E, and counts the default `trackride simulate`'s instructions (callgrind), for two
-builds of trackride ("before" and "after"), and writes bench/sweep.md.
+"""Times a 200-case sweep on 1 and 2 threads and the ride-limit over ISO 8608 classes
+B-E, for two builds of trackride ("before" and "after"), and writes bench/sweep.md.
+(The default run's instructions are `bench/output_cost.py`'s.)
 
     python3 bench/sweep_bench.py --before OLD/trackride --after target/release/trackride
 
@@ -70,77 +70,12 @@ def fmt(values):
     return f"{m:.2f} ({lo:.2f}-{hi:.2f})"
 
 
-# The default run's parts, each a function's inclusive instructions in callgrind's
-# listing (the line of the function itself, which names the binary in brackets; the
-# largest of the names given, which differ between builds): the step loop holds the
-# samples (the dense output's interpolation and the sample closure; in older builds one
-# closure per step holding both), and the sample closure holds the CSV rows its observer
-# writes.
-PARTS = {
-    "step_loop": ["solver::stepper::Stepper::advance_to ["],
-    "interpolate": ["solver::dense::Step::interpolate ["],
-    "sample_closure": ["simulation::Simulation::integrate::{{closure}} ["],
-    "step_closure": ["Integrator::integrate_on_grids::{{closure}} ["],
-    "csv": ["TimeSeriesCsv::write_rows [", "commands::simulate::write_rows ["],
-    "set_up": ["simulation::Simulation::new ["],
-    "plots": ["commands::simulate::write_plots ["],
-    "report": ["commands::simulate::write_report ["],
-    "effective_ground": ["contact::effective_ground ["],
-}
-
-
-def callgrind(binary, work):
-    """The default simulate's instructions: the total, effective_ground's, and the breakdown into integration (the step loop without its samples), set-up,
-    sampling and statistics, CSV, plots and report, and the rest."""
-    out = work / f"callgrind.{abs(hash(binary))}"
-    run_dir = work / f"cg-run-{abs(hash(binary))}"
-    cmd = [
-        "valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-        binary, "simulate", "--out", str(run_dir),
-    ]
-    done = subprocess.run(cmd, capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"callgrind failed:\n{done.stderr[-2000:]}")
-    text = subprocess.run(
-        ["callgrind_annotate", "--inclusive=yes", "--threshold=100", "--auto=no", str(out)],
-        # Outside the checkout: there it finds the sources and its counts come out
-        # differently.
-        capture_output=True, text=True, check=True, cwd=work,
-    ).stdout
-    total, found = None, {k: 0 for k in PARTS}
-    for line in text.splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        number = parts[0].replace(",", "")
-        if not number.isdigit():
-            continue
-        if "PROGRAM TOTALS" in line:
-            total = int(number)
-        for key, names in PARTS.items():
-            if any(name in line for name in names):
-                found[key] = max(found[key], int(number))
-    samples = found["step_closure"] or found["interpolate"] + found["sample_closure"]
-    if total is None or not found["step_loop"] or not samples:
-        sys.exit(f"callgrind of {binary}: a part of the breakdown is missing: {found}")
-    split = {
-        "integration": found["step_loop"] - samples,
-        "set-up": found["set_up"],
-        "sampling and statistics": samples - found["csv"],
-        "CSV": found["csv"],
-        "plots and report": found["plots"] + found["report"],
-    }
-    split["the rest"] = total - sum(split.values())
-    return {"total": total, "effective_ground": found["effective_ground"], "split": split}
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", required=True, help="trackride binary before the change")
     ap.add_argument("--after", required=True, help="trackride binary after the change")
     ap.add_argument("--reps", type=int, default=3, help="interleaved repetitions")
     ap.add_argument("--out", default=str(Path(__file__).with_name("sweep.md")))
-    ap.add_argument("--no-callgrind", action="store_true")
     args = ap.parse_args()
     builds = {"before": os.path.abspath(args.before), "after": os.path.abspath(args.after)}
     work = Path(tempfile.mkdtemp(prefix="sweep-bench-"))
@@ -175,11 +110,6 @@ def main():
             shutil.rmtree(out)
             print(f"ride-limit {b}: {wall:.2f} s wall, {cpu:.2f} s CPU", flush=True)
 
-    grind = {}
-    if not args.no_callgrind:
-        for b, binary in builds.items():
-            grind[b] = callgrind(binary, work)
-            print(f"callgrind {b}: {grind[b]}", flush=True)
     load_end = os.getloadavg()
     shutil.rmtree(work, ignore_errors=True)
 
@@ -220,27 +150,6 @@ def main():
     for b, v in ride.items():
         md.append(f"| {b} | {fmt(v['wall'])} | {fmt(v['cpu'])} |")
     md.append("")
-    if grind:
-        md.append("## Instructions of the default `trackride simulate` (callgrind)\n")
-        md.append(
-            "Integration = the step loop (`Stepper::advance_to`) without its samples (the "
-            "dense output's interpolation and the sample closure); sampling and statistics = "
-            "those samples without the CSV rows their observer writes; set-up = "
-            "`Simulation::prepare` (the effective ground, the equilibrium); the rest = start, "
-            "vehicle, `summary.json` and the printed summary. In M instructions, and as a "
-            "multiple of the integration.\n"
-        )
-        names = list(next(iter(grind.values()))["split"])
-        md.append("| part | " + " | ".join(grind) + " |")
-        md.append("|---|" + "---|" * len(grind))
-        for name in names:
-            cells = [f"{g['split'][name] / 1e6:.1f} M ({g['split'][name] / g['split']['integration']:.2f}×)" for g in grind.values()]
-            md.append(f"| {name} | " + " | ".join(cells) + " |")
-        cells = [f"**{g['total'] / 1e6:.1f} M ({g['total'] / g['split']['integration']:.2f}×)**" for g in grind.values()]
-        md.append("| **whole process** | " + " | ".join(cells) + " |")
-        cells = [f"{g['effective_ground'] / 1e6:.1f} M" for g in grind.values()]
-        md.append("| of which `effective_ground` (in the set-up) | " + " | ".join(cells) + " |")
-        md.append("")
     Path(args.out).write_text("\n".join(md))
     print(f"wrote {args.out}")
 

@@ -401,9 +401,12 @@ def fig_sweep_width(r):
 
 
 def fig_output_cost(r):
-    """The default run's instruction breakdown before and after, from `bench/sweep.md`."""
-    section = sweep_bench_section("Instructions of the default `trackride simulate` (callgrind)")
-    return "\n".join(line for line in section.splitlines() if line.startswith("|"))
+    """The default run's instructions by part and its critical path on two cores, before
+    and after, from `bench/output_cost.md` (`python3 bench/output_cost.py`)."""
+    with open(os.path.join(ROOT, "bench", "output_cost.md")) as f:
+        sections = f.read().split("\n## ")[1:]
+    tables = ["\n".join(line for line in s.splitlines() if line.startswith("|")) for s in sections]
+    return "\n\n".join(tables)
 
 
 def modes(r, vehicle):

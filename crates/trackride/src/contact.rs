@@ -1204,11 +1204,10 @@ pub fn effective_ground(
         std::thread::available_parallelism().map_or(1, |t| t.get())
     }
     .min(stretches.len());
-    let solved: Vec<Result<(Vec<f64>, Vec<f64>)>> = if threads > 1 {
+    let solved: Vec<Result<GroundStretch>> = if threads > 1 {
         // Thread j solves stretches j, j + threads, …: neighbouring stretches cost about
         // the same, so the threads finish together.
-        let mut solved: Vec<Option<Result<(Vec<f64>, Vec<f64>)>>> =
-            (0..stretches.len()).map(|_| None).collect();
+        let mut solved: Vec<Option<Result<GroundStretch>>> = (0..stretches.len()).map(|_| None).collect();
         std::thread::scope(|scope| {
             let workers: Vec<_> = (0..threads)
                 .map(|j| {
@@ -1252,6 +1251,9 @@ pub fn effective_ground(
 /// to share the points evenly.
 const GROUND_STRETCH_POINTS: usize = 512;
 
+/// Heights and slopes of a stretch of an effective ground's points.
+type GroundStretch = (Vec<f64>, Vec<f64>);
+
 /// What every point of an effective ground is solved from (see [`effective_ground`]).
 struct GroundPoints<'a> {
     contact: &'a RadialContact,
@@ -1266,7 +1268,7 @@ struct GroundPoints<'a> {
 impl GroundPoints<'_> {
     /// Heights and slopes of the effective ground at points `ks`, each point's Newton
     /// started from its neighbour's solution, the first from the road's height.
-    fn solve(&self, ks: std::ops::Range<usize>) -> Result<(Vec<f64>, Vec<f64>)> {
+    fn solve(&self, ks: std::ops::Range<usize>) -> Result<GroundStretch> {
         let (mut heights, mut slopes) = (Vec::with_capacity(ks.len()), Vec::with_capacity(ks.len()));
         // The level-ground sinkage under the calibration load (exact by the calibration).
         let sinkage = self.contact.static_sinkage;

@@ -45,7 +45,7 @@ impl TimeSeriesCsv {
                 if j > 0 {
                     w.write_all(b",")?;
                 }
-                write_number(w, self.number.format(*v))?;
+                write_number(w, *v, self.number.format(*v))?;
             }
             w.write_all(b"\n")?;
         }
@@ -53,17 +53,18 @@ impl TimeSeriesCsv {
     }
 }
 
-/// Writes `text`, a number as `zmij` has it, in the contract's form: `zmij` writes a
-/// positive exponent with a `+` (`1e+16`), which the contract (and Ryū, which wrote the
-/// file before) does not. Only |v| ≥ 1e16 has one, so the search is over a short string.
-fn write_number(w: &mut impl Write, text: &str) -> io::Result<()> {
-    match text.find("e+") {
-        Some(e) => {
-            w.write_all(&text.as_bytes()[..e + 1])?;
-            w.write_all(&text.as_bytes()[e + 2..])
+/// Writes `text`, `v` as `zmij` has it, in the contract's form: `zmij` writes a positive
+/// exponent with a `+` (`1e+16`), which the contract (and Ryū, which wrote the file
+/// before) does not. Only |v| ≥ 1e16 has one, so the others are not searched (a substring
+/// search of every number cost more than formatting it).
+fn write_number(w: &mut impl Write, v: f64, text: &str) -> io::Result<()> {
+    if v.abs() >= 1e16 {
+        if let Some(plus) = text.bytes().position(|b| b == b'+') {
+            w.write_all(&text.as_bytes()[..plus])?;
+            return w.write_all(&text.as_bytes()[plus + 1..]);
         }
-        None => w.write_all(text.as_bytes()),
     }
+    w.write_all(text.as_bytes())
 }
 
 #[cfg(test)]
