@@ -623,9 +623,29 @@ impl RadialContact {
         self.integrate(z_w, 0.0, terrain, Integrand::Patch)
     }
 
+    /// [`RadialContact::patch`] with the pieces' angles remembered in `memo` from one
+    /// call to the next (Newton's iterations at one X integrate over the same pieces).
+    fn patch_remembered<T: ContactTerrain>(&self, z_w: f64, terrain: &T, memo: &mut PieceMemo) -> Patch {
+        self.integrate_with(z_w, 0.0, terrain, Integrand::Patch, memo)
+    }
+
     /// The integrals of `what` over the springs in contact, piece by piece.
     #[inline]
     fn integrate<T: ContactTerrain>(&self, z_w: f64, v_w: f64, terrain: &T, what: Integrand) -> Patch {
+        self.integrate_with(z_w, v_w, terrain, what, &mut FreshAngles)
+    }
+
+    /// [`RadialContact::integrate`], the lines' angles from `angles`.
+    #[inline]
+    fn integrate_with<T: ContactTerrain, A: PieceAngles>(
+        &self,
+        z_w: f64,
+        v_w: f64,
+        terrain: &T,
+        what: Integrand,
+        angles: &mut A,
+    ) -> Patch {
+        angles.restart();
         let mut sum = Patch::default();
         let depth = terrain.ceiling() - z_w;
         if depth.is_nan() || depth <= 0.0 {
@@ -656,6 +676,7 @@ impl RadialContact {
                 v_w,
                 what,
                 &mut sum,
+                angles,
             ),
             Piece::Circle {
                 from,
@@ -699,7 +720,9 @@ impl RadialContact {
         v_w: f64,
         what: Integrand,
         sum: &mut Patch,
+        angles: &mut impl PieceAngles,
     ) {
+        let piece = angles.next_piece();
         let r = self.radius;
         let q = rate - v_w;
         // A falling overlap's damping lowers the density: the springs push only where
@@ -722,7 +745,7 @@ impl RadialContact {
         if d <= 0.0 || d.is_nan() {
             return;
         }
-        let (ta, tb) = (self.angle(from), self.angle(to));
+        let (ta, tb) = angles.ends(self, piece, from, to);
         if tb <= ta || tb.is_nan() || ta.is_nan() {
             return;
         }
@@ -745,7 +768,7 @@ impl RadialContact {
                 return;
             }
         }
-        let phi = b.patan();
+        let phi = angles.slope_angle(piece, b);
         let (lo, hi) = (ta - phi, tb - phi);
         let (p1, p2, beta) = if d >= 2.0 * rho {
             (lo, hi, std::f64::consts::PI)
@@ -1246,6 +1269,111 @@ pub fn effective_ground(
     Ok(RoadProfile::from_hermite(x_start, dx, heights, slopes))
 }
 
+/// Where [`RadialContact::line`] gets a piece's angles: the ends' θ = asin(u/R) and the
+/// slope's φ = atan(b), pure functions of the piece, so remembering them changes no bit.
+trait PieceAngles {
+    /// Back to the first piece of a patch.
+    fn restart(&mut self);
+    /// The number of the piece about to be integrated, counting from the patch's first.
+    fn next_piece(&mut self) -> usize;
+    /// θ of the piece's ends `from` and `to` \[m\].
+    fn ends(&mut self, contact: &RadialContact, piece: usize, from: f64, to: f64) -> (f64, f64);
+    /// φ = atan(b) of the piece's slope `b`.
+    fn slope_angle(&mut self, piece: usize, b: f64) -> f64;
+}
+
+/// Every angle computed afresh: a wheel's force integrates each patch once.
+struct FreshAngles;
+
+impl PieceAngles for FreshAngles {
+    #[inline]
+    fn restart(&mut self) {}
+    #[inline]
+    fn next_piece(&mut self) -> usize {
+        0
+    }
+    #[inline]
+    fn ends(&mut self, contact: &RadialContact, _: usize, from: f64, to: f64) -> (f64, f64) {
+        (contact.angle(from), contact.angle(to))
+    }
+    #[inline]
+    fn slope_angle(&mut self, _: usize, b: f64) -> f64 {
+        b.patan()
+    }
+}
+
+/// Pieces a [`PieceMemo`] remembers, more than a patch spans on any grid road the
+/// effective ground is built for (a 0.74 m patch over 2 cm cells is 37).
+const MEMO_PIECES: usize = 64;
+
+/// The angles of the last patch's pieces, by their number in the patch, each with the
+/// bits it was computed from. Newton's iterations at one X integrate over the same
+/// pieces, and neighbouring pieces share an end: without it the effective ground spent a
+/// third of its instructions on asin and atan of values it had had before.
+#[derive(Clone)]
+struct PieceMemo {
+    /// (from's bits, θ(from), to's bits, θ(to), b's bits, atan b); `u64::MAX`, a NaN's
+    /// bits that no piece has, where nothing is remembered.
+    pieces: [(u64, f64, u64, f64, u64, f64); MEMO_PIECES],
+    next: usize,
+}
+
+impl PieceMemo {
+    fn new() -> PieceMemo {
+        PieceMemo {
+            pieces: [(u64::MAX, 0.0, u64::MAX, 0.0, u64::MAX, 0.0); MEMO_PIECES],
+            next: 0,
+        }
+    }
+}
+
+impl PieceAngles for PieceMemo {
+    #[inline]
+    fn restart(&mut self) {
+        self.next = 0;
+    }
+    #[inline]
+    fn next_piece(&mut self) -> usize {
+        self.next += 1;
+        self.next - 1
+    }
+    #[inline]
+    fn ends(&mut self, contact: &RadialContact, piece: usize, from: f64, to: f64) -> (f64, f64) {
+        if piece >= MEMO_PIECES {
+            return (contact.angle(from), contact.angle(to));
+        }
+        let (from_bits, to_bits) = (from.to_bits(), to.to_bits());
+        let remembered = self.pieces[piece];
+        let ta = if remembered.0 == from_bits {
+            remembered.1
+        } else if piece > 0 && self.pieces[piece - 1].2 == from_bits {
+            // The previous piece's end.
+            self.pieces[piece - 1].3
+        } else {
+            contact.angle(from)
+        };
+        let tb = if remembered.2 == to_bits {
+            remembered.3
+        } else {
+            contact.angle(to)
+        };
+        let slot = &mut self.pieces[piece];
+        (slot.0, slot.1, slot.2, slot.3) = (from_bits, ta, to_bits, tb);
+        (ta, tb)
+    }
+    #[inline]
+    fn slope_angle(&mut self, piece: usize, b: f64) -> f64 {
+        if piece >= MEMO_PIECES {
+            return b.patan();
+        }
+        let slot = &mut self.pieces[piece];
+        if slot.4 != b.to_bits() {
+            (slot.4, slot.5) = (b.to_bits(), b.patan());
+        }
+        slot.5
+    }
+}
+
 /// Stretch of the effective ground's points solved from one cold start: long enough that
 /// the start's extra Newton steps cost nothing (about 0.5 %), short enough for the threads
 /// to share the points evenly.
@@ -1276,6 +1404,7 @@ impl GroundPoints<'_> {
         // Newton's quadratic rate, |next step| ≈ rate·step², as the last point measured it
         // [1/m]: it varies slowly along X.
         let mut rate = f64::NAN;
+        let mut memo = PieceMemo::new();
         for k in ks {
             let x = self.x_start + k as f64 * self.dx;
             let terrain = SlopeWindow {
@@ -1295,7 +1424,7 @@ impl GroundPoints<'_> {
             let mut last = Patch::default();
             let mut previous_step = f64::NAN;
             for _ in 0..100 {
-                let p = self.contact.patch(z, &terrain);
+                let p = self.contact.patch_remembered(z, &terrain, &mut memo);
                 let g = self.contact.stiffness * p.elastic - self.static_load;
                 last = p;
                 if g < 0.0 && p.measure == 0.0 {
@@ -1444,6 +1573,48 @@ mod tests {
 
     fn road(text: &str) -> RoadProfile {
         RoadProfile::from_spec(&text.parse::<RoadSpec>().unwrap(), 50.0).unwrap()
+    }
+
+    /// A patch whose pieces' angles come from a `PieceMemo` is the patch computed afresh,
+    /// bit for bit: over Newton-like sequences of heights at one X, then at the next X
+    /// (the memo's pieces stale), and under every integrand, on a grid road and on one
+    /// with a half-round (whose circle is not a line and is not remembered).
+    #[test]
+    fn remembered_angles_change_no_bit() {
+        let c = bmp1_like();
+        for text in ["random:seed=3,dx=0.02", "halfround:height=0.1,at=5"] {
+            let r = road(text);
+            let mut memo = PieceMemo::new();
+            let mut compared = 0;
+            for k in 0..400 {
+                let terrain = OnRoad {
+                    road: &r,
+                    x: 4.0 + 0.0137 * k as f64,
+                    speed: 1.0,
+                };
+                let top = terrain.ceiling();
+                for dz in [0.02, 0.011, 0.0105, 0.01049, 0.3] {
+                    for what in [
+                        Integrand::Patch,
+                        Integrand::Force { k: 1.5e6, c: 3000.0 },
+                        Integrand::Energy,
+                    ] {
+                        let fresh = c.integrate(top - dz, 0.1, &terrain, what);
+                        let remembered = c.integrate_with(top - dz, 0.1, &terrain, what, &mut memo);
+                        let bits =
+                            |p: Patch| [p.force, p.elastic, p.measure, p.rate, p.energy].map(f64::to_bits);
+                        assert_eq!(
+                            bits(fresh),
+                            bits(remembered),
+                            "{text} x = {} dz = {dz}",
+                            terrain.x
+                        );
+                        compared += usize::from(fresh.measure > 0.0 || fresh.force > 0.0);
+                    }
+                }
+            }
+            assert!(compared > 500, "{text}: {compared}");
+        }
     }
 
     /// The brute force: the trapezoid rule over θ with `n` intervals on each stretch
