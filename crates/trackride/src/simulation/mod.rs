@@ -1102,10 +1102,9 @@ mod tests {
         assert!(Simulation::new(&Vehicle::bmp1(), &road, config(1.1 * limit)).is_err());
     }
 
-    #[test]
-    fn a_run_that_diverges_stops_with_when_and_which_state() {
-        // Stable at rest, but a bump stop of 1e9 N/m is a mode far beyond the step's reach
-        // once a wheel hits it.
+    /// A run that diverges: stable at rest, but a bump stop of 1e9 N/m is a mode far
+    /// beyond the step's reach once a wheel hits it.
+    fn diverging_run() -> Simulation {
         let vehicle = seed_with(&["torsion_bar.bump_stop_stiffness=1e9"]);
         let config = RunConfig {
             duration: 5.0,
@@ -1117,10 +1116,12 @@ mod tests {
             wavelength: 6.0,
         };
         let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
-        let e = Simulation::new(&vehicle, &road, config)
-            .unwrap()
-            .run(|_| {})
-            .unwrap_err();
+        Simulation::new(&vehicle, &road, config).unwrap()
+    }
+
+    #[test]
+    fn a_run_that_diverges_stops_with_when_and_which_state() {
+        let e = diverging_run().run(|_| {}).unwrap_err();
         let Error::Solver(SolverError::Diverged {
             time, value, bound, ..
         }) = &e
@@ -1171,18 +1172,7 @@ mod tests {
 
     #[test]
     fn a_pipelined_run_that_diverges_stops_where_one_in_sequence_does() {
-        let vehicle = seed_with(&["torsion_bar.bump_stop_stiffness=1e9"]);
-        let config = RunConfig {
-            duration: 5.0,
-            solver: SolverSettings::rk4(0.004),
-            ..RunConfig::default()
-        };
-        let spec = crate::road::RoadSpec::Sine {
-            amplitude: 0.1,
-            wavelength: 6.0,
-        };
-        let road = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
-        let sim = Simulation::new(&vehicle, &road, config).unwrap();
+        let sim = diverging_run();
         let [(rows, e), (piped_rows, piped_e)] = in_sequence_and_pipelined(&sim);
         let (e, piped_e) = (e.unwrap_err(), piped_e.unwrap_err());
         assert!(matches!(e, Error::Solver(SolverError::Diverged { .. })), "{e}");
