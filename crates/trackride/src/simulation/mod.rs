@@ -168,9 +168,10 @@ enum Fill {
 }
 
 /// A model whose states a [`SampleBuilder`] turns into output samples.
-trait SampledModel: OdeSystem {
-    /// The static equilibrium the samples are measured from.
-    type Equilibrium;
+trait SampledModel: OdeSystem + Sync {
+    /// The static equilibrium the samples are measured from (shared with the sampling
+    /// thread of a pipelined run, as the model is).
+    type Equilibrium: Sync;
     /// The sample of state `y` at time t \[s\], whole or its motion alone.
     fn fill<'b>(
         &self,
@@ -536,7 +537,7 @@ impl Simulation {
     /// The one integration loop of a run, for either model, its samples taken as
     /// `schedule` has them.
     #[allow(clippy::too_many_arguments)]
-    fn integrate<M: SampledModel + Sync, F: FnMut(&Sample), S: Schedule<F>>(
+    fn integrate<M: SampledModel, F: FnMut(&Sample), S: Schedule<F>>(
         &self,
         m: &M,
         eq: &M::Equilibrium,
@@ -547,10 +548,7 @@ impl Simulation {
         static_pitch: f64,
         observer: F,
         schedule: S,
-    ) -> Result<RunSummary>
-    where
-        M::Equilibrium: Sync,
-    {
+    ) -> Result<RunSummary> {
         let sampling = Sampling {
             m,
             eq,
@@ -774,8 +772,7 @@ trait Schedule<F> {
         integrate: I,
     ) -> (Result<SolverStats>, Sampling<'a, M, F>)
     where
-        M: SampledModel + Sync,
-        M::Equilibrium: Sync,
+        M: SampledModel,
         I: FnOnce(&mut Take<'_>) -> Result<SolverStats>;
 }
 
@@ -790,8 +787,7 @@ impl<F: FnMut(&Sample)> Schedule<F> for InSequence {
         integrate: I,
     ) -> (Result<SolverStats>, Sampling<'a, M, F>)
     where
-        M: SampledModel + Sync,
-        M::Equilibrium: Sync,
+        M: SampledModel,
         I: FnOnce(&mut Take<'_>) -> Result<SolverStats>,
     {
         let stats = integrate(&mut |t, y, on| sampling.take(t, y, on));
@@ -814,8 +810,7 @@ impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined {
         integrate: I,
     ) -> (Result<SolverStats>, Sampling<'a, M, F>)
     where
-        M: SampledModel + Sync,
-        M::Equilibrium: Sync,
+        M: SampledModel,
         I: FnOnce(&mut Take<'_>) -> Result<SolverStats>,
     {
         use std::sync::atomic::{AtomicBool, Ordering};
