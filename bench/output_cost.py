@@ -11,9 +11,12 @@ Three measures:
   the set-up, the sampling and statistics, the CSV, the plots and report, and the rest.
 * **Critical path** (callgrind with a profile per thread, on both cores): the
   instructions of the main thread, plus those of the longest effective-ground worker it
-  waits for, plus whatever the sampling and plot threads take beyond the main thread's
-  own share of those phases. On two cores this is what the wall time follows.
-* **Wall time** of the whole process, the median (min-max) of `--reps` interleaved runs.
+  waits for in the set-up, plus whatever the sampling thread (its samples, and the
+  effective ground it solves beside them) and the plot thread take beyond the main
+  thread's own share of those phases. On two cores this is what the wall time follows.
+* **Wall time** of the whole process and of its run (`summary.json`'s
+  `wall_time_s.integration`, the pipelined run), the median and the fifth-best of
+  `--reps` interleaved runs, with and without plots.
 
 Counts are deterministic; wall times move with the machine's load.
 """
@@ -46,7 +49,12 @@ PARTS = {
     "deflection_plot": ["commands::simulate::write_deflection_plot ["],
     "main_plots": ["commands::simulate::write_hull_seat_and_road_plots ["],
     "report": ["commands::simulate::write_report ["],
-    "effective_ground": ["contact::effective_ground ["],
+    # The effective ground, all of it; the part solved on demand after the set-up (on one
+    # core, by the run before its integration) is `HermiteTable::fill` beyond the set-up's
+    # head start (`fill_through`).
+    "effective_ground": ["contact::GroundPoints::solve ["],
+    "table_fill": ["road::hermite::HermiteTable::fill ["],
+    "head_start": ["road::hermite::HermiteTable::fill_through ["],
 }
 
 
@@ -100,6 +108,7 @@ def cost(binary, work, tag):
     split = {
         "integration": f["step_loop"] - samples,
         "set-up": f["set_up"],
+        "effective ground after the set-up": f["table_fill"] - f["head_start"],
         "sampling and statistics": samples - f["csv"],
         "CSV": f["csv"],
         "plots and report": f["plots"] + f["deflection_plot"] + f["report"],
@@ -116,9 +125,11 @@ def critical_path(binary, work, tag):
     threads = [annotate(p, work) for p in grind(binary, work, tag, 2)]
     main = max(threads, key=lambda t: t[1]["step_loop"])
     others = [f for _, f in threads if f is not main[1]]
-    # The ground's workers run at once, each in its own slot; the main thread waits.
-    ground = max([f["ground_worker"] for f in others], default=0)
-    sampler = sum(f["sample"] for f in others if not f["step_loop"])
+    # The set-up's ground workers run at once, each in its own slot; the main thread
+    # waits. A slot that also sampled is the sampling thread's (or reused by it): the
+    # ground it solved beside the samples is its own work.
+    ground = max([f["ground_worker"] for f in others if not f["sample"]], default=0)
+    sampler = sum(f["sample"] + f["ground_worker"] for f in others if f["sample"] and not f["step_loop"])
     plots = sum(f["deflection_plot"] for f in others)
     # The main thread's own integration (with its interpolation and hand-over) and its
     # own plots run while those threads do.
@@ -135,14 +146,22 @@ def critical_path(binary, work, tag):
 
 
 def wall(builds, reps, work):
-    times = {b: [] for b in builds}
+    """Per build and plots (with, without): the process's wall times and its run's [s]."""
+    import json
+    times = {(b, plots): ([], []) for b in builds for plots in (True, False)}
     for _ in range(reps):
-        for b, binary in builds.items():
+        for (b, plots), (process, run) in times.items():
+            out = work / f"wall-{b}-{plots}"
             started = time.perf_counter()
-            subprocess.run([binary, "simulate", "--out", str(work / f"wall-{b}")], check=True,
-                           stdout=subprocess.DEVNULL)
-            times[b].append(time.perf_counter() - started)
+            subprocess.run([builds[b], "simulate", "--out", str(out)] + ([] if plots else ["--no-plots"]),
+                           check=True, stdout=subprocess.DEVNULL)
+            process.append(time.perf_counter() - started)
+            run.append(json.loads((out / "summary.json").read_text())["wall_time_s"]["integration"])
     return times
+
+
+def fifth_best(v):
+    return sorted(v)[min(4, len(v) - 1)]
 
 
 def main():
@@ -176,7 +195,9 @@ def main():
         "Integration = the step loop (`Stepper::advance_to`) without its samples (the dense "
         "output's interpolation and the taking of each sample); sampling and statistics = "
         "those samples without the CSV rows their observer writes; set-up = "
-        "`Simulation::new` (the effective ground, the equilibrium); plots and report = the "
+        "`Simulation::new` (the effective ground, before: all of it; after: its first metres; "
+        "and the equilibrium); the effective ground after the set-up = what the run solves "
+        "before its integration on one core (beside it on two); plots and report = the "
         "four SVGs and `report.html`; the rest = start, vehicle, `summary.json` and the "
         "printed summary. In M instructions, and as a multiple of the integration.\n"
     )
@@ -190,7 +211,7 @@ def main():
     cells = [f"**{c['total'] / 1e6:.1f} M ({c['total'] / c['split']['integration']:.2f}×)**" for c in costs.values()]
     md.append("| **whole process** | " + " | ".join(cells) + " |")
     cells = [f"{c['effective_ground'] / 1e6:.1f} M" for c in costs.values()]
-    md.append("| of which `effective_ground` (in the set-up) | " + " | ".join(cells) + " |")
+    md.append("| of which the effective ground (`GroundPoints::solve`) | " + " | ".join(cells) + " |")
     md.append("")
     md.append("## Critical path: the instructions a run on two cores waits for\n")
     md.append(
@@ -199,20 +220,35 @@ def main():
         "thread and the plot thread take beyond the main thread's integration and its own "
         "plots (nothing, when they finish first). As a multiple of the integration above.\n"
     )
-    md.append("| build | threads | critical path | × integration | wall time of the process [ms] |")
-    md.append("|---|--:|--:|--:|--:|")
+    md.append("| build | threads | critical path | × integration |")
+    md.append("|---|--:|--:|--:|")
     for b in builds:
         p, integration = paths[b], costs[b]["split"]["integration"]
-        v = sorted(times[b])
-        w = f"{statistics.median(v) * 1e3:.1f} ({v[0] * 1e3:.1f}-{v[-1] * 1e3:.1f})"
-        md.append(f"| {b} | {p['threads']} | {p['critical'] / 1e6:.1f} M | {p['critical'] / integration:.2f}× | {w} |")
+        md.append(f"| {b} | {p['threads']} | {p['critical'] / 1e6:.1f} M | {p['critical'] / integration:.2f}× |")
+    md.append("")
+    md.append("## Wall time\n")
+    md.append(
+        f"{args.reps} runs of each, interleaved: the whole process as the shell sees it, and "
+        "its run (`summary.json`'s `wall_time_s.integration`: the pipelined run, the "
+        "integration with the samples and the effective ground beside it), median and "
+        "fifth-best, in ms; the process as a multiple of its run. Compare the library's "
+        "integration alone in `bench/criterion.md` (`complete_default_integration_alone`).\n"
+    )
+    md.append("| build | plots | process | run | process ÷ run |")
+    md.append("|---|---|--:|--:|--:|")
+    for (b, plots), (process, run) in times.items():
+        pm, rm = statistics.median(process), statistics.median(run)
+        md.append(
+            f"| {b} | {'yes' if plots else '`--no-plots`'} | {pm * 1e3:.1f} ({fifth_best(process) * 1e3:.1f}) "
+            f"| {rm * 1e3:.1f} ({fifth_best(run) * 1e3:.1f}) | {pm / rm:.2f} ({fifth_best(process) / fifth_best(run):.2f}) |"
+        )
     md.append("")
     detail = paths["after"]
     if detail["sampler"]:
         md.append(
             f"After, by thread: the main thread {detail['main'] / 1e6:.1f} M in all, the longest "
-            f"effective-ground worker {detail['ground_worker'] / 1e6:.1f} M, the sampling thread "
-            f"{detail['sampler'] / 1e6:.1f} M (`Sampling::take`, with the CSV), the plot thread "
+            f"effective-ground worker of the set-up {detail['ground_worker'] / 1e6:.1f} M, the sampling thread "
+            f"{detail['sampler'] / 1e6:.1f} M (`Sampling::take`, with the CSV, and the ground it solves), the plot thread "
             f"{detail['plot_thread'] / 1e6:.1f} M. Threads counted: {detail['threads']} slots "
             "(valgrind reuses a finished thread's).\n"
         )

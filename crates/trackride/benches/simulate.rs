@@ -103,6 +103,17 @@ fn runs(c: &mut Criterion) {
             .unwrap()
         })
     });
+    // As the CLI runs it, with its set-up: the effective ground solved as the run
+    // reaches it, beside the samples on the second thread.
+    g.bench_function("complete_default_pipelined_with_setup", |b| {
+        b.iter(|| {
+            let sim = Simulation::new(&vehicle, &road, config).unwrap();
+            black_box(sim.run_pipelined(|s| {
+                black_box(s);
+            }))
+            .unwrap()
+        })
+    });
     // The default run's integration alone, the steps of `complete_default` without its
     // samples: the denominator of what the whole process costs besides its integration.
     let sim = setup("complete", "random", &[]);

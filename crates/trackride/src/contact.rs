@@ -55,7 +55,9 @@
 use crate::error::NumericsError;
 use crate::error::{Error, Result};
 use crate::math::PortableMath;
-use crate::road::{RoadProfile, Segment};
+use std::sync::Arc;
+
+use crate::road::{hermite_cell, HermiteSource, HermiteTable, RoadProfile, Segment};
 
 /// Newton's last step \[m\] when it finds the effective ground's height: the height's
 /// resolution, so an effective ground within it of zero is level ground at zero.
@@ -1198,75 +1200,36 @@ pub fn effective_ground(
     x_end: f64,
     dx: f64,
 ) -> Result<RoadProfile> {
-    if road.is_flat() {
-        return Ok(road.clone());
+    let ground = effective_ground_on_demand(contact, road, x_start, x_end, dx);
+    if let Some(table) = ground.hermite_table() {
+        table.complete(crate::math::cores())?;
     }
-    let static_load = contact.stiffness
-        * contact
-            .patch(-contact.static_sinkage, &LevelTerrain(0.0, 0.0))
-            .elastic;
-    let ceiling = road.ceiling(contact.reach());
-    let n = (((x_end - x_start) / dx - 1e-9).ceil().max(1.0) as usize) + 1;
-    let ground = GroundPoints {
-        contact,
-        road,
-        ceiling: &ceiling,
-        static_load,
+    Ok(ground)
+}
+
+/// [`effective_ground`] with none of its points solved yet: each stretch is solved when
+/// a reader first reaches it, or when a thread with time to spare advances the table
+/// (see [`HermiteTable`]). The same profile to the bit, however it is filled. An error
+/// of [`effective_ground`] shows as NaN heights from where it arose on, and is the
+/// table's [`HermiteTable::failure`].
+pub(crate) fn effective_ground_on_demand(
+    contact: &RadialContact,
+    road: &RoadProfile,
+    x_start: f64,
+    x_end: f64,
+    dx: f64,
+) -> RoadProfile {
+    if road.is_flat() {
+        return road.clone();
+    }
+    let source = GroundSource::new(contact, road, x_start, x_end, dx);
+    let cells = source.n - 1;
+    RoadProfile::from_table(Arc::new(HermiteTable::filled_by(
         x_start,
         dx,
-    };
-    // Stretches of points, each solved from a cold start, so that they can be solved at
-    // once and the ground is the same whatever the number of threads.
-    let stretches: Vec<std::ops::Range<usize>> = (0..n)
-        .step_by(GROUND_STRETCH_POINTS)
-        .map(|k| k..(k + GROUND_STRETCH_POINTS).min(n))
-        .collect();
-    let threads = if cfg!(target_family = "wasm") {
-        1
-    } else {
-        std::thread::available_parallelism().map_or(1, |t| t.get())
-    }
-    .min(stretches.len());
-    let solved: Vec<Result<GroundStretch>> = if threads > 1 {
-        // Thread j solves stretches j, j + threads, …: neighbouring stretches cost about
-        // the same, so the threads finish together.
-        let mut solved: Vec<Option<Result<GroundStretch>>> = (0..stretches.len()).map(|_| None).collect();
-        std::thread::scope(|scope| {
-            let workers: Vec<_> = (0..threads)
-                .map(|j| {
-                    let (ground, stretches) = (&ground, &stretches);
-                    scope.spawn(move || {
-                        stretches
-                            .iter()
-                            .enumerate()
-                            .skip(j)
-                            .step_by(threads)
-                            .map(|(i, ks)| (i, ground.solve(ks.clone())))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            for worker in workers {
-                let done = worker
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-                for (i, stretch) in done {
-                    solved[i] = Some(stretch);
-                }
-            }
-        });
-        solved.into_iter().flatten().collect()
-    } else {
-        stretches.iter().map(|ks| ground.solve(ks.clone())).collect()
-    };
-    let (mut heights, mut slopes) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    for stretch in solved {
-        let (h, s) = stretch?;
-        heights.extend(h);
-        slopes.extend(s);
-    }
-    spline_slopes(&heights, &mut slopes, dx);
-    Ok(RoadProfile::from_hermite(x_start, dx, heights, slopes))
+        cells,
+        Box::new(source),
+    )))
 }
 
 /// Where [`RadialContact::line`] gets a piece's angles: the ends' θ = asin(u/R) and the
@@ -1375,25 +1338,185 @@ impl PieceAngles for PieceMemo {
 }
 
 /// Stretch of the effective ground's points solved from one cold start: long enough that
-/// the start's extra Newton steps cost nothing (about 0.5 %), short enough for the threads
-/// to share the points evenly.
-const GROUND_STRETCH_POINTS: usize = 512;
+/// the start's extra Newton steps cost little (about 1 %), short enough that a run can
+/// begin on its first stretches while the rest are solved, and that threads share the
+/// points evenly.
+const GROUND_STRETCH_POINTS: usize = 128;
+
+/// Points beyond each end of a stretch over which its cubic spline is solved (clamped to
+/// the points' own slopes there): a slope's dependence on a point decays by 0.268 per
+/// node (2 − √3, the spline's tridiagonal system), so 32 nodes away it is 5e-19 of it,
+/// and the stretches' splines join as the spline through the whole ground would, to
+/// rounding, while each stretch's is known as soon as the next stretch is solved.
+const SPLINE_MARGIN_POINTS: usize = 32;
 
 /// Heights and slopes of a stretch of an effective ground's points.
 type GroundStretch = (Vec<f64>, Vec<f64>);
 
 /// What every point of an effective ground is solved from (see [`effective_ground`]).
-struct GroundPoints<'a> {
-    contact: &'a RadialContact,
-    road: &'a RoadProfile,
-    ceiling: &'a crate::road::RoadCeiling,
+struct GroundPoints {
+    contact: RadialContact,
+    road: RoadProfile,
+    ceiling: crate::road::RoadCeiling,
     /// The calibration load the springs carry \[N\].
     static_load: f64,
     x_start: f64,
     dx: f64,
 }
 
-impl GroundPoints<'_> {
+/// The effective ground's points solved so far, stretch by stretch in X, and the cells
+/// published from them into its [`HermiteTable`].
+struct GroundSource {
+    points: GroundPoints,
+    /// Points in all.
+    n: usize,
+    /// The solved points' heights \[m\] and the Newton slopes dz*/dX there.
+    heights: Vec<f64>,
+    newton_slopes: Vec<f64>,
+    /// The spline's slopes, of the stretches whose spline is known.
+    slopes: Vec<f64>,
+}
+
+impl GroundSource {
+    /// The effective ground of `contact` on `road` at X = x_start + k·dx up to x_end
+    /// (see [`effective_ground`]), none of its points solved.
+    fn new(contact: &RadialContact, road: &RoadProfile, x_start: f64, x_end: f64, dx: f64) -> GroundSource {
+        let static_load = contact.stiffness
+            * contact
+                .patch(-contact.static_sinkage, &LevelTerrain(0.0, 0.0))
+                .elastic;
+        let n = (((x_end - x_start) / dx - 1e-9).ceil().max(1.0) as usize) + 1;
+        GroundSource {
+            points: GroundPoints {
+                contact: contact.clone(),
+                road: road.clone(),
+                ceiling: road.ceiling(contact.reach()),
+                static_load,
+                x_start,
+                dx,
+            },
+            n,
+            heights: Vec::with_capacity(n),
+            newton_slopes: Vec::with_capacity(n),
+            slopes: Vec::with_capacity(n),
+        }
+    }
+
+    /// The spline's slopes of every stretch whose window is solved (the next stretch's
+    /// first [`SPLINE_MARGIN_POINTS`], or the last point), then the cells that have both
+    /// ends' slopes, published.
+    fn publish(&mut self, table: &HermiteTable) {
+        let (n, solved) = (self.n, self.heights.len());
+        while self.slopes.len() < n {
+            let from = self.slopes.len();
+            let to = (from + GROUND_STRETCH_POINTS).min(n);
+            let window = (
+                from.saturating_sub(SPLINE_MARGIN_POINTS),
+                (to + SPLINE_MARGIN_POINTS).min(n),
+            );
+            if window.1 > solved {
+                break;
+            }
+            let mut slopes = self.newton_slopes[window.0..window.1].to_vec();
+            spline_slopes(&self.heights[window.0..window.1], &mut slopes, self.points.dx);
+            self.slopes
+                .extend_from_slice(&slopes[from - window.0..to - window.0]);
+        }
+        let done = self.slopes.len().saturating_sub(1);
+        let from = table.ready();
+        if done > from {
+            let (z, m, dx) = (&self.heights, &self.slopes, self.points.dx);
+            let cells: Vec<[f64; 4]> = (from..done)
+                .map(|i| hermite_cell(z[i], z[i + 1], m[i], m[i + 1], dx))
+                .collect();
+            table.publish(
+                &cells,
+                (from == 0).then(|| z[0]),
+                (done == n - 1).then(|| z[n - 1]),
+            );
+        }
+    }
+
+    fn take(&mut self, (heights, slopes): GroundStretch) {
+        self.heights.extend(heights);
+        self.newton_slopes.extend(slopes);
+    }
+}
+
+impl HermiteSource for GroundSource {
+    fn advance(&mut self, table: &HermiteTable) -> Result<bool> {
+        let from = self.heights.len();
+        if from < self.n {
+            let stretch = self
+                .points
+                .solve(from..(from + GROUND_STRETCH_POINTS).min(self.n))?;
+            self.take(stretch);
+        }
+        self.publish(table);
+        Ok(table.is_complete())
+    }
+
+    fn fill(&mut self, table: &HermiteTable, cells: usize, threads: usize) -> Result<()> {
+        // Cell i joins points i and i + 1, whose spline slopes need the points up to the
+        // end of the next stretch's margin.
+        let last_point = (cells + 1).min(self.n);
+        let stretch_end = last_point.div_ceil(GROUND_STRETCH_POINTS) * GROUND_STRETCH_POINTS;
+        let needed = (stretch_end + SPLINE_MARGIN_POINTS).min(self.n);
+        let stretches: Vec<std::ops::Range<usize>> = (self.heights.len()..needed)
+            .step_by(GROUND_STRETCH_POINTS)
+            .map(|k| k..(k + GROUND_STRETCH_POINTS).min(self.n))
+            .collect();
+        let threads = threads.min(stretches.len());
+        let ground = &self.points;
+        let solved: Vec<Result<GroundStretch>> = if threads > 1 {
+            // Thread j solves stretches j, j + threads, …: neighbouring stretches cost about
+            // the same, so the threads finish together.
+            let mut solved: Vec<Option<Result<GroundStretch>>> = (0..stretches.len()).map(|_| None).collect();
+            std::thread::scope(|scope| {
+                let workers: Vec<_> = (0..threads)
+                    .map(|j| {
+                        let stretches = &stretches;
+                        scope.spawn(move || {
+                            stretches
+                                .iter()
+                                .enumerate()
+                                .skip(j)
+                                .step_by(threads)
+                                .map(|(i, ks)| (i, ground.solve(ks.clone())))
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                for worker in workers {
+                    let done = worker
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                    for (i, stretch) in done {
+                        solved[i] = Some(stretch);
+                    }
+                }
+            });
+            solved.into_iter().flatten().collect()
+        } else {
+            stretches.iter().map(|ks| ground.solve(ks.clone())).collect()
+        };
+        for stretch in solved {
+            // The cells before a failed stretch are published, as a reader filling the
+            // table in order would have them.
+            match stretch {
+                Ok(stretch) => self.take(stretch),
+                Err(e) => {
+                    self.publish(table);
+                    return Err(e);
+                }
+            }
+        }
+        self.publish(table);
+        Ok(())
+    }
+}
+
+impl GroundPoints {
     /// Heights and slopes of the effective ground at points `ks`, each point's Newton
     /// started from its neighbour's solution, the first from the road's height.
     fn solve(&self, ks: std::ops::Range<usize>) -> Result<GroundStretch> {
@@ -1408,7 +1531,7 @@ impl GroundPoints<'_> {
         for k in ks {
             let x = self.x_start + k as f64 * self.dx;
             let terrain = SlopeWindow {
-                road: self.road,
+                road: &self.road,
                 x,
                 ceiling: self.ceiling.at(x),
             };
@@ -1545,7 +1668,7 @@ pub fn level_ground_force(k: f64, radius: f64, sinkage: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::road::RoadSpec;
+    use crate::road::{Advance, RoadSpec};
 
     fn bmp1_like() -> RadialContact {
         RadialContact::calibrated(0.40, 60f64.to_radians(), 1.5e6, 3000.0, 10_000.0).unwrap()
@@ -2064,6 +2187,111 @@ mod tests {
                 assert!((f - 10_000.0).abs() < 1e-5 * 10_000.0, "{text} at {x}: {f}");
             }
         }
+    }
+
+    /// The effective ground of a random road over 40 m (1000 points, 8 stretches), as a
+    /// [`GroundSource`] that has solved it all: its points, Newton slopes and spline.
+    fn solved_source() -> GroundSource {
+        /// A table's source that has nothing to add: the test's source publishes.
+        struct Idle;
+        impl HermiteSource for Idle {
+            fn advance(&mut self, _: &HermiteTable) -> Result<bool> {
+                Ok(true)
+            }
+            fn fill(&mut self, _: &HermiteTable, _: usize, _: usize) -> Result<()> {
+                Ok(())
+            }
+        }
+        let mut source = GroundSource::new(&bmp1_like(), &road("random:seed=5"), -1.0, 39.0, 0.04);
+        let table = HermiteTable::filled_by(-1.0, 0.04, source.n - 1, Box::new(Idle));
+        source.fill(&table, source.n - 1, 2).unwrap();
+        assert!(table.is_complete() && source.slopes.len() == source.n);
+        source
+    }
+
+    /// Solved in any order, by any number of threads, on demand or at once, the effective
+    /// ground is the same to the bit: its stretches are fixed and each is solved from a
+    /// cold start, its splines from fixed windows.
+    #[test]
+    fn the_ground_is_the_same_bits_however_it_is_filled() {
+        let (c, r) = (bmp1_like(), road("random:seed=5"));
+        let at_once = effective_ground(&c, &r, -1.0, 39.0, 0.04).unwrap();
+        let table = at_once.hermite_table().unwrap();
+        assert!(table.is_complete());
+        let cells = |t: &HermiteTable| {
+            (0..t.len())
+                .map(|i| t.cell(i).map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        // Read from its far end first, and from two threads at once.
+        let on_demand = effective_ground_on_demand(&c, &r, -1.0, 39.0, 0.04);
+        let lazy = on_demand.hermite_table().unwrap();
+        assert_eq!(lazy.ready(), 0);
+        std::thread::scope(|scope| {
+            let far = scope.spawn(|| lazy.at(20.0));
+            let near = lazy.at(2.0);
+            assert_eq!(near.0.to_bits(), table.at(2.0).0.to_bits());
+            assert_eq!(far.join().unwrap().1.to_bits(), table.at(20.0).1.to_bits());
+        });
+        assert!(!lazy.is_complete(), "it solved more than the readers reached");
+        assert_eq!(cells(&lazy), cells(&table));
+        // Advanced by a spare thread, one stretch at a time, then on one core.
+        let stepped = effective_ground_on_demand(&c, &r, -1.0, 39.0, 0.04)
+            .hermite_table()
+            .unwrap();
+        let mut stretches = 0;
+        while stepped.advance() == Advance::Advanced {
+            stretches += 1;
+        }
+        assert_eq!(stretches, 1000usize.div_ceil(GROUND_STRETCH_POINTS));
+        assert_eq!(cells(&stepped), cells(&table));
+        let one_core = effective_ground_on_demand(&c, &r, -1.0, 39.0, 0.04)
+            .hermite_table()
+            .unwrap();
+        one_core.fill_through(9.0, 1).unwrap();
+        let head = one_core.ready();
+        assert!(head > 250 && head < 500, "{head} cells for the first 10 m");
+        one_core.complete(1).unwrap();
+        assert_eq!(cells(&one_core), cells(&table));
+        assert_eq!(on_demand, at_once);
+    }
+
+    /// The stretches' splines are the spline through the whole ground to rounding, and
+    /// join C² as it does: the slopes differ from the whole spline's by rounding alone
+    /// (most are its very bits), and the curvature's jump where two stretches meet is
+    /// rounding's.
+    #[test]
+    fn the_stretches_splines_are_the_whole_ground_spline() {
+        let s = solved_source();
+        let mut whole = s.newton_slopes.clone();
+        spline_slopes(&s.heights, &mut whole, s.points.dx);
+        let scale = whole.iter().fold(0.0_f64, |a, m| a.max(m.abs()));
+        let worst = whole
+            .iter()
+            .zip(&s.slopes)
+            .fold(0.0_f64, |a, (w, m)| a.max((w - m).abs()));
+        assert!(worst <= 1e-13 * scale, "{worst} against slopes up to {scale}");
+        assert!(
+            s.n > 4 * GROUND_STRETCH_POINTS,
+            "the windows are the whole spline"
+        );
+        // Curvature at node i from cell i−1's right end and cell i's left end.
+        let dx = s.points.dx;
+        let cell = |i: usize| {
+            crate::road::hermite_cell(s.heights[i], s.heights[i + 1], s.slopes[i], s.slopes[i + 1], dx)
+        };
+        let jump = |i: usize| {
+            let (l, r) = (cell(i - 1), cell(i));
+            ((2.0 * l[2] + 6.0 * l[3]) - 2.0 * r[2]).abs() / (dx * dx)
+        };
+        let curvature = (0..s.n - 1).fold(0.0_f64, |a, i| a.max(2.0 * cell(i)[2].abs() / (dx * dx)));
+        let at_joins = (GROUND_STRETCH_POINTS..s.n - 1)
+            .step_by(GROUND_STRETCH_POINTS)
+            .fold(0.0_f64, |a, i| a.max(jump(i)));
+        assert!(
+            at_joins <= 1e-9 * curvature,
+            "{at_joins} against curvatures up to {curvature}"
+        );
     }
 
     #[test]

@@ -95,6 +95,15 @@ impl PortableMath for f64 {
     }
 }
 
+/// Threads the machine runs at once (one in WebAssembly, which has none to spare).
+pub(crate) fn cores() -> usize {
+    if cfg!(target_family = "wasm") {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |t| t.get())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

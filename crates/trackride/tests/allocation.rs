@@ -38,7 +38,8 @@ fn allocations() -> u64 {
     ALLOCATIONS.with(|n| n.get())
 }
 
-/// Allocations made by `Simulation::run` (not its set-up) and the steps it took.
+/// Allocations made by `Simulation::run` (not its set-up) and the steps it took: of a
+/// second run, the first having solved the effective ground, which grows with the road.
 fn run_allocations(road: &str, overrides: &[&str], duration: f64) -> (u64, u64) {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     // "complete" selects the complete BMP-1 (radial contact, tyre damping, track).
@@ -53,6 +54,7 @@ fn run_allocations(road: &str, overrides: &[&str], duration: f64) -> (u64, u64) 
     let spec: RoadSpec = road.parse().unwrap();
     let profile = RoadProfile::from_spec(&spec, config.road_length()).unwrap();
     let sim = Simulation::new(&vehicle, &profile, config).unwrap();
+    sim.run(|_| {}).unwrap();
     let before = allocations();
     let summary = sim.run(|s| assert!(s.t.is_finite())).unwrap();
     let made = allocations() - before;

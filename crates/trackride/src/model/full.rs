@@ -142,7 +142,7 @@ impl FullVehicleModel {
     /// A vehicle without `hull.track_width` (`hull.track_width` missing), or a side's
     /// model's errors (see [`HalfVehicleModel::new`]), naming the side's key.
     pub fn new(vehicle: &Vehicle, road: TrackPair, speed: f64) -> Result<Self> {
-        FullVehicleModel::build(vehicle, road, speed, None)
+        FullVehicleModel::build(vehicle, road, speed, GroundSupply::Now)
     }
 
     /// As [`FullVehicleModel::new`], each side's effective ground taken from `grounds`
@@ -157,10 +157,15 @@ impl FullVehicleModel {
         speed: f64,
         grounds: &GroundCache,
     ) -> Result<Self> {
-        FullVehicleModel::build(vehicle, road, speed, Some(grounds))
+        FullVehicleModel::build(vehicle, road, speed, GroundSupply::Cache(grounds))
     }
 
-    fn build(vehicle: &Vehicle, road: TrackPair, speed: f64, grounds: Option<&GroundCache>) -> Result<Self> {
+    pub(crate) fn build(
+        vehicle: &Vehicle,
+        road: TrackPair,
+        speed: f64,
+        grounds: GroundSupply,
+    ) -> Result<Self> {
         let (Some(whole), Some([left, right])) = (vehicle.hull().whole(), vehicle.sides()) else {
             return Err(Error::missing(
                 "hull.track_width",
@@ -171,10 +176,7 @@ impl FullVehicleModel {
             left: left_road,
             right: right_road,
         } = road;
-        let side = |v: &Vehicle, r: RoadProfile| match grounds {
-            Some(g) => HalfVehicleModel::with_grounds(v, r, speed, g),
-            None => HalfVehicleModel::new(v, r, speed),
-        };
+        let side = |v: &Vehicle, r: RoadProfile| HalfVehicleModel::build(v, r, speed, grounds);
         let sides = [side(left, left_road)?, side(right, right_road)?];
         let hull = vehicle.hull();
         let half_track = 0.5 * whole.track_width;

@@ -11,7 +11,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use crate::contact::{effective_ground, RadialContact};
 use crate::error::Result;
-use crate::road::{HermiteCells, RoadProfile};
+use crate::road::RoadProfile;
 
 /// Grounds kept by one [`GroundCache`]: a sweep holds one per (road, track, tyre), and
 /// the oldest is dropped beyond this many, so that a long-lived cache stays bounded
@@ -36,8 +36,8 @@ impl GroundKey {
     }
 }
 
-/// A computed ground and its cubic cells, shared by the runs that read it.
-type Ground = Arc<(RoadProfile, Option<HermiteCells>)>;
+/// A computed ground, shared by the runs that read it.
+type Ground = Arc<RoadProfile>;
 
 /// A bounded, thread-safe store of effective grounds that the runs of a study share:
 /// give the same cache to every run (e.g. [`Simulation::on_tracks_in`](crate::Simulation::on_tracks_in))
@@ -74,7 +74,7 @@ impl GroundCache {
     }
 
     /// The effective ground of `contact` on `road` over [x_start, x_end] \[m\] at spacing
-    /// `dx` \[m\] and its cubic cells: from the cache, else computed and kept.
+    /// `dx` \[m\], complete: from the cache, else computed and kept.
     pub(crate) fn effective_ground(
         &self,
         contact: &RadialContact,
@@ -92,9 +92,7 @@ impl GroundCache {
         if let Some(ground) = found {
             return Ok(ground);
         }
-        let ground = effective_ground(contact, road, x_start, x_end, dx)?;
-        let cells = ground.hermite_cells();
-        let ground: Ground = Arc::new((ground, cells));
+        let ground: Ground = Arc::new(effective_ground(contact, road, x_start, x_end, dx)?);
         let mut entries = self.lock();
         if let Some((_, g)) = entries.iter().find(|(k, _)| k.matches(contact, grid, road)) {
             return Ok(g.clone());
@@ -144,20 +142,20 @@ mod tests {
         let first = cache.effective_ground(&c, &r, -1.0, 21.0, 0.038).unwrap();
         let again = cache.clone().effective_ground(&c, &r, -1.0, 21.0, 0.038).unwrap();
         assert!(Arc::ptr_eq(&first, &again), "the clone shares the store");
-        assert_eq!(first.0, fresh);
-        assert_eq!(bits(&first.0), bits(&fresh));
+        assert_eq!(*first, fresh);
+        assert_eq!(bits(&first), bits(&fresh));
         assert_eq!(cache.len(), 1);
         // Another load, grid, range or road is another ground.
         let other = cache
             .effective_ground(&contact(11_000.0), &r, -1.0, 21.0, 0.038)
             .unwrap();
-        assert_ne!(other.0, first.0);
+        assert_ne!(*other, *first);
         cache.effective_ground(&c, &r, -1.0, 21.0, 0.04).unwrap();
         cache.effective_ground(&c, &r, -1.5, 21.0, 0.038).unwrap();
         let seed = cache
             .effective_ground(&c, &road("random:seed=4"), -1.0, 21.0, 0.038)
             .unwrap();
-        assert_ne!(seed.0, first.0);
+        assert_ne!(*seed, *first);
         assert_eq!(cache.len(), 5);
         // −0.0 and 0.0 are one number to `==` but not one input.
         let (plus, minus) = (
@@ -183,7 +181,7 @@ mod tests {
         assert!(Arc::ptr_eq(&newest, &kept[kept.len() - 1]));
         let oldest = cache.effective_ground(&c, &r, -1.0, end(0), 0.038).unwrap();
         assert!(!Arc::ptr_eq(&oldest, &kept[0]));
-        assert_eq!(oldest.0, kept[0].0);
+        assert_eq!(*oldest, *kept[0]);
         assert_eq!(cache.len(), GROUND_CACHE_CAPACITY);
     }
 }

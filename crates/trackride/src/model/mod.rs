@@ -11,13 +11,16 @@
 //! positive, pitch nose-up positive. Internal states (the series-spring deflection of
 //! each frequency-dependent damper, extension positive) follow the mechanical ones.
 
+use std::sync::Arc;
+
 use crate::contact::{
-    effective_ground, road_pieces, ContactTerrain, LevelGround, LevelTerrain, Piece, RadialContact,
+    effective_ground, effective_ground_on_demand, road_pieces, ContactTerrain, LevelGround, LevelTerrain,
+    Piece, RadialContact,
 };
 use crate::damper::{Damper, SeriesDamper, ShockAbsorber};
 use crate::error::{Error, Result};
 use crate::linalg;
-use crate::road::{HermiteCells, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
+use crate::road::{HermiteTable, RoadCeiling, RoadProfile, TrackPosition, WheelTrack};
 use crate::solver::{OdeSystem, Smoothness};
 use crate::suspension::Spring;
 use crate::track::{BeltLoad, TrackBelt};
@@ -58,6 +61,24 @@ pub struct StationState {
     /// Tyre force, compression positive, ≥ 0 \[N\].
     pub tire_force: f64,
 }
+/// Effective ground solved ahead of the front wheel (at X = 0 at t = 0) as a model is
+/// built [`GroundSupply::OnDemand`] \[m\], on every core: the static equilibrium reads
+/// the first metres, and with this lead (seconds of a run at any ride speed) the
+/// pipelined run's second thread keeps ahead of the wheels from the start.
+const GROUND_HEAD_START_M: f64 = 8.0;
+
+/// Where a model's effective ground comes from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum GroundSupply<'a> {
+    /// Solved in full as the model is built, on every core.
+    Now,
+    /// From a study's cache, solved in full there when it is missed.
+    Cache(&'a GroundCache),
+    /// Solved stretch by stretch as the model first reads it, or as a thread with time
+    /// to spare advances it ([`HalfVehicleModel::ground_table`]): the same bits.
+    OnDemand,
+}
+
 /// How the tyre meets the ground.
 #[derive(Debug, Clone)]
 enum TireContact {
@@ -65,7 +86,7 @@ enum TireContact {
     Point,
     /// Radial springs on the road's effective ground (read directly, `None` on a level
     /// road): the level-ground characteristic.
-    Radial(Box<(LevelGround, Option<HermiteCells>)>),
+    Radial(Box<(LevelGround, Option<Arc<HermiteTable>>)>),
     /// Radial springs integrated over the terrain at every evaluation, and the road's
     /// height bound for skipping the springs that cannot touch.
     RadialExact(Box<(RadialContact, RoadCeiling)>),
@@ -238,7 +259,7 @@ impl HalfVehicleModel {
     /// errors are a whole vehicle's (`hull.track_width`: see [`FullVehicleModel`]) and those of the model's numerics on this road at this speed (a contact
     /// patch the tyres cannot carry, the effective ground, the track's equilibrium).
     pub fn new(vehicle: &Vehicle, road: RoadProfile, speed: f64) -> Result<Self> {
-        HalfVehicleModel::build(vehicle, road, speed, None)
+        HalfVehicleModel::build(vehicle, road, speed, GroundSupply::Now)
     }
 
     /// As [`HalfVehicleModel::new`], the effective ground taken from `grounds` if an
@@ -253,14 +274,24 @@ impl HalfVehicleModel {
         speed: f64,
         grounds: &GroundCache,
     ) -> Result<Self> {
-        HalfVehicleModel::build(vehicle, road, speed, Some(grounds))
+        HalfVehicleModel::build(vehicle, road, speed, GroundSupply::Cache(grounds))
     }
 
-    fn build(
+    /// The effective ground's table, when the tyres read one (radial contact off a
+    /// level road): a run that built the model [`GroundSupply::OnDemand`] completes it,
+    /// or advances it beside the integrator.
+    pub(crate) fn ground_table(&self) -> Option<&HermiteTable> {
+        match &self.contact {
+            TireContact::Radial(rc) => rc.1.as_deref(),
+            _ => None,
+        }
+    }
+
+    pub(crate) fn build(
         vehicle: &Vehicle,
         road: RoadProfile,
         speed: f64,
-        grounds: Option<&GroundCache>,
+        grounds: GroundSupply,
     ) -> Result<Self> {
         if let Some(whole) = vehicle.hull().whole() {
             // Its hull.mass is the whole vehicle's: as one side it would carry twice its load.
@@ -350,18 +381,21 @@ impl HalfVehicleModel {
                 // summary's figures move by 0.1 % between R/10 and R/40), and the cubic
                 // spline through it is C².
                 let dx = radius / 10.0;
-                let (ground, cells) = match grounds {
-                    Some(cache) => {
-                        let shared = cache.effective_ground(&radial()?, &road, x_start, x_end, dx)?;
-                        (shared.0.clone(), shared.1.clone())
+                let ground = match grounds {
+                    GroundSupply::Now => effective_ground(&radial()?, &road, x_start, x_end, dx)?,
+                    GroundSupply::Cache(cache) => {
+                        (*cache.effective_ground(&radial()?, &road, x_start, x_end, dx)?).clone()
                     }
-                    None => {
-                        let ground = effective_ground(&radial()?, &road, x_start, x_end, dx)?;
-                        let cells = ground.hermite_cells();
-                        (ground, cells)
+                    GroundSupply::OnDemand => {
+                        let ground = effective_ground_on_demand(&radial()?, &road, x_start, x_end, dx);
+                        if let Some(table) = ground.hermite_table() {
+                            table.fill_through(GROUND_HEAD_START_M, crate::math::cores())?;
+                        }
+                        ground
                     }
                 };
-                (ground, TireContact::Radial(Box::new((level, cells))))
+                let table = ground.hermite_table();
+                (ground, TireContact::Radial(Box::new((level, table))))
             }
             Contact::Radial | Contact::RadialExact => {
                 let contact = radial()?;

@@ -33,9 +33,10 @@ impl RoadProfile {
             Shape::Points { z, .. } => constant(z.iter().copied().fold(f64::NEG_INFINITY, f64::max)),
             // A cubic between nodes overshoots them by at most a quarter of its end slopes'
             // reach.
-            Shape::Hermite { cells, after, .. } => {
-                let top = cells.iter().fold(*after, |a, c| a.max(c[0]));
-                let steep = cells.iter().fold(0.0_f64, |a, c| a.max(c[1].abs()));
+            Shape::Hermite(table) => {
+                let cells = (0..table.len()).map(|i| table.cell(i));
+                let top = cells.clone().fold(table.after(), |a, c| a.max(c[0]));
+                let steep = cells.fold(0.0_f64, |a, c| a.max(c[1].abs()));
                 constant(top + 0.25 * steep)
             }
             Shape::Grid {

@@ -34,8 +34,7 @@ pub(crate) use arcs::Arcs;
 use bumps::BumpRow;
 pub use coherence::Coherence;
 use generate::*;
-use hermite::hermite;
-pub(crate) use hermite::HermiteCells;
+pub(crate) use hermite::{hermite_cell, Advance, HermiteSource, HermiteTable};
 pub use obstacle::{largest_obstacle_height, Obstacle};
 pub(crate) use segments::Segment;
 pub use spec::{IsoClass, RoadSpec, MAX_OBSTACLES, MAX_ROAD_LENGTH, MAX_TERRAIN_HEIGHT, MAX_TRACK_WIDTH};
@@ -131,18 +130,9 @@ enum Shape {
         x: Arc<[f64]>,
         z: Arc<[f64]>,
     },
-    /// Uniform grid X_i = x0 + i·dx with heights and slopes, cubic Hermite in between (C¹),
-    /// stored per cell as the cubic's coefficients in the cell's coordinate u ∈ [0, 1]
-    /// (z + u·(m + u·(a2 + u·a3)), m the slope times dx) so that a lookup is one Horner
-    /// sum; the end heights hold outside, with zero slope.
-    Hermite {
-        x0: f64,
-        dx: f64,
-        inv_dx: f64,
-        cells: Arc<[[f64; 4]]>,
-        before: f64,
-        after: f64,
-    },
+    /// Uniform grid of heights and slopes, cubic Hermite in between (C¹): see
+    /// [`HermiteTable`]. Shared, and possibly still being filled.
+    Hermite(Arc<HermiteTable>),
 }
 
 impl RoadProfile {
@@ -344,7 +334,7 @@ impl RoadProfile {
     pub fn smoothness(&self) -> Smoothness {
         match self.shape {
             Shape::Grid { .. } | Shape::Points { .. } => Smoothness::Rough,
-            Shape::Hermite { .. } => Smoothness::Spline,
+            Shape::Hermite(_) => Smoothness::Spline,
             Shape::Flat
             | Shape::Sine { .. }
             | Shape::Step { .. }
@@ -452,14 +442,7 @@ impl RoadProfile {
                     z[0]
                 }
             }
-            Shape::Hermite {
-                x0,
-                inv_dx,
-                cells,
-                before,
-                after,
-                ..
-            } => hermite(*x0, *inv_dx, cells, *before, *after, x).0,
+            Shape::Hermite(table) => table.at(x).0,
         }
     }
 
@@ -539,14 +522,7 @@ impl RoadProfile {
                     (self.height(x), 0.0)
                 }
             }
-            Shape::Hermite {
-                x0,
-                inv_dx,
-                cells,
-                before,
-                after,
-                ..
-            } => hermite(*x0, *inv_dx, cells, *before, *after, x),
+            Shape::Hermite(table) => table.at(x),
         }
     }
 
@@ -622,7 +598,10 @@ impl RoadProfile {
     pub fn extent(&self) -> Option<(f64, f64)> {
         match &self.shape {
             Shape::Grid { x0, dx, z, .. } => Some((*x0, x0 + (z.len() - 1) as f64 * dx)),
-            Shape::Hermite { x0, dx, cells, .. } => Some((*x0, x0 + cells.len() as f64 * dx)),
+            Shape::Hermite(table) => {
+                let (x0, dx) = table.grid();
+                Some((x0, x0 + table.len() as f64 * dx))
+            }
             Shape::Points { x, .. } => Some((x[0], x[x.len() - 1])),
             _ => None,
         }
@@ -643,7 +622,7 @@ impl RoadProfile {
             }
             Shape::Arcs(arcs) => arcs.breakpoints(),
             Shape::Bumps(row) => row.breakpoints(),
-            Shape::Flat | Shape::Grid { .. } | Shape::Points { .. } | Shape::Hermite { .. } => vec![],
+            Shape::Flat | Shape::Grid { .. } | Shape::Points { .. } | Shape::Hermite(_) => vec![],
         }
     }
 

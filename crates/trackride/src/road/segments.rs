@@ -153,10 +153,10 @@ impl RoadProfile {
                 to: hi,
                 feature: arcs.radius - arcs.depth,
             }),
-            Shape::Hermite { dx, .. } => visit(Segment::Curve {
+            Shape::Hermite(table) => visit(Segment::Curve {
                 from: lo,
                 to: hi,
-                feature: *dx,
+                feature: table.grid().1,
             }),
             Shape::Grid {
                 x0,

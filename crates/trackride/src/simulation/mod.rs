@@ -64,11 +64,13 @@ pub const LIFT_OFF_WARNING_FRACTION: f64 = 0.05;
 use crate::vehicle::{Contact, RoadWheels, Vehicle};
 
 // The model a run integrates, and the record of a run.
+use crate::model::GroundSupply;
 pub use crate::model::{
     side_index, side_letter, DrivenFullModel, DrivenModel, FullLayout, FullStaticEquilibrium,
     FullVehicleModel, GroundCache, HalfVehicleModel, HeldInputs, StateLayout, StateView, StaticEquilibrium,
     StaticsError, StationState, GRAVITY, GROUND_CACHE_CAPACITY, MAX_RATE_PER_S,
 };
+use crate::road::{Advance, HermiteTable};
 mod breakpoints;
 mod report;
 mod sample;
@@ -279,10 +281,7 @@ impl Simulation {
         }
         config.validate()?;
         check_coverage(road, config.speed * config.duration, "")?;
-        let model = match grounds {
-            Some(g) => HalfVehicleModel::with_grounds(vehicle, road.clone(), config.speed, g)?,
-            None => HalfVehicleModel::new(vehicle, road.clone(), config.speed)?,
-        };
+        let model = HalfVehicleModel::build(vehicle, road.clone(), config.speed, supply(grounds))?;
         model.check_time_scales()?;
         let equilibrium = model.static_equilibrium()?;
         if let crate::solver::Method::Rk4 { dt } = config.solver.method {
@@ -333,10 +332,7 @@ impl Simulation {
         let travel = config.speed * config.duration;
         check_coverage(&road.left, travel, "left")?;
         check_coverage(&road.right, travel, "right")?;
-        let model = match grounds {
-            Some(g) => FullVehicleModel::with_grounds(vehicle, road.clone(), config.speed, g)?,
-            None => FullVehicleModel::new(vehicle, road.clone(), config.speed)?,
-        };
+        let model = FullVehicleModel::build(vehicle, road.clone(), config.speed, supply(grounds))?;
         model.check_time_scales()?;
         let equilibrium = model.static_equilibrium()?;
         if let crate::solver::Method::Rk4 { dt } = config.solver.method {
@@ -421,6 +417,26 @@ impl Simulation {
         }
     }
 
+    /// The effective grounds the tyres read (none, one, or one per track): solved as
+    /// the run reaches them unless [`Simulation::complete_grounds`] solved them first.
+    fn ground_tables(&self) -> Vec<&HermiteTable> {
+        match &self.model {
+            RunModel::Half(half) => half.0.ground_table().into_iter().collect(),
+            RunModel::Full(full) => Side::BOTH
+                .iter()
+                .filter_map(|&side| full.0.side(side).ground_table())
+                .collect(),
+        }
+    }
+
+    /// Solves what is left of the effective grounds, on every core: a run in sequence
+    /// would otherwise solve them on its own thread as its wheels reach them.
+    fn complete_grounds(&self) -> Result<()> {
+        self.ground_tables()
+            .iter()
+            .try_for_each(|t| t.complete(crate::math::cores()))
+    }
+
     /// Runs from rest in equilibrium, streaming every output sample to `observer`.
     pub fn run<F: FnMut(&Sample)>(&self, observer: F) -> Result<RunSummary> {
         let y0 = self.rest_state();
@@ -432,12 +448,16 @@ impl Simulation {
     /// integrator instead of between its steps. The samples, summary and error are those
     /// of [`Simulation::run`], in the same order; only the wall time is shorter. On a
     /// machine with one core, or without threads (WebAssembly), it runs in sequence.
+    ///
+    /// The second thread also solves the effective ground ahead of the wheels while it
+    /// waits for samples, so that the run need not wait for the whole ground first.
     pub fn run_pipelined<F: FnMut(&Sample) + Send>(&self, observer: F) -> Result<RunSummary> {
         let y0 = self.rest_state();
-        let parallel = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-        if parallel && !cfg!(target_family = "wasm") {
-            self.run_scheduled(&y0, observer, Pipelined)
+        if crate::math::cores() > 1 {
+            let grounds = self.ground_tables();
+            self.run_scheduled(&y0, observer, Pipelined { grounds: &grounds })
         } else {
+            self.complete_grounds()?;
             self.run_scheduled(&y0, observer, InSequence)
         }
     }
@@ -445,6 +465,7 @@ impl Simulation {
     /// Runs from an arbitrary initial state (absolute, from the free state); outputs
     /// are still measured from the static equilibrium.
     pub fn run_from<F: FnMut(&Sample)>(&self, y0: &[f64], observer: F) -> Result<RunSummary> {
+        self.complete_grounds()?;
         self.run_scheduled(y0, observer, InSequence)
     }
 
@@ -520,6 +541,7 @@ impl Simulation {
     /// # Errors
     /// The solver's, as [`Simulation::run`] reports them.
     pub fn integrate_states<F: FnMut(f64, &[f64])>(&self, mut observer: F) -> Result<SolverStats> {
+        self.complete_grounds()?;
         let y0 = self.rest_state();
         let mut integrator = Integrator::new(self.config.solver, y0.len());
         let span = 0.0..=self.config.duration;
@@ -568,6 +590,11 @@ impl Simulation {
         let (stats, sampling) = schedule.run(sampling, m.dim(), |take| {
             integrator.integrate_on_grids(m, span, y0, &grids, &self.breakpoints, take)
         });
+        // A ground that could not be solved reads as NaN from there on: its error is the
+        // cause of whatever the run met after it.
+        if let Some(e) = self.ground_tables().iter().find_map(|t| t.failure()) {
+            return Err(e.clone());
+        }
         // A divergence stops the integration, so it comes before whatever the integrator
         // met after it (the pipelined integrator may have run on for a few samples).
         if let Some(e) = sampling.failure {
@@ -591,6 +618,12 @@ impl Simulation {
             }
         }
     }
+}
+
+/// A run's effective grounds: from the study's cache, else solved as the run reaches
+/// them (or ahead of it, beside the integrator).
+fn supply(grounds: Option<&GroundCache>) -> GroundSupply<'_> {
+    grounds.map_or(GroundSupply::OnDemand, GroundSupply::Cache)
 }
 
 /// The warning that the road's obstacle is higher than `vehicle`'s contact model
@@ -800,9 +833,15 @@ impl<F: FnMut(&Sample)> Schedule<F> for InSequence {
 /// threads then work at once, and the samples are taken in the same order and with the
 /// same arithmetic as in sequence, so the run's every figure and row are the same. A
 /// divergence found by the sampling thread stops the integrator at its next sample.
-struct Pipelined;
+///
+/// While no batch waits, the sampling thread solves the next stretch of the effective
+/// `grounds`, so that the integrator seldom reaches a stretch not yet solved (it then
+/// solves that one itself).
+struct Pipelined<'g> {
+    grounds: &'g [&'g HermiteTable],
+}
 
-impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined {
+impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined<'_> {
     fn run<'a, M, I>(
         self,
         mut sampling: Sampling<'a, M, F>,
@@ -814,7 +853,7 @@ impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined {
         I: FnOnce(&mut Take<'_>) -> Result<SolverStats>,
     {
         use std::sync::atomic::{AtomicBool, Ordering};
-        use std::sync::mpsc::sync_channel;
+        use std::sync::mpsc::{sync_channel, TryRecvError};
         let record = dim + 2;
         let (full_tx, full_rx) = sync_channel::<Vec<f64>>(PIPELINE_BATCHES);
         let (empty_tx, empty_rx) = sync_channel::<Vec<f64>>(PIPELINE_BATCHES);
@@ -826,8 +865,31 @@ impl<F: FnMut(&Sample) + Send> Schedule<F> for Pipelined {
             let stop = &stopped;
             // The taker owns its ends of both channels: when it stops early, the
             // integrator's waits for an empty batch or to hand a full one over fail.
+            let grounds = self.grounds;
             let taker = scope.spawn(move || {
-                for batch in full_rx {
+                // While no batch waits, the ground: the least solved of the tracks'
+                // grounds that are not settled.
+                let mut settled = vec![false; grounds.len()];
+                let mut next_batch = || loop {
+                    match full_rx.try_recv() {
+                        Ok(batch) => return Some(batch),
+                        Err(TryRecvError::Disconnected) => return None,
+                        Err(TryRecvError::Empty) => {}
+                    }
+                    let behind = (0..grounds.len())
+                        .filter(|&k| !settled[k])
+                        .min_by_key(|&k| grounds[k].ready());
+                    let Some(k) = behind else {
+                        return full_rx.recv().ok();
+                    };
+                    match grounds[k].advance() {
+                        Advance::Advanced => {}
+                        // The integrator is solving the stretch it reached.
+                        Advance::Busy => std::thread::yield_now(),
+                        Advance::Settled => settled[k] = true,
+                    }
+                };
+                while let Some(batch) = next_batch() {
                     for r in batch.chunks_exact(record) {
                         let on = OnGrids {
                             first: r[1] as u8 & 1 != 0,
@@ -1128,8 +1190,11 @@ mod tests {
     }
 
     /// Every row and figure of a run and the run's error, in sequence and pipelined.
-    fn in_sequence_and_pipelined(sim: &Simulation) -> [(Vec<f64>, Result<RunSummary>); 2] {
+    /// Runs from two simulations made by `make`: in sequence, and pipelined, the second
+    /// with its effective ground not yet solved beyond the head start.
+    fn in_sequence_and_pipelined(make: impl Fn() -> Simulation) -> [(Vec<f64>, Result<RunSummary>); 2] {
         let rows = |pipelined: bool| {
+            let sim = make();
             let (mut rows, mut row) = (Vec::new(), Vec::new());
             let observe = |s: &Sample| {
                 s.values_into(&mut row);
@@ -1148,15 +1213,18 @@ mod tests {
     #[test]
     fn a_pipelined_run_has_the_rows_and_figures_of_one_in_sequence() {
         let config = RunConfig {
-            duration: 3.0,
+            duration: 6.0,
             ..RunConfig::default()
         };
         let road = RoadProfile::from_spec(&"random".parse().unwrap(), config.road_length()).unwrap();
         for vehicle in [Vehicle::bmp1(), Vehicle::bmp1_full()] {
-            let sim = Simulation::new(&vehicle, &road, config).unwrap();
-            let [(rows, summary), (piped_rows, piped)] = in_sequence_and_pipelined(&sim);
+            let make = || Simulation::new(&vehicle, &road, config).unwrap();
+            let tables = make().ground_tables().len();
+            assert_eq!(tables, if vehicle.is_whole() { 2 } else { 1 });
+            assert!(make().ground_tables().iter().all(|t| !t.is_complete()));
+            let [(rows, summary), (piped_rows, piped)] = in_sequence_and_pipelined(make);
             let (summary, piped) = (summary.unwrap(), piped.unwrap());
-            assert_eq!(rows.len(), 301 * sim.column_names().len());
+            assert_eq!(rows.len(), 601 * make().column_names().len());
             // Bit for bit, NaNs aside (there are none).
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&rows), bits(&piped_rows));
@@ -1167,12 +1235,11 @@ mod tests {
 
     #[test]
     fn a_pipelined_run_that_diverges_stops_where_one_in_sequence_does() {
-        let sim = diverging_run();
-        let [(rows, e), (piped_rows, piped_e)] = in_sequence_and_pipelined(&sim);
+        let [(rows, e), (piped_rows, piped_e)] = in_sequence_and_pipelined(diverging_run);
         let (e, piped_e) = (e.unwrap_err(), piped_e.unwrap_err());
         assert!(matches!(e, Error::Solver(SolverError::Diverged { .. })), "{e}");
         assert_eq!(e.to_string(), piped_e.to_string());
-        assert!(!rows.is_empty() && rows.len() < 501 * sim.column_names().len());
+        assert!(!rows.is_empty() && rows.len() < 501 * diverging_run().column_names().len());
         assert_eq!(rows.len(), piped_rows.len());
     }
 
