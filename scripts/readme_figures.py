@@ -451,9 +451,12 @@ def full_class_c(r, road=CLASS_C_TRACKS):
 
 
 def full_limit_e(r, road):
-    """`bmp1-full`'s class E ride-limited speed [km/h] on `road`."""
+    """`bmp1-full`'s class E ride-limited speed [km/h] on `road`, ± the error of its
+    power law through the seeds' absorbed powers (the class E runs lift the wheels off
+    half the time, so the limit moves within it with round-off)."""
     rows = r.json(["ride-limit", "--vehicle", "bmp1-full", "--road", road, "--out", "rl-full-" + re.sub(r"[^a-z0-9]+", "-", road)])
-    return f"{rows['results'][0]['speed_kmh']:.1f}"
+    row = rows["results"][0]
+    return f"{row['speed_kmh']:.1f} ± {row['speed_error_kmh']:.1f}"
 
 
 def failed_left_dampers(r, column, case):
@@ -553,7 +556,7 @@ def main():
     mode.add_argument("--check", action="store_true", help="exit 1 if README.md or docs/img disagree")
     ap.add_argument("--fast", action="store_true", help="only the figures CI regenerates")
     ap.add_argument("--bench", action="store_true", help="also the speed tables (runs cargo bench)")
-    ap.add_argument("--only", action="append", default=[], help="only these figure ids")
+    ap.add_argument("--only", action="append", default=[], help="only these figure and value ids")
     ap.add_argument("--binary", default=os.path.join(ROOT, "target", "release", "trackride"))
     ap.add_argument("--no-build", action="store_true", help="use --binary as it is")
     a = ap.parse_args()
@@ -590,8 +593,8 @@ def main():
                 print(f"figure {fid} ...", file=sys.stderr)
                 generated[fid] = FIGURES[fid][0](runner) + "\n"
         numbers = {}
-        if not a.only:
-            for vid in values:
+        for vid in values:
+            if not a.only or vid in a.only:
                 make, kind = VALUES[vid] if isinstance(VALUES[vid], tuple) else (VALUES[vid], "fast")
                 if a.fast and kind == "slow":
                     continue

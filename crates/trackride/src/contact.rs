@@ -1183,9 +1183,11 @@ impl LevelGround {
 
 /// The effective ground of `road` for the radial contact `contact` carrying its
 /// calibration load: heights and slopes at X = x_start + k·dx (k = 0.. up to x_end),
-/// as a C² profile (a cubic spline through them). At each X it is w = z* + s0, where z* is
-/// the wheel height at which the springs carry `static_load` over the terrain around X,
-/// and s0 the level-ground sinkage under that load (`x_start`, `x_end`, `dx` in m); its
+/// as a C² profile (the cubic spline through them, solved in stretches of 128 points over
+/// 32 more either side: the whole spline to rounding), solved on every core. At each X
+/// it is w = z* + s0, where z* is the wheel height at which the springs carry
+/// `static_load` over the terrain around X, and s0 the level-ground sinkage under that
+/// load (`x_start`, `x_end`, `dx` in m); its
 /// slope is dz*/dX = −(∂F/∂X)/(∂F/∂z), the contact-weighted mean slope of the terrain
 /// under the patch. The springs are integrated exactly, as [`RadialContact::force`] does
 /// (grid and file roads linear between their points).

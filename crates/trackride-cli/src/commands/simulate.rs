@@ -257,6 +257,8 @@ struct Timing {
 }
 
 /// Writes the hull's, the seat's and the road's plots.
+// Never inlined, as the plots' other functions: `bench/output_cost.py` reads their costs by name.
+#[inline(never)]
 fn write_hull_seat_and_road_plots(
     staging: &Staging,
     p: &PlotData,
@@ -333,6 +335,7 @@ fn write_hull_seat_and_road_plots(
 }
 
 /// Writes the plot of the stations' deflections, a line per wheel.
+#[inline(never)]
 fn write_deflection_plot(staging: &Staging, p: &PlotData, wheels: &[String]) -> Result<()> {
     let labels: Vec<String> = wheels.iter().map(|i| format!("wheel {i}")).collect();
     let defl: Vec<Series> = p
@@ -352,6 +355,7 @@ fn write_deflection_plot(staging: &Staging, p: &PlotData, wheels: &[String]) -> 
 
 /// Writes the plots, the stations' deflections (the largest, a line per wheel) on a second
 /// thread beside the other three; returns their file names.
+#[inline(never)]
 fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[String]) -> Result<Vec<String>> {
     std::thread::scope(|scope| {
         let deflections = scope.spawn(|| write_deflection_plot(staging, p, wheels));
@@ -372,6 +376,7 @@ fn write_plots(staging: &Staging, p: &PlotData, vehicle: &Vehicle, wheels: &[Str
     .to_vec())
 }
 
+#[inline(never)]
 fn write_report(
     staging: &Staging,
     report: &RunReport,
