@@ -29,6 +29,9 @@ BENCHES = [
     ("whole_vehicle/rhs_bmp1_full", "right-hand side, whole vehicle (both tracks, roll)", None),
     ("run_30s_bmp1/complete_default_with_setup", "30 s default run (complete BMP-1, seed's random road), with its set-up", 30.0),
     ("run_30s_bmp1/complete_default", "30 s default run, without the set-up", 30.0),
+    ("run_30s_bmp1/complete_default_integration_alone", "30 s default run, its integration alone (its steps, no samples)", 30.0),
+    ("run_30s_bmp1/complete_default_pipelined", "30 s default run, its samples on a second thread (ground already solved)", 30.0),
+    ("run_30s_bmp1/complete_default_pipelined_with_setup", "30 s default run as the CLI runs it: set-up, then pipelined", 30.0),
     ("run_30s_bmp1/seed_sine_small", "30 s, seed's BMP-1, 20 mm sine road", 30.0),
     ("whole_vehicle/run_30s_bmp1_full_same_terrain", "30 s, whole vehicle, the same random road under both tracks", 30.0),
 ]

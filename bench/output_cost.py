@@ -216,9 +216,10 @@ def main():
     md.append("## Critical path: the instructions a run on two cores waits for\n")
     md.append(
         "callgrind with a profile per thread. The main thread's instructions, plus the longest "
-        "effective-ground worker (the main thread waits for the ground), plus what the sampling "
-        "thread and the plot thread take beyond the main thread's integration and its own "
-        "plots (nothing, when they finish first). As a multiple of the integration above.\n"
+        "effective-ground worker of the set-up (the main thread waits for it), plus what the "
+        "sampling thread (its samples, and after: the effective ground it solves beside them) "
+        "and the plot thread take beyond the main thread's integration and its own plots "
+        "(nothing, when they finish first). As a multiple of the integration above.\n"
     )
     md.append("| build | threads | critical path | × integration |")
     md.append("|---|--:|--:|--:|")
