@@ -1340,9 +1340,9 @@ impl PieceAngles for PieceMemo {
 }
 
 /// Stretch of the effective ground's points solved from one cold start: long enough that
-/// the start's extra Newton steps cost little (about 1 %), short enough that a run can
-/// begin on its first stretches while the rest are solved, and that threads share the
-/// points evenly.
+/// the start's extra Newton steps cost little (the default run's ground takes 0.2 % more
+/// instructions than in stretches of 512), short enough that a run can begin on its first
+/// stretches while the rest are solved, and that threads share the points evenly.
 const GROUND_STRETCH_POINTS: usize = 128;
 
 /// Points beyond each end of a stretch over which its cubic spline is solved (clamped to
@@ -1439,6 +1439,7 @@ impl GroundSource {
         }
     }
 
+    /// Appends the next stretch's points.
     fn take(&mut self, (heights, slopes): GroundStretch) {
         self.heights.extend(heights);
         self.newton_slopes.extend(slopes);

@@ -76,6 +76,10 @@ impl HermiteTable {
     /// A table of `cells` cells from `x0` at spacing `dx` \[m\], none of them published:
     /// `source` publishes them.
     pub(crate) fn filled_by(x0: f64, dx: f64, cells: usize, source: Box<dyn HermiteSource>) -> HermiteTable {
+        HermiteTable::empty(x0, dx, cells, Some(source))
+    }
+
+    fn empty(x0: f64, dx: f64, cells: usize, source: Option<Box<dyn HermiteSource>>) -> HermiteTable {
         HermiteTable {
             x0,
             dx,
@@ -84,7 +88,7 @@ impl HermiteTable {
             ready: AtomicUsize::new(0),
             before: AtomicU64::new(f64::NAN.to_bits()),
             after: AtomicU64::new(f64::NAN.to_bits()),
-            source: Mutex::new(Some(source)),
+            source: Mutex::new(source),
             failure: OnceLock::new(),
         }
     }
@@ -94,17 +98,7 @@ impl HermiteTable {
         let cells: Vec<[f64; 4]> = (0..z.len() - 1)
             .map(|i| hermite_cell(z[i], z[i + 1], slope[i], slope[i + 1], dx))
             .collect();
-        let table = HermiteTable {
-            x0,
-            dx,
-            inv_dx: 1.0 / dx,
-            cells: (0..cells.len()).map(|_| Default::default()).collect(),
-            ready: AtomicUsize::new(0),
-            before: AtomicU64::new(0),
-            after: AtomicU64::new(0),
-            source: Mutex::new(None),
-            failure: OnceLock::new(),
-        };
+        let table = HermiteTable::empty(x0, dx, cells.len(), None);
         table.publish(&cells, Some(z[0]), Some(z[z.len() - 1]));
         table
     }
