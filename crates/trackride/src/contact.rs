@@ -1447,7 +1447,7 @@ impl GroundSource {
 }
 
 impl HermiteSource for GroundSource {
-    fn advance(&mut self, table: &HermiteTable) -> Result<bool> {
+    fn advance(&mut self, table: &HermiteTable) -> Result<()> {
         let from = self.heights.len();
         if from < self.n {
             let stretch = self
@@ -1456,7 +1456,7 @@ impl HermiteSource for GroundSource {
             self.take(stretch);
         }
         self.publish(table);
-        Ok(table.is_complete())
+        Ok(())
     }
 
     fn fill(&mut self, table: &HermiteTable, cells: usize, threads: usize) -> Result<()> {
@@ -2198,8 +2198,8 @@ mod tests {
         /// A table's source that has nothing to add: the test's source publishes.
         struct Idle;
         impl HermiteSource for Idle {
-            fn advance(&mut self, _: &HermiteTable) -> Result<bool> {
-                Ok(true)
+            fn advance(&mut self, _: &HermiteTable) -> Result<()> {
+                Ok(())
             }
             fn fill(&mut self, _: &HermiteTable, _: usize, _: usize) -> Result<()> {
                 Ok(())

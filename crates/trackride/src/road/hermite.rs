@@ -9,12 +9,11 @@ use super::*;
 /// What fills a [`HermiteTable`] whose cells are not all known when it is built: the
 /// radial contact's effective ground, solved stretch by stretch along X.
 pub(crate) trait HermiteSource: Send {
-    /// Works out the next cells in X and hands them to [`HermiteTable::publish`]; true
-    /// when the last cell is published.
+    /// Works out the next cells in X and hands them to [`HermiteTable::publish`].
     ///
     /// # Errors
     /// The source's, after which it is not called again.
-    fn advance(&mut self, table: &HermiteTable) -> Result<bool>;
+    fn advance(&mut self, table: &HermiteTable) -> Result<()>;
 
     /// Publishes at least the first `cells` cells (all that are left if there are fewer),
     /// working on up to `threads` threads.
@@ -253,12 +252,8 @@ impl HermiteTable {
                 .lock()
                 .unwrap_or_else(std::sync::PoisonError::into_inner);
             if let Some(s) = source.as_mut() {
-                if let Err(e) = s.fill(self, cells, threads) {
-                    let _ = self.failure.set(e);
-                }
-                if self.is_complete() || self.failure.get().is_some() {
-                    *source = None;
-                }
+                let outcome = s.fill(self, cells, threads);
+                self.settle(&mut source, outcome);
             }
         }
         match self.failure.get() {
@@ -279,15 +274,20 @@ impl HermiteTable {
         let Some(s) = source.as_mut() else {
             return Advance::Settled;
         };
-        match s.advance(self) {
-            Ok(false) => {}
-            Ok(true) => *source = None,
-            Err(e) => {
-                let _ = self.failure.set(e);
-                *source = None;
-            }
-        }
+        let outcome = s.advance(self);
+        self.settle(&mut source, outcome);
         Advance::Advanced
+    }
+
+    /// Keeps a source's error, and lets the source go once the table is complete or it
+    /// has failed: nothing calls it again.
+    fn settle(&self, source: &mut Option<Box<dyn HermiteSource>>, outcome: Result<()>) {
+        if let Err(e) = outcome {
+            let _ = self.failure.set(e);
+        }
+        if self.is_complete() || self.failure.get().is_some() {
+            *source = None;
+        }
     }
 
     /// Why the table's source stopped before its last cell, if it did.
@@ -373,7 +373,7 @@ mod tests {
     }
 
     impl HermiteSource for Ramp {
-        fn advance(&mut self, table: &HermiteTable) -> Result<bool> {
+        fn advance(&mut self, table: &HermiteTable) -> Result<()> {
             let from = table.ready();
             if from >= self.good {
                 return Err(Error::invalid(
@@ -388,7 +388,7 @@ mod tests {
                 .collect();
             let n = table.len();
             table.publish(&cells, (from == 0).then_some(0.0), (to == n).then_some(n as f64));
-            Ok(to == n)
+            Ok(())
         }
 
         fn fill(&mut self, table: &HermiteTable, cells: usize, _: usize) -> Result<()> {
