@@ -16,7 +16,9 @@ Three measures:
   thread's own share of those phases. On two cores this is what the wall time follows.
 * **Wall time** of the whole process and of its run (`summary.json`'s
   `wall_time_s.integration`, the pipelined run), the median and the fifth-best of
-  `--reps` interleaved runs, with and without plots.
+  `--reps` interleaved runs, with and without plots; and of the integration alone, the
+  library's example `integration_alone` beside each build's binary (built with
+  `cargo build --release -p trackride --example integration_alone`), run between them.
 
 Counts are deterministic; wall times move with the machine's load.
 """
@@ -145,10 +147,20 @@ def critical_path(binary, work, tag):
     }
 
 
+def alone_binary(binary):
+    """The build's `integration_alone` example beside its trackride binary, if built
+    (`cargo build --release -p trackride --example integration_alone`)."""
+    path = Path(binary).parent / "examples" / "integration_alone"
+    return str(path) if path.exists() else None
+
+
 def wall(builds, reps, work):
-    """Per build and plots (with, without): the process's wall times and its run's [s]."""
+    """Per build and plots (with, without): the process's wall times and its run's [s];
+    per build, its integration alone [s] (empty without the example), each taken between
+    the processes so that the machine's drifts reach all alike."""
     import json
     times = {(b, plots): ([], []) for b in builds for plots in (True, False)}
+    alone = {b: [] for b in builds}
     for _ in range(reps):
         for (b, plots), (process, run) in times.items():
             out = work / f"wall-{b}-{plots}"
@@ -157,7 +169,11 @@ def wall(builds, reps, work):
                            check=True, stdout=subprocess.DEVNULL)
             process.append(time.perf_counter() - started)
             run.append(json.loads((out / "summary.json").read_text())["wall_time_s"]["integration"])
-    return times
+            example = alone_binary(builds[b])
+            if example and plots:
+                seconds = subprocess.run([example], check=True, capture_output=True, text=True).stdout
+                alone[b].append(float(seconds))
+    return times, alone
 
 
 def fifth_best(v):
@@ -177,7 +193,7 @@ def main():
     load_start = os.getloadavg()
     costs = {b: cost(p, work, b) for b, p in builds.items()}
     paths = {b: critical_path(p, work, b) for b, p in builds.items()}
-    times = wall(builds, args.reps, work)
+    times, alone = wall(builds, args.reps, work)
     load_end = os.getloadavg()
     for b in builds:
         print(b, costs[b], paths[b], flush=True)
@@ -229,19 +245,28 @@ def main():
     md.append("")
     md.append("## Wall time\n")
     md.append(
-        f"{args.reps} runs of each, interleaved: the whole process as the shell sees it, and "
-        "its run (`summary.json`'s `wall_time_s.integration`: the pipelined run, the "
-        "integration with the samples and the effective ground beside it), median and "
-        "fifth-best, in ms; the process as a multiple of its run. Compare the library's "
-        "integration alone in `bench/criterion.md` (`complete_default_integration_alone`).\n"
+        f"{args.reps} runs of each, interleaved: the whole process as the shell sees it; its "
+        "run (`summary.json`'s `wall_time_s.integration`: the pipelined run, the integration "
+        "with the samples and the effective ground beside it); and, between them, the "
+        "integration alone (the library's example `integration_alone`: the same run's steps "
+        "in a process of their own, its ground solved first, without samples or output). "
+        "Median and fifth-best, in ms; the process as a multiple of the integration alone "
+        "and of its run. This machine's speed changes by up to 1.6× for seconds at a time, "
+        "so the fifth-best is the figure of a quiet machine.\n"
     )
-    md.append("| build | plots | process | run | process ÷ run |")
-    md.append("|---|---|--:|--:|--:|")
+    md.append("| build | plots | process | run | integration alone | process ÷ integration alone | process ÷ run |")
+    md.append("|---|---|--:|--:|--:|--:|--:|")
     for (b, plots), (process, run) in times.items():
         pm, rm = statistics.median(process), statistics.median(run)
+        pb, rb = fifth_best(process), fifth_best(run)
+        if alone[b]:
+            am, ab = statistics.median(alone[b]), fifth_best(alone[b])
+            alone_cells = f"{am * 1e3:.1f} ({ab * 1e3:.1f}) | {pm / am:.2f} ({pb / ab:.2f})"
+        else:
+            alone_cells = "— | —"
         md.append(
-            f"| {b} | {'yes' if plots else '`--no-plots`'} | {pm * 1e3:.1f} ({fifth_best(process) * 1e3:.1f}) "
-            f"| {rm * 1e3:.1f} ({fifth_best(run) * 1e3:.1f}) | {pm / rm:.2f} ({fifth_best(process) / fifth_best(run):.2f}) |"
+            f"| {b} | {'yes' if plots else '`--no-plots`'} | {pm * 1e3:.1f} ({pb * 1e3:.1f}) "
+            f"| {rm * 1e3:.1f} ({rb * 1e3:.1f}) | {alone_cells} | {pm / rm:.2f} ({pb / rb:.2f}) |"
         )
     md.append("")
     detail = paths["after"]

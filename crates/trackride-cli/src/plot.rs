@@ -6,6 +6,7 @@
 //! output, so the layout below sizes label areas from character counts with
 //! some slack rather than trusting exact metrics.
 
+use std::cell::RefCell;
 use std::ops::Range;
 use std::path::Path;
 
@@ -15,6 +16,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+// Named by path, not imported: in scope, its `stroke_width` would shadow plotters' `Color`'s.
+use plotters_backend::{BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind};
 
 /// One line on a chart.
 #[derive(Debug, Clone)]
@@ -77,7 +80,177 @@ impl<'a> Panel<'a> {
 }
 
 /// Every drawing here goes to an in-memory SVG.
-type Area<'b> = DrawingArea<SVGBackend<'b>, Shift>;
+type Area<'b> = DrawingArea<Svg<'b>, Shift>;
+
+/// plotters' SVG backend, with the vertices of every line and polygon written aside.
+///
+/// plotters formats each vertex with `write!` and then escapes the attribute character
+/// by character: about 1000 instructions a vertex, most of the default run's plotting
+/// (33 000 vertices). Here each path is drawn with no vertices, which writes the same
+/// element with an empty `points=""`, and its vertices are formatted beside it in the
+/// text plotters writes for them; [`splice_points`] then puts them in their places. The
+/// SVG is the same to the byte (`the_vertices_written_aside_are_plotters_own_text`).
+struct Svg<'b> {
+    inner: SVGBackend<'b>,
+    /// The vertices' text of each path in drawing order; `None`: drawn by plotters.
+    aside: Option<&'b RefCell<Vec<String>>>,
+}
+
+/// The marker plotters writes for a path drawn with no vertices.
+const NO_POINTS: &str = "points=\"\"";
+
+impl Svg<'_> {
+    /// Keeps `path`'s vertices as plotters would write them ("x,y " each) and draws the
+    /// element with none; `false` if plotters draws it (no aside, or an invisible style,
+    /// for which it writes nothing).
+    fn set_aside<S: plotters_backend::BackendStyle>(
+        &self,
+        path: impl IntoIterator<Item = BackendCoord>,
+        style: &S,
+    ) -> bool {
+        let Some(aside) = self.aside else {
+            return false;
+        };
+        if style.color().alpha == 0.0 {
+            return false;
+        }
+        let mut text = String::new();
+        let mut digits = itoa::Buffer::new();
+        for (x, y) in path {
+            text.push_str(digits.format(x));
+            text.push(',');
+            text.push_str(digits.format(y));
+            text.push(' ');
+        }
+        aside.borrow_mut().push(text);
+        true
+    }
+}
+
+/// The SVG with each `points=""` given the vertices set aside for it, in order.
+fn splice_points(svg: &str, aside: &[String]) -> Result<String> {
+    let mut out = String::with_capacity(svg.len() + aside.iter().map(String::len).sum::<usize>());
+    let mut rest = svg;
+    let mut paths = aside.iter();
+    while let Some(at) = rest.find(NO_POINTS) {
+        // Text and attribute values have their quotes escaped: only a path writes this.
+        let points = paths
+            .next()
+            .context("the SVG has more vertex lists than its paths set aside")?;
+        let open = at + NO_POINTS.len() - 1;
+        out.push_str(&rest[..open]);
+        out.push_str(points);
+        rest = &rest[open..];
+    }
+    if paths.next().is_some() {
+        bail!("the SVG has fewer vertex lists than its paths set aside");
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+impl DrawingBackend for Svg<'_> {
+    type ErrorType = <SVGBackend<'static> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.inner.get_size()
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.ensure_prepared()
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.present()
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_pixel(point, color)
+    }
+
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_line(from, to, style)
+    }
+
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+    }
+
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let mut path = path.into_iter().peekable();
+        if path.peek().is_some() && self.set_aside(&mut path, style) {
+            return self.inner.draw_path(std::iter::empty(), style);
+        }
+        self.inner.draw_path(path, style)
+    }
+
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_circle(center, radius, style, fill)
+    }
+
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        let mut vert = vert.into_iter().peekable();
+        if vert.peek().is_some() && self.set_aside(&mut vert, style) {
+            return self.inner.fill_polygon(std::iter::empty(), style);
+        }
+        self.inner.fill_polygon(vert, style)
+    }
+
+    fn draw_text<T: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &T,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.draw_text(text, style, pos)
+    }
+
+    fn estimate_text_size<T: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &T,
+    ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.estimate_text_size(text, style)
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.inner.blit_bitmap(pos, size, src)
+    }
+}
 
 /// Drawing happens at this multiple of the displayed size: plotters rounds
 /// every coordinate to a whole device pixel, and at 1:1 gently sloping
@@ -208,6 +381,20 @@ struct Ticks {
 }
 
 fn render_panels(title: &str, x_label: &str, panels: &[Panel], log_x: bool) -> Result<String> {
+    let aside = RefCell::new(Vec::new());
+    let svg = render_panels_to(title, x_label, panels, log_x, Some(&aside))?;
+    splice_points(&svg, &aside.into_inner())
+}
+
+/// The figure as plotters draws it; with `aside`, its paths' vertices are kept there
+/// and the SVG has an empty `points=""` in their places.
+fn render_panels_to(
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+    log_x: bool,
+    aside: Option<&RefCell<Vec<String>>>,
+) -> Result<String> {
     if panels.is_empty() {
         bail!("no panels to draw");
     }
@@ -260,7 +447,11 @@ fn render_panels(title: &str, x_label: &str, panels: &[Panel], log_x: bool) -> R
     let height = title_h + panels_h + X_DESC_HEIGHT * S;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let root = Svg {
+            inner: SVGBackend::with_string(&mut svg, (width, height)),
+            aside,
+        }
+        .into_drawing_area();
         root.fill(&WHITE)?;
         if !title.is_empty() {
             let style = font(TITLE_SIZE)
@@ -776,6 +967,39 @@ mod tests {
         write_chart(&path, "spikes", "t [s]", "y", &[Series::line("y", &x, &y)]).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.len() < 400_000, "svg has {} bytes", svg.len());
+    }
+
+    #[test]
+    fn the_vertices_written_aside_are_plotters_own_text() {
+        // Lines, markers, a legend, a gap at a NaN, negative coordinates off the canvas,
+        // two panels, and a long series reduced before drawing.
+        let x: Vec<f64> = (0..6000).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin() * 1e3).collect();
+        let mut gap = y.clone();
+        gap[2500] = f64::NAN;
+        let few: Vec<f64> = x[..9].to_vec();
+        let panels = [
+            Panel::new(
+                "(a) with a legend",
+                "y [mm]",
+                vec![Series::line("sine", &x, &y), Series::points("few", &few, &few)],
+            ),
+            Panel::new("", "gap [mm]", vec![Series::line("gap", &x, &gap)]),
+        ];
+        for log_x in [false, true] {
+            let plotters = render_panels_to("t", "x [s]", &panels, log_x, None).unwrap();
+            let aside = RefCell::new(Vec::new());
+            let marked = render_panels_to("t", "x [s]", &panels, log_x, Some(&aside)).unwrap();
+            let aside = aside.into_inner();
+            // Every line went aside: the frames, the legend's swatches and the series.
+            assert!(aside.len() >= 6, "{} paths set aside", aside.len());
+            assert_eq!(marked.matches(NO_POINTS).count(), aside.len());
+            assert!(!plotters.contains(NO_POINTS));
+            assert_eq!(splice_points(&marked, &aside).unwrap(), plotters);
+        }
+        // A count that does not match is an error, not a wrong figure.
+        assert!(splice_points("<a points=\"\"/>", &[]).is_err());
+        assert!(splice_points("<a/>", &["1,2 ".to_owned()]).is_err());
     }
 
     #[test]

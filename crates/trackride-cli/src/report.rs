@@ -187,14 +187,34 @@ pub fn legal_markup(text: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
-/// Whether the UTF-8 `bytes` hold only characters that [`markup_char`] allows, read a
-/// byte at a time: decoding every character cost 12 M instructions of the default run
-/// (its reports and figures carry `²`, `·` and `–`, so an ASCII-only test fell through to
-/// the decoding). The refused characters are single bytes (the C0 controls but tab, LF
-/// and CR; DEL), `C2 80`…`C2 9F` (the C1 controls) and `EF BF BE`/`EF BF BF`.
+/// Whether the UTF-8 `bytes` hold only characters that [`markup_char`] allows. The
+/// refused characters are single bytes (the C0 controls but tab, LF and CR; DEL),
+/// `C2 80`…`C2 9F` (the C1 controls) and `EF BF BE`/`EF BF BF`, so bytes are read, not
+/// characters: decoding every character cost 12 M instructions of the default run (its
+/// reports and figures carry `²`, `·` and `–`). Most of a report or figure is printable
+/// ASCII, which is checked a chunk at a time without branches (vectorised); only a chunk
+/// with another byte is read byte by byte.
 fn legal_bytes(bytes: &[u8]) -> bool {
-    let mut i = 0;
-    while i < bytes.len() {
+    const CHUNK: usize = 64;
+    let printable = |b: u8| (b' '..=b'~').contains(&b) | (b == b'\t') | (b == b'\n') | (b == b'\r');
+    let mut start = 0;
+    while start < bytes.len() {
+        let end = (start + CHUNK).min(bytes.len());
+        // A sequence that the byte-wise check refuses starts with a byte that is not
+        // printable, so an all-printable chunk starts none.
+        let all_printable = bytes[start..end].iter().fold(true, |all, &b| all & printable(b));
+        if !all_printable && !legal_bytes_from(bytes, start..end) {
+            return false;
+        }
+        start = end;
+    }
+    true
+}
+
+/// [`legal_bytes`] for the sequences that start in `starts`, read a byte at a time
+/// (a sequence may end beyond it).
+fn legal_bytes_from(bytes: &[u8], starts: std::ops::Range<usize>) -> bool {
+    for i in starts {
         match bytes[i] {
             b' '..=b'~' | b'\t' | b'\n' | b'\r' => {}
             0xC2 if matches!(bytes.get(i + 1), Some(0x80..=0x9F)) => return false,
@@ -204,7 +224,6 @@ fn legal_bytes(bytes: &[u8]) -> bool {
             0x80..=0xFF => {}
             _ => return false,
         }
-        i += 1;
     }
     true
 }
@@ -223,7 +242,13 @@ fn inline_svg(text: &str) -> Result<&str> {
     }
     let svg = &text[start..end + "</svg>".len()];
     // The report promises no scripts; an SVG carrying one would break that.
-    if svg.to_ascii_lowercase().contains("<script") {
+    // Looked for at each tag, in any case, without a lowercase copy of the figure.
+    let script = svg.match_indices('<').any(|(at, _)| {
+        svg.as_bytes()
+            .get(at..at + 7)
+            .is_some_and(|tag| tag.eq_ignore_ascii_case(b"<script"))
+    });
+    if script {
         bail!("SVG contains a script, which the report does not allow");
     }
     Ok(svg)
@@ -338,6 +363,22 @@ mod tests {
             assert_eq!(legal_bytes(text.as_bytes()), markup_char(c), "U+{:04X}", c as u32);
         }
         assert_eq!(legal_markup("m/s² – \u{85}"), "m/s² – \u{fffd}");
+        // At every place in and across the chunks checked at once.
+        let refused = [
+            '\u{0}', '\u{1f}', '\u{7f}', '\u{80}', '\u{9f}', '\u{fffe}', '\u{ffff}',
+        ];
+        let allowed = ['\t', '²', '\u{a0}', '\u{fffd}', '\u{ffbf}', '\u{10ffff}'];
+        for at in 0..200 {
+            for c in refused.iter().chain(&allowed) {
+                let text = format!("{}{c}{}", "x".repeat(at), "y".repeat(200 - at));
+                assert_eq!(
+                    legal_bytes(text.as_bytes()),
+                    markup_char(*c),
+                    "U+{:04X} at {at}",
+                    *c as u32
+                );
+            }
+        }
     }
 
     #[test]
@@ -421,5 +462,10 @@ mod tests {
         assert!(format!("{err:#}").contains("missing.svg"));
         std::fs::write(&svg, "<svg><script>alert(1)</script></svg>").unwrap();
         assert!(r.figure(&svg, "s").is_err());
+        // In any case, at the very end, and not a word that only starts like it.
+        std::fs::write(&svg, "<svg><g/><ScRiPt>x</ScRiPt></svg>").unwrap();
+        assert!(r.figure(&svg, "s").is_err());
+        std::fs::write(&svg, "<svg><text>scripts</text><scrip/></svg>").unwrap();
+        assert!(r.figure(&svg, "s").is_ok());
     }
 }
