@@ -63,12 +63,11 @@ pub struct StationState {
 }
 /// Effective ground solved ahead of the front wheel (at X = 0 at t = 0) as a model is
 /// built [`GroundSupply::OnDemand`] \[m\], on every core: the static equilibrium reads
-/// the ground under the wheels, and this lead covers the pipelined run's first
-/// fraction of a millisecond, while its second thread starts and solves its first
-/// stretch (2.9 m of the BMP-1's ground, which it then solves about five times faster
-/// than the wheels advance). 8 m cost 0.4 ms more of set-up, and the integrator solved
-/// a stretch itself as often.
-const GROUND_HEAD_START_M: f64 = 4.0;
+/// the ground under the wheels, and this lead covers the pipelined run's start, while
+/// its second thread starts and solves its first stretches. Measured over 25 runs each:
+/// with 8 m the integrator never had to solve a stretch itself; with 4 m it did in
+/// about half the runs, waiting 0.4 ms each time, as much as the shorter set-up saved.
+const GROUND_HEAD_START_M: f64 = 8.0;
 
 /// Where a model's effective ground comes from.
 #[derive(Debug, Clone, Copy)]
