@@ -16,8 +16,27 @@ use serde_json::Value;
 pub struct Report {
     title: String,
     /// Finished HTML fragments, in document order.
-    body: Vec<String>,
+    body: Vec<Fragment>,
     figures: usize,
+}
+
+/// A part of a report's body.
+#[derive(Debug, Clone)]
+enum Fragment {
+    /// Finished HTML.
+    Html(String),
+    /// A figure's SVG document as read, and where its `<svg>` element lies in it: kept
+    /// whole, not copied into the page (the default run's four are 300 kB).
+    Svg(String, std::ops::Range<usize>),
+}
+
+impl Fragment {
+    fn text(&self) -> &str {
+        match self {
+            Fragment::Html(html) => html,
+            Fragment::Svg(document, svg) => &document[svg.clone()],
+        }
+    }
 }
 
 const CSS: &str = "\
@@ -50,7 +69,8 @@ impl Report {
 
     /// A paragraph of plain text (HTML-escaped).
     pub fn paragraph(&mut self, text: &str) -> &mut Self {
-        self.body.push(format!("<p>{}</p>\n", escape(text)));
+        self.body
+            .push(Fragment::Html(format!("<p>{}</p>\n", escape(text))));
         self
     }
 
@@ -73,7 +93,7 @@ impl Report {
             );
         }
         html.push_str("</tbody>\n</table>\n");
-        self.body.push(html);
+        self.body.push(Fragment::Html(html));
         self
     }
 
@@ -99,7 +119,7 @@ impl Report {
             html.push_str("</tr>\n");
         }
         html.push_str("</tbody>\n</table>\n");
-        self.body.push(html);
+        self.body.push(Fragment::Html(html));
         self
     }
 
@@ -109,36 +129,49 @@ impl Report {
             .with_context(|| format!("cannot read figure {}", svg_path.display()))?;
         let svg = inline_svg(&text).with_context(|| format!("cannot embed figure {}", svg_path.display()))?;
         self.figures += 1;
-        self.body.push(format!(
-            "<figure>\n{svg}\n<figcaption>Figure {}: {}</figcaption>\n</figure>\n",
+        self.body.push(Fragment::Html("<figure>\n".to_owned()));
+        self.body.push(Fragment::Svg(text, svg));
+        self.body.push(Fragment::Html(format!(
+            "\n<figcaption>Figure {}: {}</figcaption>\n</figure>\n",
             self.figures,
             escape(caption)
-        ));
+        )));
         Ok(self)
     }
 
-    /// The whole document as one HTML string.
-    pub fn to_html(&self) -> String {
+    /// Writes the document to `out`, each part with the characters that markup does not
+    /// allow replaced ([`legal_markup`]): the figures come from files, and whatever escaped
+    /// their writer is replaced here. Part by part, the page is never one string.
+    fn write_to(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
         let title = escape(&self.title);
-        let mut html = String::new();
-        let _ = write!(
-            html,
+        write!(
+            out,
             "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
              <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
              <title>{title}</title>\n<style>{CSS}</style>\n</head>\n<body>\n<main>\n<h1>{title}</h1>\n"
-        );
+        )?;
         for part in &self.body {
-            html.push_str(part);
+            out.write_all(legal_markup(part.text()).as_bytes())?;
         }
-        html.push_str("</main>\n</body>\n</html>\n");
-        html
+        out.write_all(b"</main>\n</body>\n</html>\n")
+    }
+
+    /// The whole document as one HTML string.
+    #[cfg(test)]
+    pub fn to_html(&self) -> String {
+        let mut html = Vec::new();
+        self.write_to(&mut html).expect("writing to memory");
+        String::from_utf8(html).expect("the parts are text")
     }
 
     /// Writes the report to `path`.
     pub fn write(&self, path: &Path) -> Result<()> {
-        // The figures come from files: whatever escaped their writer is replaced here.
-        std::fs::write(path, legal_markup(&self.to_html()).as_bytes())
-            .with_context(|| format!("cannot write report {}", path.display()))
+        let written = std::fs::File::create(path).and_then(|file| {
+            let mut out = std::io::BufWriter::with_capacity(1 << 16, file);
+            self.write_to(&mut out)?;
+            std::io::Write::flush(&mut out)
+        });
+        written.with_context(|| format!("cannot write report {}", path.display()))
     }
 }
 
@@ -228,9 +261,9 @@ fn legal_bytes_from(bytes: &[u8], starts: std::ops::Range<usize>) -> bool {
     true
 }
 
-/// The `<svg>` element of an SVG document, ready to sit inside HTML: an XML
-/// declaration or doctype is not allowed there.
-fn inline_svg(text: &str) -> Result<&str> {
+/// Where the `<svg>` element of an SVG document lies in it, ready to sit inside HTML:
+/// an XML declaration or doctype is not allowed there.
+fn inline_svg(text: &str) -> Result<std::ops::Range<usize>> {
     let Some(start) = text.find("<svg") else {
         bail!("not an SVG document (no <svg> element)");
     };
@@ -240,7 +273,8 @@ fn inline_svg(text: &str) -> Result<&str> {
     if end < start {
         bail!("SVG document is malformed");
     }
-    let svg = &text[start..end + "</svg>".len()];
+    let range = start..end + "</svg>".len();
+    let svg = &text[range.clone()];
     // The report promises no scripts; an SVG carrying one would break that.
     // Looked for at each tag, in any case, without a lowercase copy of the figure.
     let script = svg.match_indices('<').any(|(at, _)| {
@@ -251,7 +285,7 @@ fn inline_svg(text: &str) -> Result<&str> {
     if script {
         bail!("SVG contains a script, which the report does not allow");
     }
-    Ok(svg)
+    Ok(range)
 }
 
 /// Rows of (dotted key, shown value, is numeric).
@@ -457,6 +491,14 @@ mod tests {
         assert!(html.contains("<svg viewBox=\"0 0 1 1\"><text>hi</text></svg>"));
         assert!(!html.contains("<?xml"));
         assert!(html.contains("Figure 1: a &amp; b"));
+        // A character that markup refuses, from the figure's file, is replaced in the page.
+        std::fs::write(&svg, "<svg><text>a\u{1}b</text></svg>").unwrap();
+        let mut r2 = Report::new("r2");
+        r2.paragraph("before").figure(&svg, "c").unwrap();
+        r2.write(&out).unwrap();
+        let html = std::fs::read_to_string(&out).unwrap();
+        assert!(html.contains("<text>a\u{fffd}b</text>") && !html.contains('\u{1}'));
+        assert_eq!(html, r2.to_html().replace('\u{1}', "\u{fffd}"));
 
         let err = r.figure(&dir.join("missing.svg"), "m").unwrap_err();
         assert!(format!("{err:#}").contains("missing.svg"));

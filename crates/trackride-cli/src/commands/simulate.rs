@@ -67,17 +67,23 @@ struct PlotData {
 }
 
 impl PlotData {
-    fn new(samples: u64, wheels: usize) -> Self {
+    /// For `samples` samples of `wheels` stations; with a roll series if `whole`.
+    fn new(samples: u64, wheels: usize, whole: bool) -> Self {
+        let keep = samples.div_ceil(20_000).max(1);
+        // Their final length, so that they never grow: growing copied each on the sampling
+        // thread beside the integrator (28 page faults of the default run's 950).
+        let kept = usize::try_from(samples.div_ceil(keep)).unwrap_or(0);
+        let series = || Vec::with_capacity(kept);
         PlotData {
-            keep: samples.div_ceil(20_000).max(1),
+            keep,
             count: 0,
-            t: Vec::new(),
-            z_hull_mm: Vec::new(),
-            pitch_mrad: Vec::new(),
-            roll_mrad: Vec::new(),
-            acc_seat: Vec::new(),
-            road_mm: vec![Vec::new(); wheels],
-            defl_mm: vec![Vec::new(); wheels],
+            t: series(),
+            z_hull_mm: series(),
+            pitch_mrad: series(),
+            roll_mrad: if whole { series() } else { Vec::new() },
+            acc_seat: series(),
+            road_mm: (0..wheels).map(|_| series()).collect(),
+            defl_mm: (0..wheels).map(|_| series()).collect(),
         }
     }
 
@@ -145,7 +151,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
 
     let bar = progress_bar(samples, config.duration);
     let labels = wheel_labels(&vehicle);
-    let mut plot = PlotData::new(samples, labels.len());
+    let mut plot = PlotData::new(samples, labels.len(), vehicle.is_whole());
     let mut row = Vec::with_capacity(columns.len());
     let mut write_error: Option<std::io::Error> = None;
     let bar_every = (samples / 200).max(1);
