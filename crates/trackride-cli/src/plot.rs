@@ -16,7 +16,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-// Named by path, not imported: in scope, its `stroke_width` would shadow plotters' `Color`'s.
+// `BackendStyle` is named by path, not imported: in scope, its `stroke_width` would
+// shadow plotters' `Color`'s.
 use plotters_backend::{BackendColor, BackendCoord, BackendTextStyle, DrawingErrorKind};
 
 /// One line on a chart.
@@ -100,9 +101,10 @@ struct Svg<'b> {
 const NO_POINTS: &str = "points=\"\"";
 
 impl Svg<'_> {
-    /// Keeps `path`'s vertices as plotters would write them ("x,y " each) and draws the
-    /// element with none; `false` if plotters draws it (no aside, or an invisible style,
-    /// for which it writes nothing).
+    /// Keeps `path`'s vertices as plotters would write them ("x,y " each), for the caller
+    /// to draw the element with none; `false` if plotters draws it (no aside, or an
+    /// invisible style, for which it writes nothing). An empty path is kept too: plotters
+    /// writes its `points=""` as well, and each one must have its text.
     fn set_aside<S: plotters_backend::BackendStyle>(
         &self,
         path: impl IntoIterator<Item = BackendCoord>,
@@ -196,8 +198,8 @@ impl DrawingBackend for Svg<'_> {
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let mut path = path.into_iter().peekable();
-        if path.peek().is_some() && self.set_aside(&mut path, style) {
+        let mut path = path.into_iter();
+        if self.set_aside(&mut path, style) {
             return self.inner.draw_path(std::iter::empty(), style);
         }
         self.inner.draw_path(path, style)
@@ -218,8 +220,8 @@ impl DrawingBackend for Svg<'_> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let mut vert = vert.into_iter().peekable();
-        if vert.peek().is_some() && self.set_aside(&mut vert, style) {
+        let mut vert = vert.into_iter();
+        if self.set_aside(&mut vert, style) {
             return self.inner.fill_polygon(std::iter::empty(), style);
         }
         self.inner.fill_polygon(vert, style)
@@ -997,6 +999,21 @@ mod tests {
             assert!(!plotters.contains(NO_POINTS));
             assert_eq!(splice_points(&marked, &aside).unwrap(), plotters);
         }
+        // An empty path has its (empty) text too, so the ones after it keep theirs.
+        let mut plain = String::new();
+        let aside = RefCell::new(Vec::new());
+        let mut spliced = String::new();
+        for (out, aside) in [(&mut plain, None), (&mut spliced, Some(&aside))] {
+            let mut svg = Svg {
+                inner: SVGBackend::with_string(out, (10, 10)),
+                aside,
+            };
+            let style = BLACK.stroke_width(2);
+            svg.draw_path(std::iter::empty(), &style).unwrap();
+            svg.draw_path([(1, 2), (3, 4)], &style).unwrap();
+            svg.present().unwrap();
+        }
+        assert_eq!(splice_points(&spliced, &aside.into_inner()).unwrap(), plain);
         // A count that does not match is an error, not a wrong figure.
         assert!(splice_points("<a points=\"\"/>", &[]).is_err());
         assert!(splice_points("<a/>", &["1,2 ".to_owned()]).is_err());
