@@ -751,11 +751,13 @@ impl RadialContact {
         if tb <= ta || tb.is_nan() || ta.is_nan() {
             return;
         }
-        if let Integrand::Force { k, .. } = what {
+        if !matches!(what, Integrand::Energy) {
             // A piece in contact throughout (h − τ well above zero at both ends; h is
-            // concave in θ) in the plain form, without the patch's edge angle:
-            // ∫(h − τ) dθ = (z0 − z_w − τ)·Δθ + ((u_b − u_a) − R·Δθ) + b·(R·cos θ_a − R·cos θ_b),
-            // accurate to 1e-12 relative while the overlap exceeds R/1000.
+            // concave in θ) in the plain form, without the slope's or the patch's edge
+            // angle: ∫(h − τ) dθ = (z0 − z_w − τ)·Δθ + ((u_b − u_a) − R·Δθ)
+            // + b·(R·cos θ_a − R·cos θ_b), accurate to 1e-12 relative while the overlap
+            // exceeds R/1000. Most pieces under a patch are such pieces: in its Newton
+            // iterations the default run's effective ground costs a fifth less with it.
             let (ua, ub) = (from.max(-self.reach), to.min(self.reach));
             let (ca, cb) = (((r - ua) * (r + ua)).sqrt(), ((r - ub) * (r + ub)).sqrt());
             let base = z0 - z_w - tau;
@@ -766,7 +768,14 @@ impl RadialContact {
             if ha > 1e-3 * r && hb > 1e-3 * r {
                 let dt = tb - ta;
                 let integral = base * dt + ((ub - ua) - r * dt) + b * (ca - cb);
-                sum.force += k * integral + push * dt;
+                match what {
+                    Integrand::Force { k, .. } => sum.force += k * integral + push * dt,
+                    _ => {
+                        sum.elastic += integral;
+                        sum.measure += dt;
+                        sum.rate += rate * dt;
+                    }
+                }
                 return;
             }
         }
@@ -2166,6 +2175,101 @@ mod tests {
         // A point contact would lose the ground altogether; the arc keeps most of the
         // load: only the springs over the hole's 1 cm let go.
         assert!(over > 0.5 * level && over < level, "{over} of {level}");
+    }
+
+    /// A straight terrain z = z0 + b·u rising at `rate`, cut into pieces of `cell` \[m\]
+    /// from u = −1 m, so that a patch spans pieces in contact throughout and edge pieces.
+    struct CutLine {
+        z0: f64,
+        b: f64,
+        rate: f64,
+        cell: f64,
+    }
+
+    impl ContactTerrain for CutLine {
+        fn at(&self, u: f64) -> (f64, f64) {
+            (self.z0 + self.b * u, self.rate)
+        }
+        fn ceiling(&self) -> f64 {
+            self.z0 + self.b.abs()
+        }
+        fn pieces<F: FnMut(Piece)>(&self, lo: f64, hi: f64, mut visit: F) {
+            let mut from = lo;
+            let mut cell = ((lo + 1.0) / self.cell).floor() + 1.0;
+            while from < hi {
+                let to = (cell * self.cell - 1.0).min(hi);
+                cell += 1.0;
+                if to <= from {
+                    continue;
+                }
+                visit(Piece::Line {
+                    from,
+                    to,
+                    z_from: self.z0 + self.b * from,
+                    slope: self.b,
+                    rate: self.rate,
+                });
+                from = to;
+            }
+        }
+    }
+
+    /// The patch integrals that Newton solves the effective ground from, over a sloped
+    /// terrain in many pieces (most in contact throughout, which take the plain form,
+    /// two at the edges), are the closed form
+    /// ∫h dθ = (z0 − z_w − R)·Δθ + R·(sin θ₂ − sin θ₁) − b·R·(cos θ₂ − cos θ₁) over the
+    /// contact's ends θ₁, θ₂ (the roots of h, bisected), from shallow to deep, as is the
+    /// force.
+    #[test]
+    fn patch_integrals_over_many_pieces_are_the_closed_form() {
+        let c = bmp1_like();
+        let (r, arc) = (c.radius(), c.arc());
+        for b in [-0.3, -0.05, 0.0, 0.12, 0.4] {
+            for depth in [0.002, 0.01, 0.03, 0.08] {
+                let terrain = CutLine {
+                    z0: 0.0,
+                    b,
+                    rate: 0.7,
+                    cell: 0.02,
+                };
+                let z_w = -depth;
+                let h = |t: f64| terrain.z0 + b * r * t.psin() - z_w - r * (1.0 - t.pcos());
+                // h is concave in θ with its top inside the arc for these slopes.
+                let top = golden_max(&h, -arc, arc).0;
+                let edge = |end: f64| {
+                    if h(end) > 0.0 {
+                        end
+                    } else {
+                        bisect(&h, top, end, h(top))
+                    }
+                };
+                let (t1, t2) = (edge(-arc), edge(arc));
+                let dt = t2 - t1;
+                let elastic = (terrain.z0 - z_w - r) * dt + r * (t2.psin() - t1.psin())
+                    - b * r * (t2.pcos() - t1.pcos());
+                let p = c.patch(z_w, &terrain);
+                let close = |a: f64, e: f64| (a - e).abs() <= 1e-11 * e.abs().max(1e-9);
+                assert!(
+                    close(p.elastic, elastic),
+                    "b {b} depth {depth}: {} vs {elastic}",
+                    p.elastic
+                );
+                assert!(close(p.measure, dt), "b {b} depth {depth}: {} vs {dt}", p.measure);
+                assert!(
+                    close(p.rate, 0.7 * dt),
+                    "b {b} depth {depth}: {} vs {}",
+                    p.rate,
+                    0.7 * dt
+                );
+                let k = c.stiffness_per_rad();
+                let force = c.force(z_w, 0.7, &terrain);
+                assert!(
+                    close(force, k * elastic),
+                    "b {b} depth {depth}: {force} vs {}",
+                    k * elastic
+                );
+            }
+        }
     }
 
     #[test]
