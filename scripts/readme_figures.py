@@ -304,17 +304,44 @@ def fig_contact_agreement(r):
     return "\n".join(lines)
 
 
+# Runs of `cargo bench` the speed figures take the fastest of.
+BENCH_RUNS = 3
+_FASTEST = {}
+
+
+def sample_cost(bench_id, sample):
+    """One run's figure [ns per iteration] of a benchmark from criterion's `sample.json`:
+    for a right-hand side, whose cost varies along the road its samples step through,
+    the mean over all of them; for a whole run, each iteration the same work, its
+    fastest sample (each the mean of its iterations)."""
+    times, iters = sample["times"], sample["iters"]
+    if bench_id.split("/")[-1].startswith("rhs"):
+        return sum(times) / sum(iters)
+    return min(t / n for t, n in zip(times, iters))
+
+
+def fastest(name):
+    """The fastest of BENCH_RUNS runs of `cargo bench -p trackride` in this invocation
+    (the first caller runs them) of benchmark `name`'s figure [ns] (`sample_cost`). Not
+    one run's median: this shared machine slows by up to 1.6× for seconds to minutes at
+    a time, so one run's medians mix its states (a default run without its set-up has
+    read slower than with it); the fastest of three is the figure of a quiet machine."""
+    if not _FASTEST:
+        base = os.path.join(ROOT, "target", "criterion")
+        for _ in range(BENCH_RUNS):
+            for bench in ["simulate", "studies"]:
+                subprocess.run(["cargo", "bench", "-p", "trackride", "--bench", bench], cwd=ROOT, check=True)
+            for path in glob.glob(os.path.join(base, "**", "new", "sample.json"), recursive=True):
+                bench_id = os.path.relpath(os.path.dirname(os.path.dirname(path)), base).replace(os.sep, "/")
+                with open(path) as f:
+                    cost = sample_cost(bench_id, json.load(f))
+                _FASTEST[bench_id] = min(cost, _FASTEST.get(bench_id, cost))
+    return _FASTEST[name]
+
+
 def fig_speed_core(r):
-    """Criterion's medians of `cargo bench -p trackride` (run with --bench)."""
-    for bench in ["simulate", "studies"]:
-        subprocess.run(["cargo", "bench", "-p", "trackride", "--bench", bench], cwd=ROOT, check=True)
-    base = os.path.join(ROOT, "target", "criterion")
-
-    def median(name):
-        path = os.path.join(base, *name.split("/"), "new", "estimates.json")
-        with open(path) as f:
-            return json.load(f)["median"]["point_estimate"]
-
+    """The fastest of three `cargo bench -p trackride` runs' figures (`fastest`; run with
+    --bench)."""
     rows = [
         ("right-hand side, complete BMP-1 (radial contact on its effective ground, tyre damping, track)", "rhs_evaluation_bmp1_complete_random"),
         ("right-hand side, complete BMP-1, radial springs integrated at every evaluation", "rhs_evaluation_bmp1_complete_radial_exact_random"),
@@ -328,9 +355,9 @@ def fig_speed_core(r):
         ("30 s, seed's BMP-1, smooth class B road of the comparison", "run_30s_bmp1/seed_smooth_random_class_b"),
         ("`shock-limit`, complete BMP-1, five default heights, all threads", "shock_limit/bmp1_five_heights"),
     ]
-    lines = ["| benchmark | median | per unit |", "|---|--:|--:|"]
+    lines = ["| benchmark | time | per unit |", "|---|--:|--:|"]
     for label, name in rows:
-        ns = median(name)
+        ns = fastest(name)
         if name.startswith("rhs"):
             lines.append(f"| {label} | {ns:.0f} ns | |")
         elif name.startswith("shock_limit"):
@@ -469,6 +496,36 @@ def failed_left_dampers(r, column, case):
     return float(rows[case][column])
 
 
+TWO_RANDOM_TRACKS = ("left=random:rho=0.45,sigma=0.01732,seed=1,dx=0.02;"
+                     "right=random:rho=0.45,sigma=0.01732,seed=2,dx=0.02")
+
+
+def whole_vehicle_cost(r, figure):
+    """The whole vehicle's cost against the half model's on the seed's random road, from
+    criterion's `whole_vehicle` group (`fastest`; run with --bench) and the CLI's
+    evaluation counts of the same runs (the same road under both tracks, and seeds 1 and
+    2 side by side)."""
+    def evaluations(vehicle, road=None):
+        extra = ["--road", road] if road else []
+        out = "wv-" + vehicle + ("-two" if road else "")
+        return r.json(["simulate", "--vehicle", vehicle, "--no-plots", "--out", out] + extra)["solver_stats"]["rhs_evaluations"]
+
+    half_rhs, full_rhs = fastest("whole_vehicle/rhs_bmp1"), fastest("whole_vehicle/rhs_bmp1_full")
+    half_run, full_run = fastest("whole_vehicle/run_30s_bmp1"), fastest("whole_vehicle/run_30s_bmp1_full_same_terrain")
+    two_run = fastest("whole_vehicle/run_30s_bmp1_full_independent_tracks")
+    half_n, full_n, two_n = evaluations("bmp1"), evaluations("bmp1-full"), evaluations("bmp1-full", TWO_RANDOM_TRACKS)
+    return {
+        "rhs-ratio": f"{full_rhs / half_rhs:.1f}",
+        "rhs-ns": f"{full_rhs:.0f} against {half_rhs:.0f} ns",
+        "run-ratio": f"{full_run / half_run:.1f}",
+        "run-ms": f"{full_run / 1e6:.1f} against {half_run / 1e6:.1f} ms",
+        "evaluations": f"{full_n / 1e3:.0f} k against {half_n / 1e3:.0f} k",
+        "per-evaluation": f"{full_run / full_n:.0f} against {half_run / half_n:.0f} ns",
+        "two-ratio": f"{two_run / half_run:.1f}",
+        "two-run": f"{two_run / 1e6:.1f} ms, {two_n / 1e3:.0f} k",
+    }[figure]
+
+
 def compare_ratios(_r):
     """The range of peer-solve over trackride-simulation ratios in bench/results.md."""
     with open(os.path.join(ROOT, "bench", "results.md")) as f:
@@ -476,7 +533,8 @@ def compare_ratios(_r):
     return f"{min(ratios):.0f}–{max(ratios):.0f}"
 
 
-# id → function of the runner giving the number as text; all cheap or cached.
+# id → function of the runner giving the number as text, or (function, kind) with the
+# kinds of FIGURES below; all cheap or cached.
 VALUES = {
     "bounce-hz-seed": lambda r: f"{modes(r, 'bmp1-seed')['hull bounce']['undamped_frequency_hz']:.2f}",
     "bounce-hz": lambda r: f"{modes(r, 'bmp1')['hull bounce']['undamped_frequency_hz']:.2f}",
@@ -514,6 +572,9 @@ VALUES = {
     "failed-vtv": lambda r: f"{failed_left_dampers(r, 'vibration_total_value', 1):.2f}",
     "intact-power": lambda r: f"{failed_left_dampers(r, 'absorbed_power', 0):.2f}",
     "failed-power": lambda r: f"{failed_left_dampers(r, 'absorbed_power', 1):.2f}",
+    **{f"whole-{k}": ((lambda k: lambda r: whole_vehicle_cost(r, k))(k), "bench")
+       for k in ["rhs-ratio", "rhs-ns", "run-ratio", "run-ms", "evaluations", "per-evaluation",
+                 "two-ratio", "two-run"]},
     # A whole-vehicle ride-limit costs about 40 s of CPU: regenerated without --fast only.
     "full-limit-e-isotropic": (lambda r: full_limit_e(r, "iso8608:class=E,coherence=isotropic,width=2.54"), "slow"),
     "full-limit-e-identical": (lambda r: full_limit_e(r, "iso8608:class=E"), "slow"),
@@ -596,7 +657,7 @@ def main():
         for vid in values:
             if not a.only or vid in a.only:
                 make, kind = VALUES[vid] if isinstance(VALUES[vid], tuple) else (VALUES[vid], "fast")
-                if a.fast and kind == "slow":
+                if (a.fast and kind == "slow") or (kind == "bench" and not a.bench):
                     continue
                 print(f"value {vid} ...", file=sys.stderr)
                 numbers[vid] = make(runner)
