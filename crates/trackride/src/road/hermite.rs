@@ -148,11 +148,12 @@ impl HermiteTable {
         let t = (x - self.x0) * self.inv_dx;
         let n = self.cells.len();
         if t >= 0.0 {
-            if t >= n as f64 {
+            // Through u32 for speed, as in `RoadProfile::height`: t past the last cell
+            // (the cast saturates) gives i ≥ n.
+            let i = t as u32 as usize;
+            if i >= n {
                 (self.after(), 0.0)
             } else {
-                // Through u32 for speed, as in `height`.
-                let i = (t as u32 as usize).min(n - 1);
                 if !self.reach(i + 1) {
                     return (f64::NAN, f64::NAN);
                 }

@@ -408,26 +408,7 @@ impl RoadProfile {
                 before,
                 after,
                 ..
-            } => {
-                let t = (x - x0) * inv_dx;
-                let last = z.len() - 1;
-                if t >= 0.0 {
-                    if t >= last as f64 {
-                        *after
-                    } else {
-                        // 0 ≤ t < last, so i ≤ last − 1; the min only guards against
-                        // rounding. Through u32: x86-64 converts f64 to a 32-bit integer
-                        // in one instruction but to usize through a branchy sequence (a
-                        // tenth of a smooth-road run's instructions). No grid is near
-                        // 2^32 nodes (32 GiB).
-                        let i = (t as u32 as usize).min(last - 1);
-                        let f = t - i as f64;
-                        z[i] + f * (z[i + 1] - z[i])
-                    }
-                } else {
-                    *before
-                }
-            }
+            } => grid_height(*x0, *inv_dx, z, (*before, *after), x),
             Shape::Points { x: xs, z } => {
                 let last = xs.len() - 1;
                 if x > xs[0] {
@@ -498,11 +479,11 @@ impl RoadProfile {
                 let t = (x - x0) * inv_dx;
                 let last = z.len() - 1;
                 if t >= 0.0 {
-                    if t >= last as f64 {
+                    // Through u32 for speed, as in `height`.
+                    let i = t as u32 as usize;
+                    if i >= last {
                         (*after, 0.0)
                     } else {
-                        // Through u32 for speed, as in `height`.
-                        let i = (t as u32 as usize).min(last - 1);
                         let f = t - i as f64;
                         let dz = z[i + 1] - z[i];
                         (z[i] + f * dz, dz * inv_dx)
@@ -669,6 +650,32 @@ fn grid_points(length: f64, dx: f64) -> Result<usize> {
         ));
     }
     Ok(cells as usize + 1)
+}
+
+/// Height \[m, up\] at ground coordinate `x` \[m\] of a grid road of nodes `z` \[m\] from
+/// `x0` \[m\], 1/spacing `inv_dx` \[1/m\]: linear between the nodes, `before` and `after`
+/// (heights \[m\]) outside them and for NaN (`before`). [`RoadProfile::height`]'s, and
+/// [`TrackPosition::height`]'s, which inlines it under every wheel.
+#[inline(always)]
+fn grid_height(x0: f64, inv_dx: f64, z: &[f64], (before, after): (f64, f64), x: f64) -> f64 {
+    let t = (x - x0) * inv_dx;
+    let last = z.len() - 1;
+    if t >= 0.0 {
+        // The node at or below t, through u32: x86-64 converts f64 to a 32-bit integer in
+        // one instruction but to usize (and usize to f64, as a test of t against `last`
+        // would) through a branchy sequence (a tenth of a smooth-road run's instructions).
+        // The cast saturates, so t past the end gives i ≥ last too; no grid is near 2^32
+        // nodes (32 GiB).
+        let i = t as u32 as usize;
+        if i >= last {
+            after
+        } else {
+            let f = t - i as f64;
+            z[i] + f * (z[i + 1] - z[i])
+        }
+    } else {
+        before
+    }
 }
 
 #[cfg(test)]

@@ -98,6 +98,19 @@ impl<'a> TrackPosition<'a> {
                     0.0
                 }
             }
+            // Inlined: the call and the shape's dispatch cost as much as the lookup (a
+            // fifth of the seed's random-road run went to `height`).
+            (
+                _,
+                Shape::Grid {
+                    x0,
+                    inv_dx,
+                    z,
+                    before,
+                    after,
+                    ..
+                },
+            ) => grid_height(*x0, *inv_dx, z, (*before, *after), xi),
             _ => self.track.profile.height(xi),
         }
     }

@@ -237,8 +237,14 @@ impl Stepper {
             stats.rhs_evaluations += P::stages(sys, y, h, *t, t_full, stages);
             let mut err = f64::NAN;
             if kinks.watched() {
-                let (crossing, evaluations) =
-                    kinks.crossing(sys, (*t, h, t_full, wanted), y, &stages.k[0], &stages.y1);
+                let (crossing, evaluations) = kinks.crossing(
+                    sys,
+                    (*t, h, t_full, wanted),
+                    y,
+                    &stages.k[0],
+                    &stages.y1,
+                    P::end_slope(stages),
+                );
                 stats.rhs_evaluations += evaluations;
                 let judged_first = tol.rtol
                     > if rough_road {
@@ -290,7 +296,7 @@ impl Stepper {
                     state: sys.state_name(i),
                 }));
             }
-            stats.rhs_evaluations += P::accept(sys, t_full, stages);
+            stats.rhs_evaluations += P::accept(sys, t_full, stages, kinks.end_slope());
             if kinks.watched() {
                 kinks.accept();
             }

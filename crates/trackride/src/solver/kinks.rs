@@ -50,6 +50,9 @@ pub(super) struct Kinks {
     suspect: Vec<Option<(f64, f64)>>,
     state: Vec<f64>,
     f_end: Vec<f64>,
+    /// Whether the last attempt's location evaluated `f_end` = f(t_full, y1) itself, so
+    /// that a pair which evaluates that slope only on acceptance can take it.
+    evaluated_end: bool,
 }
 
 /// The knots that bound c: the largest ≤ c and the smallest > c, infinite where there
@@ -77,6 +80,7 @@ impl Kinks {
         self.f_end.resize(scratch, 0.0);
         self.known = false;
         self.ended_past = false;
+        self.evaluated_end = false;
     }
 
     /// Whether the system has kinks to watch.
@@ -88,6 +92,13 @@ impl Kinks {
     /// The stepper's state changed other than by an accepted step (a start, a restart).
     pub fn forget(&mut self) {
         self.known = false;
+        self.evaluated_end = false;
+    }
+
+    /// f(t_full, y1) of the last attempt, if its location evaluated it (see
+    /// [`Kinks::crossing`]).
+    pub fn end_slope(&self) -> Option<&[f64]> {
+        self.evaluated_end.then_some(&self.f_end[..])
     }
 
     /// Whether the last attempt ended past a knot of some coordinate (in another
@@ -113,7 +124,8 @@ impl Kinks {
     /// evaluated no later than `t_full`; the controller wanted a step of `wanted`): the
     /// fraction of h at which a coordinate first meets a knot, if that is inside the step
     /// (further than [`AT_THE_START`] and [`AT_THE_END`] from its ends), and the
-    /// right-hand-side calls made. A coordinate
+    /// right-hand-side calls made: f(t_full, y1) for the interpolant, unless the pair's
+    /// stages gave it (`end_slope`). A coordinate
     /// whose ends lie in one segment may still cross a knot and come back, near its
     /// turning point: the parabola through its start, its start's rate and its end
     /// flags that, and the cubic Hermite interpolant confirms it.
@@ -124,6 +136,7 @@ impl Kinks {
         y: &[f64],
         f0: &[f64],
         y1: &[f64],
+        end_slope: Option<&[f64]>,
     ) -> (Option<f64>, u64) {
         if !self.known {
             sys.kink_values(t, y, &mut self.values_start);
@@ -137,6 +150,7 @@ impl Kinks {
             sys.kink_rates(t, y, f0, &mut self.rates_start);
             self.rates_known = true;
         }
+        self.evaluated_end = false;
         sys.kink_values(t + h, y1, &mut self.values);
         let (mut flagged, mut past) = (false, false);
         for j in 0..self.bounds.len() {
@@ -173,7 +187,18 @@ impl Kinks {
         if !flagged {
             return (None, 0);
         }
-        sys.rhs(t_full, y1, &mut self.f_end);
+        let evaluations = match end_slope {
+            Some(k) => {
+                let n = self.f_end.len();
+                self.f_end.copy_from_slice(&k[..n]);
+                0
+            }
+            None => {
+                sys.rhs(t_full, y1, &mut self.f_end);
+                self.evaluated_end = true;
+                1
+            }
+        };
         let mut first = 1.0f64;
         for j in 0..self.bounds.len() {
             let Some((knot, reach)) = self.suspect[j] else {
@@ -199,9 +224,9 @@ impl Kinks {
             }
         }
         if first >= 1.0 - AT_THE_END {
-            (None, 1)
+            (None, evaluations)
         } else {
-            (Some(first), 1)
+            (Some(first), evaluations)
         }
     }
 
@@ -283,6 +308,7 @@ impl Kinks {
 
 #[cfg(test)]
 mod tests {
+    use super::Kinks;
     use crate::solver::testing::run;
     use crate::solver::{OdeSystem, SolverSettings};
 
@@ -339,6 +365,91 @@ mod tests {
             .map(|(t, y)| (y[0] - sys.after_the_arc(*t)).abs())
             .fold(0.0, f64::max);
         (worst, stats)
+    }
+
+    #[test]
+    fn locating_a_kink_costs_no_evaluation_a_first_same_as_last_pair_made() {
+        // The location's interpolant needs f at the attempt's end, which these pairs'
+        // last stage is: every call is a stage, as without kinks.
+        type Pair = fn(f64, f64) -> SolverSettings;
+        let pairs: [(&str, Pair, u64); 3] = [
+            ("dopri5", SolverSettings::dopri5, 6),
+            ("tsit5", SolverSettings::tsit5, 6),
+            ("vern6", SolverSettings::vern6, 8),
+        ];
+        for (name, settings, per_attempt) in pairs {
+            let mut stops = 0;
+            for knee in [0.3, 0.5, 0.7, 0.9, 0.995] {
+                for rtol in [1e-4, 1e-6, 1e-8, 1e-10] {
+                    let sys = Stiffening {
+                        knee,
+                        extra: 3.0,
+                        watched: true,
+                    };
+                    // Sampled at the ends only, where steps land: Vern6's dense output
+                    // would add stages of its own between.
+                    let (_, s, _) =
+                        run(settings(rtol, rtol * 1e-2), &sys, 0.0, &[0.0, 1.0], 4.0, 4.0, &[]).unwrap();
+                    let attempts = s.accepted_steps + s.rejected_steps + s.kink_stops;
+                    // f(y0) and the initial step's probe, then the stages.
+                    assert_eq!(s.rhs_evaluations, 2 + per_attempt * attempts, "{name}: {s:?}");
+                    stops += s.kink_stops;
+                }
+            }
+            assert!(stops >= 40, "{name}: {stops} kink stops");
+        }
+    }
+
+    #[test]
+    fn dop853_takes_the_end_slope_its_location_evaluated() {
+        use crate::solver::dopri5::Stages;
+        use crate::solver::pair::{Dop853, Pair};
+        // An attempt from x = 0.29, just below the knee at 0.3, to beyond it.
+        let sys = Stiffening {
+            knee: 0.3,
+            extra: 3.0,
+            watched: true,
+        };
+        let (t, h, y) = (0.0, 0.05, [0.29, 0.95]);
+        let mut st = Stages::new(2);
+        sys.rhs(t, &y, &mut st.k[0]);
+        Dop853::stages(&sys, &y, h, t, t + h, &mut st);
+        let mut kinks = Kinks::default();
+        kinks.resize(1, 2);
+        let (at, calls) = kinks.crossing(&sys, (t, h, t + h, h), &y, &st.k[0].clone(), &st.y1.clone(), None);
+        assert!(at.is_some_and(|a| a > 0.0 && a < 1.0), "{at:?}");
+        assert_eq!(calls, 1);
+        let mut f_end = [0.0; 2];
+        sys.rhs(t + h, &st.y1, &mut f_end);
+        assert_eq!(kinks.end_slope(), Some(&f_end[..]));
+        // The accepted step takes it: no call.
+        assert_eq!(Dop853::accept(&sys, t + h, &mut st, kinks.end_slope()), 0);
+        assert_eq!(&st.k[12][..2], &f_end[..]);
+        // Given the slope, the location calls nothing and keeps none to hand on.
+        let (again, calls) = kinks.crossing(
+            &sys,
+            (t, h, t + h, h),
+            &y,
+            &st.k[0].clone(),
+            &st.y1.clone(),
+            Some(&f_end),
+        );
+        assert_eq!((again, calls), (at, 0));
+        assert_eq!(kinks.end_slope(), None);
+        // Nor does an attempt that crosses nothing.
+        kinks.forget();
+        let short = 1e-3;
+        Dop853::stages(&sys, &y, short, t, t + short, &mut st);
+        let (none, calls) = kinks.crossing(
+            &sys,
+            (t, short, t + short, short),
+            &y,
+            &st.k[0].clone(),
+            &st.y1.clone(),
+            None,
+        );
+        assert_eq!((none, calls), (None, 0));
+        assert_eq!(kinks.end_slope(), None);
     }
 
     #[test]

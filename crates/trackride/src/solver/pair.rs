@@ -64,9 +64,18 @@ pub(super) trait Pair {
     fn error(h: f64, k: &Ks<'_>, i: usize) -> f64;
 
     /// Makes `k[LAST]` = f(t_full, y1) for an accepted step, if [`Pair::stages`] did
-    /// not; returns the number of right-hand-side calls.
-    fn accept<S: OdeSystem>(_sys: &S, _t_full: f64, _st: &mut Stages) -> u64 {
+    /// not: from `evaluated`, that slope if something else evaluated it for this
+    /// attempt (the kink location), else by a call. Returns the number of
+    /// right-hand-side calls.
+    fn accept<S: OdeSystem>(_sys: &S, _t_full: f64, _st: &mut Stages, _evaluated: Option<&[f64]>) -> u64 {
         0
+    }
+
+    /// f(t_full, y1) of the attempt [`Pair::stages`] just made, if it evaluated that
+    /// slope among its stages (first same as last, before the step is judged); `None`
+    /// where only [`Pair::accept`] does.
+    fn end_slope(_st: &Stages) -> Option<&[f64]> {
+        None
     }
 }
 
@@ -155,6 +164,10 @@ impl Pair for Dopri5 {
     const LAST: usize = 6;
     const CONTROL: Control = DOPRI5_CONTROL;
 
+    fn end_slope(st: &Stages) -> Option<&[f64]> {
+        Some(&st.k[Self::LAST])
+    }
+
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
         st.dopri5(sys, y, h, &StageTimes::capped(t, h, t_full));
@@ -181,6 +194,10 @@ impl Pair for Tsit5 {
     const LAST: usize = 6;
     // A pair of the same orders as Dormand–Prince: the same controller.
     const CONTROL: Control = DOPRI5_CONTROL;
+
+    fn end_slope(st: &Stages) -> Option<&[f64]> {
+        Some(&st.k[Self::LAST])
+    }
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
@@ -286,9 +303,18 @@ impl Pair for Dop853 {
     }
 
     #[inline]
-    fn accept<S: OdeSystem>(sys: &S, t_full: f64, st: &mut Stages) -> u64 {
-        sys.rhs(t_full, &st.y1, &mut st.k[12]);
-        1
+    fn accept<S: OdeSystem>(sys: &S, t_full: f64, st: &mut Stages, evaluated: Option<&[f64]>) -> u64 {
+        let n = st.y1.len();
+        match evaluated {
+            Some(f) => {
+                st.k[12][..n].copy_from_slice(&f[..n]);
+                0
+            }
+            None => {
+                sys.rhs(t_full, &st.y1, &mut st.k[12]);
+                1
+            }
+        }
     }
 }
 
@@ -312,6 +338,10 @@ impl Pair for Vern6 {
     const KIND: PairKind = PairKind::Vern6;
     const LAST: usize = 8;
     const CONTROL: Control = VERN6_CONTROL;
+
+    fn end_slope(st: &Stages) -> Option<&[f64]> {
+        Some(&st.k[Self::LAST])
+    }
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
@@ -388,7 +418,7 @@ mod tests {
         let mut work = DenseWork::new(n);
         sys.rhs(t0, y0, &mut st.k[0]);
         P::stages(sys, y0, h, t0, t0 + h, &mut st);
-        P::accept(sys, t0 + h, &mut st);
+        P::accept(sys, t0 + h, &mut st, None);
         let mut evals = 0;
         let mut d = PairDense {
             kind: P::KIND,
