@@ -257,6 +257,17 @@ struct Patch {
     energy: f64,
 }
 
+impl Patch {
+    /// Adds a piece of the patch: its ∫h⁺ dθ \[m·rad\], its measure \[rad\] and the
+    /// terrain's rate over it \[m/s\] (constant on a straight piece).
+    #[inline]
+    fn add_piece(&mut self, elastic: f64, measure: f64, rate: f64) {
+        self.elastic += elastic;
+        self.measure += measure;
+        self.rate += rate * measure;
+    }
+}
+
 /// sin w − w without cancellation for small w.
 #[inline]
 fn sin_minus_arg(w: f64) -> f64 {
@@ -770,11 +781,7 @@ impl RadialContact {
                 let integral = base * dt + ((ub - ua) - r * dt) + b * (ca - cb);
                 match what {
                     Integrand::Force { k, .. } => sum.force += k * integral + push * dt,
-                    _ => {
-                        sum.elastic += integral;
-                        sum.measure += dt;
-                        sum.rate += rate * dt;
-                    }
+                    _ => sum.add_piece(integral, dt, rate),
                 }
                 return;
             }
@@ -802,11 +809,7 @@ impl RadialContact {
         let measure = p2 - p1;
         match what {
             Integrand::Force { k, .. } => sum.force += k * rho * integral + push * measure,
-            Integrand::Patch => {
-                sum.elastic += rho * integral;
-                sum.measure += measure;
-                sum.rate += rate * measure;
-            }
+            Integrand::Patch => sum.add_piece(rho * integral, measure, rate),
             Integrand::Energy => {
                 // ρ²·∫(cos ψ − cos β)² dψ, the difference of cosines as a product.
                 let f = |psi: f64| {
