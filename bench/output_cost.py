@@ -4,7 +4,7 @@
 
     python3 bench/output_cost.py --before OLD/trackride --after target/release/trackride
 
-Three measures:
+Three measures (and a floor):
 
 * **Cost** (callgrind, on one core by `taskset -c 0`, so that every part runs in
   sequence): the instructions of the integration (the step loop without its samples),
@@ -19,6 +19,9 @@ Three measures:
   `--reps` interleaved runs, with and without plots; and of the integration alone, the
   library's example `integration_alone` beside each build's binary (built with
   `cargo build --release -p trackride --example integration_alone`), run between them.
+  From the same runs, the part of the process that does not overlap its run, the
+  binary's start and exit alone (`trackride --version`), and the least ratio to the
+  integration alone that a run no longer than that integration would leave.
 
 Counts are deterministic; wall times move with the machine's load.
 """
@@ -156,11 +159,13 @@ def alone_binary(binary):
 
 def wall(builds, reps, work):
     """Per build and plots (with, without): the process's wall times and its run's [s];
-    per build, its integration alone [s] (empty without the example), each taken between
-    the processes so that the machine's drifts reach all alike."""
+    per build, its integration alone [s] (empty without the example) and the binary's
+    start and exit alone (`trackride --version`) [s], each taken between the processes so
+    that the machine's drifts reach all alike."""
     import json
     times = {(b, plots): ([], []) for b in builds for plots in (True, False)}
     alone = {b: [] for b in builds}
+    start_exit = {b: [] for b in builds}
     for _ in range(reps):
         for (b, plots), (process, run) in times.items():
             out = work / f"wall-{b}-{plots}"
@@ -173,7 +178,11 @@ def wall(builds, reps, work):
             if example and plots:
                 seconds = subprocess.run([example], check=True, capture_output=True, text=True).stdout
                 alone[b].append(float(seconds))
-    return times, alone
+            if plots:
+                started = time.perf_counter()
+                subprocess.run([builds[b], "--version"], check=True, stdout=subprocess.DEVNULL)
+                start_exit[b].append(time.perf_counter() - started)
+    return times, alone, start_exit
 
 
 def fifth_best(v):
@@ -193,7 +202,7 @@ def main():
     load_start = os.getloadavg()
     costs = {b: cost(p, work, b) for b, p in builds.items()}
     paths = {b: critical_path(p, work, b) for b, p in builds.items()}
-    times, alone = wall(builds, args.reps, work)
+    times, alone, start_exit = wall(builds, args.reps, work)
     load_end = os.getloadavg()
     for b in builds:
         print(b, costs[b], paths[b], flush=True)
@@ -267,6 +276,31 @@ def main():
         md.append(
             f"| {b} | {'yes' if plots else '`--no-plots`'} | {pm * 1e3:.1f} ({pb * 1e3:.1f}) "
             f"| {rm * 1e3:.1f} ({rb * 1e3:.1f}) | {alone_cells} | {pm / rm:.2f} ({pb / rb:.2f}) |"
+        )
+    md.append("")
+    md.append("## What a run no longer than its integration would leave\n")
+    md.append(
+        "The part of each process that does not overlap its run (the process less its run, "
+        "the same process's two figures): the process's start and exit, the vehicle, road "
+        "and set-up before the run, and after it the CSV's last rows, `summary.json`, the "
+        "plots and report and the commit of the output folder. Of that, the binary's start "
+        "and exit alone: `trackride --version`, timed between the others. Were the run no "
+        "longer than the integration alone, the process would still take the integration "
+        "plus that part: the least ratio in the last column. Median and fifth-best, in ms.\n"
+    )
+    md.append("| build | plots | process − run | of which start and exit (`--version`) | least process ÷ integration alone |")
+    md.append("|---|---|--:|--:|--:|")
+    for (b, plots), (process, run) in times.items():
+        rest = [p - r for p, r in zip(process, run)]
+        sm, sb = statistics.median(start_exit[b]), fifth_best(start_exit[b])
+        if alone[b]:
+            am, ab = statistics.median(alone[b]), fifth_best(alone[b])
+            least = f"{(am + statistics.median(rest)) / am:.2f} ({(ab + fifth_best(rest)) / ab:.2f})"
+        else:
+            least = "—"
+        md.append(
+            f"| {b} | {'yes' if plots else '`--no-plots`'} | {statistics.median(rest) * 1e3:.1f} "
+            f"({fifth_best(rest) * 1e3:.1f}) | {sm * 1e3:.2f} ({sb * 1e3:.2f}) | {least} |"
         )
     md.append("")
     detail = paths["after"]

@@ -618,13 +618,23 @@ def main():
     interp = {s: {d: at_error([(q["rtol"], q["err"], q["median"]) for q in rows
                                 if q["solver"] == s and q["err"] is not None], d) for d in decades}
               for s in names}
+    # The same from each (solver, rtol)'s fastest repetition: this machine's speed changes by
+    # up to 1.7× for seconds at a time, and a median of a few repetitions can fall in either.
+    fastest_runs = {s: {d: at_error([(q["rtol"], q["err"], q["min"]) for q in rows
+                                      if q["solver"] == s and q["err"] is not None], d) for d in decades}
+                    for s in names}
     md += ["", "## 2. At equal error", "",
            "Each solver's median time [ms] at the error, interpolated log-log between its runs of",
            "neighbouring tolerances that bracket it (— outside its range: not extrapolated). The",
            "ratios are the fastest peer's time over trackride `auto`'s and over trackride's fastest",
-           "method's.", "",
-           "| error | " + " | ".join(names) + " | fastest peer / trackride auto | fastest peer / trackride best |",
-           "|---:|" + "---:|" * (len(names) + 2)]
+           "method's; the last is the first from every (solver, rtol)'s fastest repetition instead",
+           "of its median, interpolated alike. This machine's speed changes by up to 1.7× for",
+           "seconds at a time, so that a median of a few repetitions can fall in either state:",
+           "`auto` runs the same steps as `tsit5` at rtol ≥ 1e-5 and as `dop853` below, and",
+           "their medians differ by that much.", "",
+           "| error | " + " | ".join(names)
+           + " | fastest peer / trackride auto | fastest peer / trackride best | fastest runs: fastest peer / trackride auto |",
+           "|---:|" + "---:|" * (len(names) + 3)]
     for d in decades:
         cells = [ms(interp[s][d]) if interp[s][d] is not None else "—" for s in names]
         pt = [(interp[s][d], s) for s in peers_here if interp[s][d] is not None]
@@ -634,7 +644,10 @@ def main():
         best = min(tt) if tt else None
         r_auto = f"{fastest[0] / auto:.1f}× ({fastest[1]})" if fastest and auto else "—"
         r_best = f"{fastest[0] / best[0]:.1f}× ({best[1].split()[1]})" if fastest and best else "—"
-        md.append(f"| {d:.0e} | " + " | ".join(cells) + f" | {r_auto} | {r_best} |")
+        quick = [(fastest_runs[s][d], s) for s in peers_here if fastest_runs[s][d] is not None]
+        quick_auto = fastest_runs.get("trackride auto", {}).get(d)
+        r_quick = (f"{min(quick)[0] / quick_auto:.1f}× ({min(quick)[1]})" if quick and quick_auto else "—")
+        md.append(f"| {d:.0e} | " + " | ".join(cells) + f" | {r_auto} | {r_best} | {r_quick} |")
     mach = machine(args.trackride)
     md += ["", "## Machine and versions", "",
            "Shared machine: other jobs may use the cores (see the load average); the times are",

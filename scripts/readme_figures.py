@@ -377,8 +377,9 @@ def fig_peers(r):
     rows = [line for line in section.splitlines() if line.startswith("|")]
     head = [c.strip() for c in rows[0].strip("|").split("|")]
     lines = [
-        "| error | trackride `auto` [ms] | trackride's fastest method [ms] | fastest peer [ms] | fastest peer / `auto` |",
-        "|---:|---:|---:|---:|---:|",
+        "| error | trackride `auto` [ms] | trackride's fastest method [ms] | fastest peer [ms] | fastest peer / `auto` "
+        "| the same, fastest runs |",
+        "|---:|---:|---:|---:|---:|---:|",
     ]
     for row in rows[2:]:
         cells = dict(zip(head, [c.strip() for c in row.strip("|").split("|")]))
@@ -394,7 +395,7 @@ def fig_peers(r):
             + (f"{best[1]} ({best[0].removeprefix('trackride ')})" if best else "—")
             + " | "
             + (f"{peer[1]} ({peer[0]})" if peer else "—")
-            + f" | {ratio} |"
+            + f" | {ratio} | {cells.get('fastest runs: fastest peer / trackride auto', '—').split(' (')[0]} |"
         )
     return "\n".join(lines)
 
