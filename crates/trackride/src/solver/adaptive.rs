@@ -236,27 +236,34 @@ impl Stepper {
             attempts += 1;
             stats.rhs_evaluations += P::stages(sys, y, h, *t, t_full, stages);
             let mut err = f64::NAN;
-            if kinks.watched() {
-                let (crossing, evaluations) = kinks.crossing(
-                    sys,
-                    (*t, h, t_full, wanted),
-                    y,
-                    &stages.k[0],
-                    &stages.y1,
-                    P::end_slope(stages),
-                );
-                stats.rhs_evaluations += evaluations;
+            if kinks.watched() && kinks.suspects(sys, (*t, h), y, &stages.k[0], &stages.y1) {
                 let judged_first = tol.rtol
                     > if rough_road {
                         KINK_CUTS_UNJUDGED_ON_ROUGH_FROM
                     } else {
                         KINK_CUTS_UNJUDGED_FROM
                     };
-                if judged_first && crossing.is_some() {
+                if judged_first {
                     err = P::error_norm(h, y, stages, tol);
                 }
-                // A cut below the step floor would end the run: such an attempt is judged.
-                let cut_to = crossing.filter(|&theta| (!judged_first || err > 1.0) && theta * h >= min_step);
+                // Judged first, an attempt is cut to its kink only when its error rejects it,
+                // so one that it accepts is not located: the seed's default run on its random
+                // road spends a third less on its kinks (105 → 72 M instructions).
+                let cut_to = if !judged_first || err > 1.0 {
+                    let (crossing, evaluations) = kinks.locate(
+                        sys,
+                        (*t, h, t_full, wanted),
+                        y,
+                        &stages.k[0],
+                        &stages.y1,
+                        P::end_slope(stages),
+                    );
+                    stats.rhs_evaluations += evaluations;
+                    // A cut below the step floor would end the run: such an attempt is judged.
+                    crossing.filter(|&theta| theta * h >= min_step)
+                } else {
+                    None
+                };
                 if let Some(theta) = cut_to {
                     controller.h = theta * h;
                     cut_from = Some(wanted);

@@ -96,7 +96,7 @@ impl Kinks {
     }
 
     /// f(t_full, y1) of the last attempt, if its location evaluated it (see
-    /// [`Kinks::crossing`]).
+    /// [`Kinks::locate`]).
     pub fn end_slope(&self) -> Option<&[f64]> {
         self.evaluated_end.then_some(&self.f_end[..])
     }
@@ -120,24 +120,19 @@ impl Kinks {
         }
     }
 
-    /// For an attempt of h \[s\] from (t, y) with slope `f0` = f(t, y) to `y1` (its stages
-    /// evaluated no later than `t_full`; the controller wanted a step of `wanted`): the
-    /// fraction of h at which a coordinate first meets a knot, if that is inside the step
-    /// (further than [`AT_THE_START`] and [`AT_THE_END`] from its ends), and the
-    /// right-hand-side calls made: f(t_full, y1) for the interpolant, unless the pair's
-    /// stages gave it (`end_slope`). A coordinate
-    /// whose ends lie in one segment may still cross a knot and come back, near its
-    /// turning point: the parabola through its start, its start's rate and its end
-    /// flags that, and the cubic Hermite interpolant confirms it.
-    pub fn crossing<S: OdeSystem>(
+    /// Whether an attempt of h \[s\] from (t, y) with slope `f0` = f(t, y) to `y1` may
+    /// cross a knot: a coordinate ends in another segment than it started in, or the
+    /// parabola through its start, its start's rate and its end turns past a knot inside
+    /// the step (a coordinate whose ends lie in one segment may still cross a knot and come
+    /// back). Cheap; [`Kinks::locate`] then finds where, for this attempt only.
+    pub fn suspects<S: OdeSystem>(
         &mut self,
         sys: &S,
-        (t, h, t_full, wanted): (f64, f64, f64, f64),
+        (t, h): (f64, f64),
         y: &[f64],
         f0: &[f64],
         y1: &[f64],
-        end_slope: Option<&[f64]>,
-    ) -> (Option<f64>, u64) {
+    ) -> bool {
         if !self.known {
             sys.kink_values(t, y, &mut self.values_start);
             for (j, b) in self.bounds.iter_mut().enumerate() {
@@ -184,9 +179,25 @@ impl Kinks {
             flagged |= self.suspect[j].is_some();
         }
         self.ended_past = past;
-        if !flagged {
-            return (None, 0);
-        }
+        flagged
+    }
+
+    /// For the attempt that [`Kinks::suspects`] just flagged (its stages evaluated no later
+    /// than `t_full`; the controller wanted a step of `wanted`): the fraction of h at which
+    /// a coordinate first meets a knot on the attempt's cubic Hermite interpolant, if that
+    /// is inside the step (further than [`AT_THE_START`] and [`AT_THE_END`] from its ends),
+    /// and the right-hand-side calls made: f(t_full, y1) for the interpolant, unless the
+    /// pair's stages gave it (`end_slope`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn locate<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        (t, h, t_full, wanted): (f64, f64, f64, f64),
+        y: &[f64],
+        f0: &[f64],
+        y1: &[f64],
+        end_slope: Option<&[f64]>,
+    ) -> (Option<f64>, u64) {
         let evaluations = match end_slope {
             Some(k) => {
                 let n = self.f_end.len();
@@ -400,6 +411,22 @@ mod tests {
         }
     }
 
+    /// The stepper's two calls for an attempt of h from (t, y) whose stages are `st`.
+    fn crossing(
+        kinks: &mut Kinks,
+        sys: &Stiffening,
+        (t, h): (f64, f64),
+        y: &[f64],
+        st: &crate::solver::dopri5::Stages,
+        end_slope: Option<&[f64]>,
+    ) -> (Option<f64>, u64) {
+        if kinks.suspects(sys, (t, h), y, &st.k[0], &st.y1) {
+            kinks.locate(sys, (t, h, t + h, h), y, &st.k[0], &st.y1, end_slope)
+        } else {
+            (None, 0)
+        }
+    }
+
     #[test]
     fn dop853_takes_the_end_slope_its_location_evaluated() {
         use crate::solver::dopri5::Stages;
@@ -416,7 +443,7 @@ mod tests {
         Dop853::stages(&sys, &y, h, t, t + h, &mut st);
         let mut kinks = Kinks::default();
         kinks.resize(1, 2);
-        let (at, calls) = kinks.crossing(&sys, (t, h, t + h, h), &y, &st.k[0].clone(), &st.y1.clone(), None);
+        let (at, calls) = crossing(&mut kinks, &sys, (t, h), &y, &st, None);
         assert!(at.is_some_and(|a| a > 0.0 && a < 1.0), "{at:?}");
         assert_eq!(calls, 1);
         let mut f_end = [0.0; 2];
@@ -426,28 +453,14 @@ mod tests {
         assert_eq!(Dop853::accept(&sys, t + h, &mut st, kinks.end_slope()), 0);
         assert_eq!(&st.k[12][..2], &f_end[..]);
         // Given the slope, the location calls nothing and keeps none to hand on.
-        let (again, calls) = kinks.crossing(
-            &sys,
-            (t, h, t + h, h),
-            &y,
-            &st.k[0].clone(),
-            &st.y1.clone(),
-            Some(&f_end),
-        );
+        let (again, calls) = crossing(&mut kinks, &sys, (t, h), &y, &st, Some(&f_end));
         assert_eq!((again, calls), (at, 0));
         assert_eq!(kinks.end_slope(), None);
         // Nor does an attempt that crosses nothing.
         kinks.forget();
         let short = 1e-3;
         Dop853::stages(&sys, &y, short, t, t + short, &mut st);
-        let (none, calls) = kinks.crossing(
-            &sys,
-            (t, short, t + short, short),
-            &y,
-            &st.k[0].clone(),
-            &st.y1.clone(),
-            None,
-        );
+        let (none, calls) = crossing(&mut kinks, &sys, (t, short), &y, &st, None);
         assert_eq!((none, calls), (None, 0));
         assert_eq!(kinks.end_slope(), None);
     }
