@@ -48,6 +48,9 @@ pub(super) trait Pair {
     const LAST: usize;
     /// The step-size controller's constants.
     const CONTROL: Control;
+    /// Whether [`Pair::stages`] evaluates f(t_full, y1) itself, into `k[LAST]` (first
+    /// same as last, before the step is judged), or only [`Pair::accept`] does.
+    const END_SLOPE_IN_STAGES: bool;
 
     /// The stages of a step of h \[s\] from (t, y) \[s, states\] that the error estimate
     /// needs, with k1 = f(t, y) in `k[0]`, none evaluated later than `t_full` (the step's
@@ -72,10 +75,9 @@ pub(super) trait Pair {
     }
 
     /// f(t_full, y1) of the attempt [`Pair::stages`] just made, if it evaluated that
-    /// slope among its stages (first same as last, before the step is judged); `None`
-    /// where only [`Pair::accept`] does.
-    fn end_slope(_st: &Stages) -> Option<&[f64]> {
-        None
+    /// slope among its stages ([`Pair::END_SLOPE_IN_STAGES`]).
+    fn end_slope(st: &Stages) -> Option<&[f64]> {
+        Self::END_SLOPE_IN_STAGES.then(|| &st.k[Self::LAST][..])
     }
 }
 
@@ -163,10 +165,7 @@ impl Pair for Dopri5 {
     const KIND: PairKind = PairKind::Dopri5;
     const LAST: usize = 6;
     const CONTROL: Control = DOPRI5_CONTROL;
-
-    fn end_slope(st: &Stages) -> Option<&[f64]> {
-        Some(&st.k[Self::LAST])
-    }
+    const END_SLOPE_IN_STAGES: bool = true;
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
@@ -194,10 +193,7 @@ impl Pair for Tsit5 {
     const LAST: usize = 6;
     // A pair of the same orders as Dormand–Prince: the same controller.
     const CONTROL: Control = DOPRI5_CONTROL;
-
-    fn end_slope(st: &Stages) -> Option<&[f64]> {
-        Some(&st.k[Self::LAST])
-    }
+    const END_SLOPE_IN_STAGES: bool = true;
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
@@ -254,6 +250,7 @@ impl Pair for Dop853 {
     const KIND: PairKind = PairKind::Dop853;
     const LAST: usize = 12;
     const CONTROL: Control = DOP853_CONTROL;
+    const END_SLOPE_IN_STAGES: bool = false;
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
@@ -307,11 +304,11 @@ impl Pair for Dop853 {
         let n = st.y1.len();
         match evaluated {
             Some(f) => {
-                st.k[12][..n].copy_from_slice(&f[..n]);
+                st.k[Self::LAST][..n].copy_from_slice(&f[..n]);
                 0
             }
             None => {
-                sys.rhs(t_full, &st.y1, &mut st.k[12]);
+                sys.rhs(t_full, &st.y1, &mut st.k[Self::LAST]);
                 1
             }
         }
@@ -338,10 +335,7 @@ impl Pair for Vern6 {
     const KIND: PairKind = PairKind::Vern6;
     const LAST: usize = 8;
     const CONTROL: Control = VERN6_CONTROL;
-
-    fn end_slope(st: &Stages) -> Option<&[f64]> {
-        Some(&st.k[Self::LAST])
-    }
+    const END_SLOPE_IN_STAGES: bool = true;
 
     #[inline]
     fn stages<S: OdeSystem>(sys: &S, y: &[f64], h: f64, t: f64, t_full: f64, st: &mut Stages) -> u64 {
